@@ -1,0 +1,944 @@
+"""The configuration of a turbocharger on floating ring bearings: one frozen object.
+
+A :class:`Turbocharger` holds the rotor (:class:`FERotorConfig` or :class:`JeffcottRotorConfig`),
+the bearings (:class:`BearingConfig` with :class:`RingConfig` and two :class:`FilmConfig`), the
+oil (:class:`OilConfig`) and the operating point (:class:`OperationConfig`).  It is read from and
+written to TOML whose keys carry their SI unit as a suffix (``_m``, ``_kg``, ``_Pa`` ...), see
+``frbcas/presets/table1.toml``.
+
+Every object validates itself on construction.  Errors are :class:`ConfigError` (a
+``ValueError``) whose message starts with the TOML key path, e.g.
+``bearings[1].outer_film.clearance_m`` (list indices are 0-based), and states the value and the
+allowed range.  Unknown keys are errors too.
+
+Conventions documented here because other modules rely on them:
+
+* The inner film of a bearing is fed through the ring's radial holes (``RingConfig.feed_holes``,
+  equally spaced, at the inner film's ``feed_axial_position``; angles in the ring frame); its own
+  ``feed`` must stay ``"none"``.  :attr:`BearingConfig.inner_film_fed` returns the inner film with
+  the feed filled in from the ring.
+* The ring's axial length is the outer film length.  When ``ring.mass_kg`` is not given it is
+  computed from the annulus and ``density_kgm3``; when ``ring.polar_inertia_kgm2`` is not given it
+  is ``m (R_o^2 + R_i^2) / 2`` with the (given or computed) mass.
+* Film viscosity: a film's ``viscosity_Pas`` overrides everything; otherwise the oil model is
+  evaluated at the film's ``temperature_C`` or, if that is not given, at the oil table's
+  ``inner_film_temperature_C`` / ``outer_film_temperature_C``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import math
+import re
+import sys
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+import tomli_w
+
+from .oil import KELVIN_OFFSET, WaltherFit, walther_fit
+
+__all__ = [
+    "ConfigError",
+    "MaterialConfig",
+    "DampingConfig",
+    "SectionConfig",
+    "DiscConfig",
+    "FERotorConfig",
+    "JeffcottRotorConfig",
+    "RingConfig",
+    "FilmConfig",
+    "BearingConfig",
+    "OilConfig",
+    "OperationConfig",
+    "Turbocharger",
+    "load_preset",
+    "preset_names",
+]
+
+#: temperatures accepted for oil and films (degC): the range in which the Walther relation is used
+TEMPERATURE_RANGE_C = (-40.0, 250.0)
+#: the largest clearance-to-radius ratio accepted (the thin-film Reynolds equation needs c/R << 1)
+MAX_CLEARANCE_RATIO = 0.05
+#: relative tolerance on the journal diameter (ring inner diameter - 2 x inner clearance)
+JOURNAL_DIAMETER_RTOL = 1e-6
+#: relative tolerance (on the shaft length) for sections tiling [0, length]
+TILING_RTOL = 1e-9
+
+
+class ConfigError(ValueError):
+    """Invalid configuration value.  ``key`` is the TOML key path of the offending entry."""
+
+    def __init__(self, key: str, reason: str):
+        self.key = key
+        self.reason = reason
+        super().__init__(f"{key}: {reason}" if key else reason)
+
+    def under(self, prefix: str) -> "ConfigError":
+        """The same error, with ``prefix`` prepended to the key path."""
+        if not self.key:
+            return ConfigError(prefix, self.reason)
+        sep = "" if self.key.startswith("[") else "."
+        return ConfigError(f"{prefix}{sep}{self.key}", self.reason)
+
+
+@contextlib.contextmanager
+def _at(prefix: str):
+    try:
+        yield
+    except ConfigError as err:
+        raise err.under(prefix) from None
+
+
+# --------------------------------------------------------------------------------------------
+# scalar checks
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _range_text(lo, hi, lo_incl, hi_incl) -> str:
+    a = "[" if lo_incl else "("
+    b = "]" if hi_incl else ")"
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf" if hi is None else f"{hi:g}"
+    return f"{a}{lo_s}, {hi_s}{b}"
+
+
+def _check(key, v, lo=None, hi=None, lo_incl=False, hi_incl=False, none_ok=False, note=""):
+    """Check that ``v`` is a finite number in the interval; raise ConfigError naming ``key``."""
+    if v is None and none_ok:
+        return
+    allowed = _range_text(lo, hi, lo_incl, hi_incl)
+    extra = f" ({note})" if note else ""
+    if not _is_number(v) or not math.isfinite(v):
+        raise ConfigError(key, f"value {v!r} is not a finite number; allowed range {allowed}{extra}")
+    if lo is not None and (v < lo or (v == lo and not lo_incl)):
+        raise ConfigError(key, f"value {v!r} is out of range; allowed range {allowed}{extra}")
+    if hi is not None and (v > hi or (v == hi and not hi_incl)):
+        raise ConfigError(key, f"value {v!r} is out of range; allowed range {allowed}{extra}")
+
+
+def _positive(key, v, none_ok=False):
+    _check(key, v, lo=0.0, none_ok=none_ok)
+
+
+def _temperature(key, v, none_ok=False):
+    _check(key, v, *TEMPERATURE_RANGE_C, True, True, none_ok=none_ok, note="degC")
+
+
+def _choice(key, v, allowed):
+    if v not in allowed:
+        raise ConfigError(key, f"value {v!r} is not allowed; choose one of {list(allowed)}")
+
+
+def _name(key, v):
+    if not isinstance(v, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_\-]*", v):
+        raise ConfigError(
+            key, f"value {v!r} is not a valid name (letters, digits, '_' or '-', not starting with a digit)"
+        )
+
+
+def _unique(key, names):
+    seen = set()
+    for i, n in enumerate(names):
+        if n in seen:
+            raise ConfigError(f"{key}[{i}].name", f"name {n!r} is used twice; names must be unique")
+        seen.add(n)
+
+
+# --------------------------------------------------------------------------------------------
+# generic dict <-> dataclass conversion
+
+
+class _Node:
+    """Mixin: TOML-dict conversion for flat frozen dataclasses of scalars and tuples.
+
+    Subclasses may set ``_nested = {field: class}`` for sub-tables and ``_lists = {field: class}``
+    for arrays of tables.
+    """
+
+    _nested: dict = {}
+    _lists: dict = {}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]):
+        if not isinstance(d, Mapping):
+            raise ConfigError("", f"expected a table, got {type(d).__name__} {d!r}")
+        flds = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = [k for k in d if k not in flds]
+        if unknown:
+            raise ConfigError(
+                str(unknown[0]), f"unknown key; allowed keys here are {sorted(flds)}"
+            )
+        kwargs = {}
+        for name, f in flds.items():
+            if name not in d:
+                if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                    raise ConfigError(name, "required key is missing")
+                continue
+            v = d[name]
+            if name in cls._nested:
+                with _at(name):
+                    v = cls._nested[name].from_dict(v)
+            elif name in cls._lists:
+                if not isinstance(v, (list, tuple)):
+                    raise ConfigError(name, f"expected an array of tables, got {v!r}")
+                items = []
+                for i, item in enumerate(v):
+                    with _at(f"{name}[{i}]"):
+                        items.append(cls._lists[name].from_dict(item))
+                v = tuple(items)
+            else:
+                v = _coerce(name, f.type, v)
+            kwargs[name] = v
+        return cls(**kwargs)
+
+    def to_dict(self) -> dict:
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if v is None:
+                continue
+            if isinstance(v, _Node):
+                v = v.to_dict()
+            elif isinstance(v, tuple):
+                v = [x.to_dict() if isinstance(x, _Node) else x for x in v]
+            out[f.name] = v
+        return out
+
+
+def _coerce(key, type_str, v):
+    """Convert a TOML value to the field type (int -> float for float fields, list -> tuple)."""
+    t = str(type_str).replace(" ", "")
+    if v is None:
+        return None
+    if t.startswith("tuple["):
+        if not isinstance(v, (list, tuple)):
+            raise ConfigError(key, f"expected an array of numbers, got {v!r}")
+        if not all(_is_number(x) for x in v):
+            raise ConfigError(key, f"expected an array of numbers, got {v!r}")
+        return tuple(float(x) for x in v)
+    if t.startswith("float"):
+        if not _is_number(v):
+            raise ConfigError(key, f"expected a number, got {type(v).__name__} {v!r}")
+        return float(v)
+    if t.startswith("int"):
+        if not (isinstance(v, int) and not isinstance(v, bool)):
+            raise ConfigError(key, f"expected an integer, got {type(v).__name__} {v!r}")
+        return v
+    if t.startswith("str"):
+        if not isinstance(v, str):
+            raise ConfigError(key, f"expected a string, got {type(v).__name__} {v!r}")
+        return v
+    return v  # pragma: no cover - every field type is handled above
+
+
+# --------------------------------------------------------------------------------------------
+# rotor
+
+
+@dataclass(frozen=True)
+class MaterialConfig(_Node):
+    """Isotropic, linear-elastic shaft material (default: steel)."""
+
+    density_kgm3: float = 7850.0
+    youngs_modulus_Pa: float = 2.05e11
+    poisson_ratio: float = 0.29
+
+    def __post_init__(self):
+        _positive("density_kgm3", self.density_kgm3)
+        _positive("youngs_modulus_Pa", self.youngs_modulus_Pa)
+        _check("poisson_ratio", self.poisson_ratio, -1.0, 0.5)
+
+    @property
+    def shear_modulus_Pa(self) -> float:
+        return self.youngs_modulus_Pa / (2.0 * (1.0 + self.poisson_ratio))
+
+
+@dataclass(frozen=True)
+class DampingConfig(_Node):
+    """Proportional damping of the FE rotor.
+
+    ``type = "rayleigh"``: ``C = alpha_1s M + beta_s K``.
+    ``type = "modal"``: damping ratio ``damping_ratio`` on every elastic free–free mode of the
+    non-rotating rotor, ``C = M Phi diag(2 zeta omega_i) Phi^T M`` (Phi mass-normalised elastic
+    modes); the rigid-body modes stay undamped.
+    """
+
+    type: str = "rayleigh"
+    alpha_1s: float = 0.0
+    beta_s: float = 0.0
+    damping_ratio: float | None = None
+
+    def __post_init__(self):
+        _choice("type", self.type, ("rayleigh", "modal"))
+        if self.type == "rayleigh":
+            _check("alpha_1s", self.alpha_1s, 0.0, None, True)
+            _check("beta_s", self.beta_s, 0.0, None, True)
+            if self.damping_ratio is not None:
+                raise ConfigError("damping_ratio", "applies to type = 'modal' only; remove it or set type = 'modal'")
+        else:
+            _check("damping_ratio", self.damping_ratio, 0.0, 1.0, True, False)
+            for key in ("alpha_1s", "beta_s"):
+                if getattr(self, key) != 0.0:
+                    raise ConfigError(key, f"value {getattr(self, key)!r}: applies to type = 'rayleigh' only; allowed value 0 with type = 'modal'")
+
+
+@dataclass(frozen=True)
+class SectionConfig(_Node):
+    """A shaft section [start_m, end_m] of constant (hollow) circular cross-section."""
+
+    start_m: float
+    end_m: float
+    outer_diameter_m: float
+    inner_diameter_m: float = 0.0
+
+    def __post_init__(self):
+        _check("start_m", self.start_m, 0.0, None, True)
+        _check("end_m", self.end_m, self.start_m, None, note="must exceed start_m")
+        _positive("outer_diameter_m", self.outer_diameter_m)
+        _check("inner_diameter_m", self.inner_diameter_m, 0.0, self.outer_diameter_m, True, False,
+               note="must be smaller than outer_diameter_m")
+
+
+@dataclass(frozen=True)
+class DiscConfig(_Node):
+    """A rigid wheel (disc) with its centre of mass at ``position_m`` on the shaft axis.
+
+    ``transverse_inertia_kgm2`` is the diametral moment of inertia about the centre of mass.
+    ``unbalance_gmm`` (g·mm) sits at angle ``unbalance_angle_deg`` in the rotor frame.
+    """
+
+    name: str
+    position_m: float
+    mass_kg: float
+    transverse_inertia_kgm2: float
+    polar_inertia_kgm2: float
+    unbalance_gmm: float = 0.0
+    unbalance_angle_deg: float = 0.0
+
+    def __post_init__(self):
+        _name("name", self.name)
+        _check("position_m", self.position_m, 0.0, None, True)
+        _positive("mass_kg", self.mass_kg)
+        _positive("transverse_inertia_kgm2", self.transverse_inertia_kgm2)
+        # triangle inequality of principal moments of inertia: I_p <= I_x + I_y = 2 I_t
+        _check("polar_inertia_kgm2", self.polar_inertia_kgm2, 0.0, 2.0 * self.transverse_inertia_kgm2,
+               False, True, note="a rigid body has polar <= 2 x transverse moment of inertia")
+        _check("unbalance_gmm", self.unbalance_gmm, 0.0, None, True)
+        _check("unbalance_angle_deg", self.unbalance_angle_deg, -360.0, 360.0, True, True)
+
+    @property
+    def unbalance_kgm(self) -> float:
+        return self.unbalance_gmm * 1e-6
+
+
+@dataclass(frozen=True)
+class FERotorConfig(_Node):
+    """Timoshenko beam finite-element rotor: stepped shaft + rigid discs (``[rotor] type = "fe"``)."""
+
+    length_m: float
+    sections: tuple[SectionConfig, ...]
+    discs: tuple[DiscConfig, ...] = ()
+    max_element_length_m: float = 0.01
+    material: MaterialConfig = field(default_factory=MaterialConfig)
+    damping: DampingConfig = field(default_factory=DampingConfig)
+    type: str = "fe"
+
+    _nested = {"material": MaterialConfig, "damping": DampingConfig}
+    _lists = {"sections": SectionConfig, "discs": DiscConfig}
+
+    def __post_init__(self):
+        _choice("type", self.type, ("fe",))
+        _positive("length_m", self.length_m)
+        _check("max_element_length_m", self.max_element_length_m, 0.0, self.length_m, False, True,
+               note="at most length_m")
+        if len(self.sections) == 0:
+            raise ConfigError("sections", "at least one section is required")
+        tol = TILING_RTOL * self.length_m
+        expected = 0.0
+        for i, s in enumerate(self.sections):
+            if abs(s.start_m - expected) > tol:
+                what = "gap" if s.start_m > expected else "overlap"
+                raise ConfigError(
+                    f"sections[{i}].start_m",
+                    f"value {s.start_m!r}: sections must tile [0, length_m] in order without gaps or "
+                    f"overlaps ({what}); expected {expected!r} (tolerance {tol:g} m)",
+                )
+            expected = s.end_m
+        if abs(expected - self.length_m) > tol:
+            raise ConfigError(
+                f"sections[{len(self.sections) - 1}].end_m",
+                f"value {expected!r}: the last section must end at length_m = {self.length_m!r} "
+                f"(tolerance {tol:g} m)",
+            )
+        for i, d in enumerate(self.discs):
+            _check(f"discs[{i}].position_m", d.position_m, 0.0, self.length_m, True, True,
+                   note="inside the shaft [0, length_m]")
+        _unique("discs", [d.name for d in self.discs])
+
+    def section_at(self, z_m: float) -> tuple[int, ...]:
+        """Indices of the sections containing ``z_m`` (two at an internal section boundary)."""
+        return tuple(i for i, s in enumerate(self.sections) if s.start_m <= z_m <= s.end_m)
+
+
+def _pair(v):
+    if _is_number(v):
+        return (float(v), float(v))
+    return tuple(float(x) if _is_number(x) else x for x in v)
+
+
+@dataclass(frozen=True)
+class JeffcottRotorConfig(_Node):
+    """Lumped (Jeffcott-type) rotor: a disc joined to two journals by massless shafts.
+
+    Translational DOFs only (disc X, Y; journal X, Y at each of the two bearings).  Per-side
+    values (``journal_mass_kg``, ``shaft_stiffness_Npm``, ``shaft_damping_Nspm``) are given for
+    the bearings in their order; a single number applies to both sides.  ``disc_position_m`` and
+    ``length_m`` are nominal (plots, positions of the bearings' checks); they do not enter the
+    matrices.
+    """
+
+    length_m: float
+    disc_position_m: float
+    disc_mass_kg: float
+    journal_mass_kg: tuple[float, ...]
+    shaft_stiffness_Npm: tuple[float, ...]
+    shaft_damping_Nspm: tuple[float, ...] = (0.0, 0.0)
+    unbalance_gmm: float = 0.0
+    unbalance_angle_deg: float = 0.0
+    type: str = "jeffcott"
+
+    @classmethod
+    def from_dict(cls, d):
+        if isinstance(d, Mapping):
+            d = {k: (_pair(v) if k in cls._per_side and _is_number(v) else v) for k, v in d.items()}
+        return super().from_dict(d)
+
+    def __post_init__(self):
+        for key in self._per_side:
+            v = getattr(self, key)
+            object.__setattr__(self, key, _pair(v))  # normalise scalars to (left, right)
+            if len(getattr(self, key)) != 2:
+                raise ConfigError(key, f"value {v!r}: give one number or two (one per bearing)")
+        _choice("type", self.type, ("jeffcott",))
+        _positive("length_m", self.length_m)
+        _check("disc_position_m", self.disc_position_m, 0.0, self.length_m, True, True,
+               note="inside the shaft [0, length_m]")
+        _positive("disc_mass_kg", self.disc_mass_kg)
+        for i in range(2):
+            _positive(f"journal_mass_kg[{i}]", self.journal_mass_kg[i])
+            _positive(f"shaft_stiffness_Npm[{i}]", self.shaft_stiffness_Npm[i])
+            _check(f"shaft_damping_Nspm[{i}]", self.shaft_damping_Nspm[i], 0.0, None, True)
+        _check("unbalance_gmm", self.unbalance_gmm, 0.0, None, True)
+        _check("unbalance_angle_deg", self.unbalance_angle_deg, -360.0, 360.0, True, True)
+
+    @property
+    def unbalance_kgm(self) -> float:
+        return self.unbalance_gmm * 1e-6
+
+
+JeffcottRotorConfig._per_side = ("journal_mass_kg", "shaft_stiffness_Npm", "shaft_damping_Nspm")
+
+
+# --------------------------------------------------------------------------------------------
+# bearings
+
+
+@dataclass(frozen=True)
+class RingConfig(_Node):
+    """Floating ring.  Mass and polar inertia default to the annulus geometry (see module doc)."""
+
+    inner_diameter_m: float
+    outer_diameter_m: float
+    density_kgm3: float = 8800.0
+    feed_holes: int = 0
+    feed_hole_diameter_m: float | None = None
+    mass_kg: float | None = None
+    polar_inertia_kgm2: float | None = None
+
+    def __post_init__(self):
+        _positive("inner_diameter_m", self.inner_diameter_m)
+        _check("outer_diameter_m", self.outer_diameter_m, self.inner_diameter_m, None,
+               note="must exceed inner_diameter_m")
+        _positive("density_kgm3", self.density_kgm3)
+        if not (isinstance(self.feed_holes, int) and not isinstance(self.feed_holes, bool)) or not 0 <= self.feed_holes <= 64:
+            raise ConfigError("feed_holes", f"value {self.feed_holes!r}: allowed an integer in [0, 64]")
+        if self.feed_holes > 0:
+            _check("feed_hole_diameter_m", self.feed_hole_diameter_m, 0.0,
+                   self.outer_diameter_m - self.inner_diameter_m, note="positive when feed_holes > 0")
+        else:
+            _positive("feed_hole_diameter_m", self.feed_hole_diameter_m, none_ok=True)
+        _positive("mass_kg", self.mass_kg, none_ok=True)
+        _positive("polar_inertia_kgm2", self.polar_inertia_kgm2, none_ok=True)
+
+    def geometric_mass_kg(self, length_m: float) -> float:
+        """Mass of the annulus of axial length ``length_m`` at ``density_kgm3``."""
+        area = math.pi / 4.0 * (self.outer_diameter_m**2 - self.inner_diameter_m**2)
+        return self.density_kgm3 * area * length_m
+
+    def mass_for_length(self, length_m: float) -> float:
+        """``mass_kg`` if given, else :meth:`geometric_mass_kg`."""
+        return self.mass_kg if self.mass_kg is not None else self.geometric_mass_kg(length_m)
+
+    def polar_inertia_for_length(self, length_m: float) -> float:
+        """``polar_inertia_kgm2`` if given, else ``m (R_o^2 + R_i^2) / 2`` of the annulus."""
+        if self.polar_inertia_kgm2 is not None:
+            return self.polar_inertia_kgm2
+        r_o, r_i = self.outer_diameter_m / 2.0, self.inner_diameter_m / 2.0
+        return 0.5 * self.mass_for_length(length_m) * (r_o**2 + r_i**2)
+
+
+@dataclass(frozen=True)
+class FilmConfig(_Node):
+    """One oil film (inner: journal–ring, outer: ring–housing).
+
+    ``feed``: ``"none"``, ``"groove"`` (circumferential groove of ``feed_width_m``) or ``"holes"``
+    (holes of ``feed_hole_diameter_m`` at ``feed_angles_deg``); centred at
+    ``feed_axial_position`` x length from the film's compressor-side edge.
+    ``viscosity_Pas`` (fixed) overrides the oil temperature model; ``temperature_C`` overrides
+    the oil table's film temperature.
+    """
+
+    length_m: float
+    clearance_m: float
+    feed: str = "none"
+    feed_width_m: float | None = None
+    feed_angles_deg: tuple[float, ...] | None = None
+    feed_hole_diameter_m: float | None = None
+    feed_axial_position: float = 0.5
+    viscosity_Pas: float | None = None
+    temperature_C: float | None = None
+
+    def __post_init__(self):
+        _positive("length_m", self.length_m)
+        _positive("clearance_m", self.clearance_m)
+        _choice("feed", self.feed, ("none", "groove", "holes"))
+        _check("feed_axial_position", self.feed_axial_position, 0.0, 1.0)
+        centre = self.feed_axial_position * self.length_m
+        room = 2.0 * min(centre, self.length_m - centre)
+        note = "the feed must lie inside the film: < 2 min(a, 1 - a) length_m"
+        if self.feed == "groove":
+            _check("feed_width_m", self.feed_width_m, 0.0, room, note=note)
+        else:
+            _positive("feed_width_m", self.feed_width_m, none_ok=True)
+        if self.feed == "holes":
+            _check("feed_hole_diameter_m", self.feed_hole_diameter_m, 0.0, room, note=note)
+            if not self.feed_angles_deg:
+                raise ConfigError("feed_angles_deg", f"value {self.feed_angles_deg!r}: feed = 'holes' needs at least one angle")
+        else:
+            _positive("feed_hole_diameter_m", self.feed_hole_diameter_m, none_ok=True)
+        if self.feed_angles_deg is not None:
+            for i, a in enumerate(self.feed_angles_deg):
+                _check(f"feed_angles_deg[{i}]", a, -360.0, 360.0, True, True)
+        _positive("viscosity_Pas", self.viscosity_Pas, none_ok=True)
+        _temperature("temperature_C", self.temperature_C, none_ok=True)
+
+
+@dataclass(frozen=True)
+class BearingConfig(_Node):
+    """A floating ring bearing at axial station ``position_m`` (centre of both films)."""
+
+    name: str
+    position_m: float
+    ring: RingConfig
+    inner_film: FilmConfig
+    outer_film: FilmConfig
+
+    _nested = {"ring": RingConfig, "inner_film": FilmConfig, "outer_film": FilmConfig}
+
+    def __post_init__(self):
+        _name("name", self.name)
+        _check("position_m", self.position_m, 0.0, None, True)
+        if self.inner_film.feed != "none":
+            raise ConfigError(
+                "inner_film.feed",
+                f"value {self.inner_film.feed!r}: the inner film is fed by the ring's holes "
+                "(ring.feed_holes, ring.feed_hole_diameter_m); allowed value 'none'",
+            )
+        r_i = self.ring.inner_diameter_m / 2.0
+        _check("inner_film.clearance_m", self.inner_film.clearance_m, 0.0, MAX_CLEARANCE_RATIO * r_i,
+               note=f"c/R < {MAX_CLEARANCE_RATIO} with R = ring inner radius {r_i:g} m")
+        r_o = self.ring.outer_diameter_m / 2.0
+        _check("outer_film.clearance_m", self.outer_film.clearance_m, 0.0, MAX_CLEARANCE_RATIO * r_o,
+               note=f"c/R < {MAX_CLEARANCE_RATIO} with R = ring outer radius {r_o:g} m")
+        if self.ring.feed_holes > 0:
+            centre = self.inner_film.feed_axial_position * self.inner_film.length_m
+            room = 2.0 * min(centre, self.inner_film.length_m - centre)
+            _check("ring.feed_hole_diameter_m", self.ring.feed_hole_diameter_m, 0.0, room,
+                   note="the holes must open into the inner film")
+
+    @property
+    def journal_diameter_m(self) -> float:
+        """Journal diameter = ring inner diameter - 2 x inner clearance."""
+        return self.ring.inner_diameter_m - 2.0 * self.inner_film.clearance_m
+
+    @property
+    def ring_mass_kg(self) -> float:
+        """Ring mass (given, or from geometry with axial length = outer film length)."""
+        return self.ring.mass_for_length(self.outer_film.length_m)
+
+    @property
+    def ring_polar_inertia_kgm2(self) -> float:
+        """Ring polar moment of inertia (given, or ``m (R_o^2 + R_i^2)/2``)."""
+        return self.ring.polar_inertia_for_length(self.outer_film.length_m)
+
+    @property
+    def inner_film_fed(self) -> FilmConfig:
+        """The inner film with its feed taken from the ring's holes (equally spaced from 0 deg)."""
+        n = self.ring.feed_holes
+        if n == 0:
+            return self.inner_film
+        return dataclasses.replace(
+            self.inner_film,
+            feed="holes",
+            feed_angles_deg=tuple(360.0 * k / n for k in range(n)),
+            feed_hole_diameter_m=self.ring.feed_hole_diameter_m,
+        )
+
+    def film(self, which: str) -> FilmConfig:
+        """``"inner"`` (feed from the ring, see :attr:`inner_film_fed`) or ``"outer"``."""
+        _choice("which", which, ("inner", "outer"))
+        return self.inner_film_fed if which == "inner" else self.outer_film
+
+
+# --------------------------------------------------------------------------------------------
+# oil and operation
+
+
+@dataclass(frozen=True)
+class OilConfig(_Node):
+    """Lubricant: Walther viscosity line through nu40 and nu100, thermal expansion of density.
+
+    Pressures are gauge (ambient = 0).
+    """
+
+    nu40_mm2s: float
+    nu100_mm2s: float
+    density15_kgm3: float
+    supply_pressure_Pa: float
+    supply_temperature_C: float
+    inner_film_temperature_C: float
+    outer_film_temperature_C: float
+    grade: str = ""
+    thermal_expansion_1K: float = 6.5e-4
+    cavitation_pressure_Pa: float = 0.0
+
+    def __post_init__(self):
+        if not isinstance(self.grade, str):
+            raise ConfigError("grade", f"value {self.grade!r}: expected a string")
+        _check("nu40_mm2s", self.nu40_mm2s, 2.0, 1e5, True, True)
+        _check("nu100_mm2s", self.nu100_mm2s, 2.0, self.nu40_mm2s, True, False,
+               note="must be below nu40_mm2s")
+        _check("density15_kgm3", self.density15_kgm3, 500.0, 2000.0, True, True)
+        _check("thermal_expansion_1K", self.thermal_expansion_1K, 0.0, 2e-3, True, True)
+        _check("cavitation_pressure_Pa", self.cavitation_pressure_Pa, -101325.0, None, True,
+               note="gauge; absolute vacuum is -101325 Pa")
+        _check("supply_pressure_Pa", self.supply_pressure_Pa, self.cavitation_pressure_Pa, None, True,
+               note="gauge; at least cavitation_pressure_Pa")
+        for key in ("supply_temperature_C", "inner_film_temperature_C", "outer_film_temperature_C"):
+            _temperature(key, getattr(self, key))
+        try:
+            for key in ("supply_temperature_C", "inner_film_temperature_C", "outer_film_temperature_C"):
+                self.viscosity_Pas(getattr(self, key))
+        except ValueError as err:
+            raise ConfigError(key, str(err)) from None
+
+    @property
+    def walther(self) -> WaltherFit:
+        return walther_fit(self.nu40_mm2s, 40.0, self.nu100_mm2s, 100.0)
+
+    def kinematic_viscosity_mm2s(self, T_C):
+        return self.walther.nu_mm2s(T_C)
+
+    def density_kgm3(self, T_C):
+        """``density15 / (1 + a (T - 15))``."""
+        return self.density15_kgm3 / (1.0 + self.thermal_expansion_1K * (_np_or_float(T_C) - 15.0))
+
+    def viscosity_Pas(self, T_C):
+        """Dynamic viscosity (Pa·s) = nu(T) x rho(T)."""
+        return self.kinematic_viscosity_mm2s(T_C) * 1e-6 * self.density_kgm3(T_C)
+
+    def _film_viscosity(self, film: FilmConfig | None, default_T: float) -> float:
+        if film is not None and film.viscosity_Pas is not None:
+            return film.viscosity_Pas
+        T = film.temperature_C if film is not None and film.temperature_C is not None else default_T
+        return float(self.viscosity_Pas(T))
+
+    def inner_viscosity(self, film: FilmConfig | None = None) -> float:
+        """Inner film viscosity (Pa·s), honouring the film's overrides when ``film`` is given."""
+        return self._film_viscosity(film, self.inner_film_temperature_C)
+
+    def outer_viscosity(self, film: FilmConfig | None = None) -> float:
+        """Outer film viscosity (Pa·s), honouring the film's overrides when ``film`` is given."""
+        return self._film_viscosity(film, self.outer_film_temperature_C)
+
+
+def _np_or_float(x):
+    import numpy as np
+
+    a = np.asarray(x, dtype=float)
+    return float(a) if a.ndim == 0 else a
+
+
+@dataclass(frozen=True)
+class OperationConfig(_Node):
+    """Operating point: rotor speed and gravity (gravity acts along -Y)."""
+
+    speed_rpm: float
+    gravity_mps2: float = 9.81
+
+    def __post_init__(self):
+        _check("speed_rpm", self.speed_rpm, 0.0, 1e6, True, True)
+        _check("gravity_mps2", self.gravity_mps2, 0.0, 100.0, True, True)
+
+    @property
+    def speed_rad_s(self) -> float:
+        return self.speed_rpm * math.pi / 30.0
+
+
+# --------------------------------------------------------------------------------------------
+# the turbocharger
+
+
+_ROTOR_TYPES = {"fe": FERotorConfig, "jeffcott": JeffcottRotorConfig}
+
+
+@dataclass(frozen=True)
+class Turbocharger(_Node):
+    """A turbocharger rotor on floating ring bearings, with its oil and operating point."""
+
+    name: str
+    rotor: FERotorConfig | JeffcottRotorConfig
+    bearings: tuple[BearingConfig, ...]
+    oil: OilConfig
+    operation: OperationConfig
+    description: str = ""
+
+    _nested = {"oil": OilConfig, "operation": OperationConfig}
+    _lists = {"bearings": BearingConfig}
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ConfigError("name", f"value {self.name!r}: expected a non-empty string")
+        if not isinstance(self.description, str):
+            raise ConfigError("description", f"value {self.description!r}: expected a string")
+        if len(self.bearings) == 0:
+            raise ConfigError("bearings", "at least one bearing is required")
+        _unique("bearings", [b.name for b in self.bearings])
+        L = self.rotor.length_m
+        for i, b in enumerate(self.bearings):
+            _check(f"bearings[{i}].position_m", b.position_m, 0.0, L, True, True,
+                   note="inside the shaft [0, rotor.length_m]")
+        if isinstance(self.rotor, JeffcottRotorConfig):
+            if len(self.bearings) != 2:
+                raise ConfigError("bearings", f"the Jeffcott rotor needs exactly 2 bearings, got {len(self.bearings)}")
+        else:
+            for i, b in enumerate(self.bearings):
+                self._check_journal(i, b)
+
+    def _check_journal(self, i: int, b: BearingConfig) -> None:
+        """The inner film's axial extent must lie on sections of the journal diameter."""
+        L = self.rotor.length_m
+        a = b.position_m - 0.5 * b.inner_film.length_m
+        z = b.position_m + 0.5 * b.inner_film.length_m
+        if a < 0.0 or z > L:
+            raise ConfigError(
+                f"bearings[{i}].position_m",
+                f"value {b.position_m!r}: the inner film [{a:g}, {z:g}] m must lie inside the shaft [0, {L:g}] m",
+            )
+        d_j = b.journal_diameter_m
+        for k, s in enumerate(self.rotor.sections):
+            if min(z, s.end_m) - max(a, s.start_m) <= 0.0:
+                continue
+            if abs(s.outer_diameter_m - d_j) > JOURNAL_DIAMETER_RTOL * d_j:
+                raise ConfigError(
+                    f"rotor.sections[{k}].outer_diameter_m",
+                    f"value {s.outer_diameter_m!r}: section under the inner film of bearing "
+                    f"{b.name!r} (bearings[{i}], [{a:g}, {z:g}] m) must have the journal diameter "
+                    f"ring.inner_diameter_m - 2 x inner_film.clearance_m = {d_j!r} m "
+                    f"(relative tolerance {JOURNAL_DIAMETER_RTOL:g})",
+                )
+
+    # ---- access -------------------------------------------------------------------------
+
+    def bearing(self, name: str) -> BearingConfig:
+        for b in self.bearings:
+            if b.name == name:
+                return b
+        raise KeyError(f"no bearing named {name!r}; bearings are {[b.name for b in self.bearings]}")
+
+    def film(self, bearing: str, which: str) -> FilmConfig:
+        """The ``"inner"`` (fed by the ring's holes) or ``"outer"`` film of a bearing."""
+        return self.bearing(bearing).film(which)
+
+    def film_viscosity_Pas(self, bearing: str, which: str) -> float:
+        """The effective viscosity of a film (overrides, else oil model at the film temperature)."""
+        f = self.film(bearing, which)
+        return self.oil.inner_viscosity(f) if which == "inner" else self.oil.outer_viscosity(f)
+
+    def film_temperature_C(self, bearing: str, which: str) -> float:
+        f = self.film(bearing, which)
+        if f.temperature_C is not None:
+            return f.temperature_C
+        return self.oil.inner_film_temperature_C if which == "inner" else self.oil.outer_film_temperature_C
+
+    # ---- I/O ------------------------------------------------------------------------------
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Turbocharger":
+        if not isinstance(d, Mapping):
+            raise ConfigError("", f"expected a table, got {d!r}")
+        d = dict(d)
+        rotor = d.pop("rotor", None)
+        if rotor is None:
+            raise ConfigError("rotor", "required key is missing")
+        with _at("rotor"):
+            if not isinstance(rotor, Mapping):
+                raise ConfigError("", f"expected a table, got {rotor!r}")
+            kind = rotor.get("type", "fe")
+            _choice("type", kind, tuple(_ROTOR_TYPES))
+            rotor_cfg = _ROTOR_TYPES[kind].from_dict(rotor)
+        # build everything else through the generic path, then attach the rotor
+        d["rotor"] = None
+        flds = {f.name for f in dataclasses.fields(cls)}
+        unknown = [k for k in d if k not in flds]
+        if unknown:
+            raise ConfigError(str(unknown[0]), f"unknown key; allowed keys here are {sorted(flds)}")
+        kwargs = {"rotor": rotor_cfg}
+        for key in ("name", "description"):
+            if key in d:
+                kwargs[key] = _coerce(key, "str", d[key])
+        if "name" not in kwargs:
+            raise ConfigError("name", "required key is missing")
+        for key, sub in cls._nested.items():
+            if key not in d:
+                raise ConfigError(key, "required key is missing")
+            with _at(key):
+                kwargs[key] = sub.from_dict(d[key])
+        if "bearings" not in d or not isinstance(d["bearings"], (list, tuple)):
+            raise ConfigError("bearings", "required array of tables [[bearings]] is missing")
+        items = []
+        for i, item in enumerate(d["bearings"]):
+            with _at(f"bearings[{i}]"):
+                items.append(BearingConfig.from_dict(item))
+        kwargs["bearings"] = tuple(items)
+        return cls(**kwargs)
+
+    def to_dict(self) -> dict:
+        out = super().to_dict()
+        # put the scalars first, as in the presets
+        return {k: out[k] for k in ("name", "description", "rotor", "bearings", "oil", "operation") if k in out}
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Turbocharger":
+        with open(path, "rb") as fh:
+            try:
+                data = tomllib.load(fh)
+            except tomllib.TOMLDecodeError as err:
+                raise ConfigError("", f"{path}: invalid TOML: {err}") from None
+        return cls.from_dict(data)
+
+    def to_toml(self, path: str | Path) -> None:
+        with open(path, "wb") as fh:
+            tomli_w.dump(self.to_dict(), fh)
+
+    # ---- changing design values ------------------------------------------------------------
+
+    def updated(self, changes: Mapping[str, Any]) -> "Turbocharger":
+        """A copy with values changed by dotted key paths, validated like a loaded file.
+
+        Path segments address tables by key and arrays of tables by index (``bearings.0`` or
+        ``bearings[0]``) or by the element's ``name`` (``bearings.compressor``).  A value of
+        ``None`` removes the key (back to its default).  Example::
+
+            tc.updated({"bearings.compressor.outer_film.clearance_m": 45e-6,
+                        "operation.speed_rpm": 90e3})
+        """
+        d = self.to_dict()
+        for path, value in changes.items():
+            _set_path(d, path, value)
+        return Turbocharger.from_dict(d)
+
+    def with_film(self, bearing: str, which: str, **changes) -> "Turbocharger":
+        """A copy with fields of one film changed, e.g. ``with_film("turbine", "outer", clearance_m=45e-6)``."""
+        _choice("which", which, ("inner", "outer"))
+        return self.updated({f"bearings.{bearing}.{which}_film.{k}": v for k, v in changes.items()})
+
+    def with_bearing(self, bearing: str, **changes) -> "Turbocharger":
+        """A copy with fields of one bearing changed (``position_m``, or ``ring`` as a dict ...)."""
+        return self.updated({f"bearings.{bearing}.{k}": v for k, v in changes.items()})
+
+
+def _split_path(path: str) -> list[str]:
+    if not isinstance(path, str) or not path:
+        raise ConfigError(str(path), "expected a dotted key path such as 'bearings.compressor.outer_film.clearance_m'")
+    return [p for p in re.split(r"\.|\[|\]", path) if p != ""]
+
+
+def _set_path(d: dict, path: str, value) -> None:
+    parts = _split_path(path)
+    node: Any = d
+    for depth, part in enumerate(parts[:-1]):
+        here = ".".join(parts[: depth + 1])
+        if isinstance(node, dict):
+            if part not in node:
+                raise ConfigError(path, f"no table {here!r}; keys here are {sorted(node)}")
+            node = node[part]
+        elif isinstance(node, list):
+            node = node[_list_index(node, part, path, here)]
+        else:
+            raise ConfigError(path, f"{here!r} is a value, not a table")
+    last = parts[-1]
+    if isinstance(node, list):
+        node[_list_index(node, last, path, path)] = value
+    elif isinstance(node, dict):
+        if value is None:
+            node.pop(last, None)
+        else:
+            node[last] = value  # unknown keys are rejected by from_dict with the allowed list
+    else:
+        raise ConfigError(path, f"{'.'.join(parts[:-1])!r} is a value, not a table")
+
+
+def _list_index(lst: list, part: str, path: str, here: str) -> int:
+    if part.isdigit():
+        i = int(part)
+        if i >= len(lst):
+            raise ConfigError(path, f"index {i} out of range [0, {len(lst) - 1}] at {here!r}")
+        return i
+    names = [item.get("name") if isinstance(item, dict) else None for item in lst]
+    if part in names:
+        return names.index(part)
+    raise ConfigError(path, f"no element named {part!r} at {here!r}; names are {names}")
+
+
+# --------------------------------------------------------------------------------------------
+# presets
+
+
+def preset_names() -> list[str]:
+    """Names of the presets shipped in ``frbcas/presets``."""
+    files = resources.files("frbcas").joinpath("presets").iterdir()
+    return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
+
+
+def load_preset(name: str) -> Turbocharger:
+    """Load a shipped preset (``"table1"``, ``"jeffcott"``) from the package data."""
+    names = preset_names()
+    if name not in names:
+        raise ValueError(f"name = {name!r}: unknown preset; available presets are {names}")
+    res = resources.files("frbcas").joinpath("presets", f"{name}.toml")
+    with res.open("rb") as fh:
+        data = tomllib.load(fh)
+    return Turbocharger.from_dict(data)
