@@ -1,0 +1,512 @@
+"""One oil film: geometry, CasADi functions built once, steady solves and outputs.
+
+This is the one film model of the package: a plain bearing's film, the inner film of a floating
+ring bearing (surfaces journal and ring bore, wedge speed (Omega_j + Omega_r)/2, paper eq. (6)/(17))
+and its outer film (ring and housing, Omega_r/2, eq. (7)/(18)) are all a :class:`FilmModel` with
+different inputs.  Sign conventions:
+
+* (x, y) is the displacement of the centre of the inner surface relative to the outer one, in the
+  fixed frame; h = c - x cos(theta) - y sin(theta) (eqs. (10)-(11)); theta from +X toward +Y.
+* Speeds are positive from +X toward +Y.
+* The force (Fx, Fy) is the film's force on the inner surface; the outer surface gets -(Fx, Fy).
+* Torques T_a, T_b (about +Z) are the film's torques on the inner and outer surface: Couette shear
+  plus the pressure-gradient shear.  The friction power loss is the power the surfaces deliver to
+  the film, -(T_a Omega_a + T_b Omega_b) >= 0.
+* Flows (m^3/s): ``flow_supply`` enters at the feed nodes, ``flow_side0``/``flow_side1`` leave
+  through the sides z = 0 and z = L, ``flow_cavity`` is the volume the Swift-Stieber model takes in
+  at cavitated nodes (its known lack of mass conservation; 0 for the other models).  The discrete
+  balance flow_supply = flow_side0 + flow_side1 - flow_cavity holds to round-off.
+
+Shear in the cavitated region: ``shear="full"`` (default) takes the Couette shear of the full 360
+degree film, as the classic design charts (Raimondi & Boyd) and most rotordynamic codes do;
+``shear="pressurized"`` drops it where the film is cavitated.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from . import scaling
+from .cavitation import CavitationModel, get_model
+from .grid import Feed, FilmGrid, NoFeed
+from .reynolds import IDX, INPUTS, N_INPUTS, discretise
+
+#: Names of the rows of the output vector of :attr:`FilmModel.f_outputs` (SI units).
+OUTPUTS = (
+    "force_x",        # N, on the inner surface, fixed frame
+    "force_y",        # N
+    "torque_a",       # N m, on the inner surface
+    "torque_b",       # N m, on the outer surface
+    "power",          # W, friction power loss
+    "flow_supply",    # m^3/s
+    "flow_side0",     # m^3/s
+    "flow_side1",     # m^3/s
+    "flow_cavity",    # m^3/s
+    "hmin",           # m
+    "eccentricity",   # -
+    "pmax",           # Pa
+    "theta_pmax",     # rad, fixed frame, in [0, 2 pi)
+    "pmean",          # Pa, mean of the acting pressure over the film area
+    "cavitation_fraction",  # -, share of the film area at the cavitation pressure
+)
+OUT = {n: k for k, n in enumerate(OUTPUTS)}
+
+
+class FilmBreakdown(RuntimeError):
+    """The film thickness reached zero (or the eccentricity left [0, 1))."""
+
+
+class FilmSolveError(RuntimeError):
+    """A steady film or load solve failed to converge."""
+
+
+@dataclass(frozen=True)
+class FilmGeometry:
+    """Geometry of one film (SI).
+
+    ``radius_m`` is the radius that the Reynolds equation uses (eqs. (6)-(7): the journal radius for
+    an inner film, the ring's outer radius for an outer film).
+    """
+
+    radius_m: float
+    length_m: float
+    clearance_m: float
+    feed: Feed = field(default_factory=NoFeed)
+
+    def __post_init__(self):
+        for name in ("radius_m", "length_m", "clearance_m"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ValueError(f"film {name} must be a finite number > 0, got {v!r}")
+        if self.clearance_m >= 0.05 * self.radius_m:
+            raise ValueError(
+                f"film clearance_m={self.clearance_m!r} must be < 0.05 x radius_m={self.radius_m!r} "
+                "(thin-film theory)")
+
+
+def default_grid(l_over_d: float) -> tuple[int, int]:
+    """Default (n_theta, n_z) from the grid-convergence study of ``scripts/grid_study.py``.
+
+    48 x 12 nodes keep load and attitude within about 1% of the Richardson-extrapolated values for
+    0.25 <= L/D <= 1 and eps <= 0.8 with Reynolds cavitation; longer films get more axial nodes.
+    """
+    n_z = 12 if l_over_d <= 1.0 else int(np.ceil(12 * l_over_d))
+    return 48, n_z
+
+
+class FilmModel:
+    """Finite-difference film: CasADi Functions built once per (grid, cavitation, shear).
+
+    Parameters
+    ----------
+    geometry:
+        :class:`FilmGeometry` (nominal; the functions take geometry as inputs, so the same model
+        serves a parameter study or an optimisation over lengths and clearances).
+    grid:
+        ``(n_theta, n_z)`` or a :class:`FilmGrid`; default :func:`default_grid`.
+    cavitation:
+        ``"reynolds"`` (Swift-Stieber) or ``"gumbel"`` (half-Sommerfeld), or a
+        :class:`~frbcas.cavitation.CavitationModel`.
+    shear:
+        ``"full"`` or ``"pressurized"`` (see the module docstring).
+    symmetric:
+        Half-domain choice passed to :class:`FilmGrid` (``None``: automatic).
+    omega_ref:
+        Reference speed of the pressure scale (rad/s), :mod:`frbcas.scaling`.
+    """
+
+    def __init__(self, geometry: FilmGeometry, grid: tuple[int, int] | FilmGrid | None = None, *,
+                 cavitation: str | CavitationModel = "reynolds", shear: str = "full",
+                 symmetric: bool | None = None, omega_ref: float = scaling.DEFAULT_OMEGA_REF):
+        if not isinstance(geometry, FilmGeometry):
+            raise TypeError("geometry must be a FilmGeometry")
+        if shear not in ("full", "pressurized"):
+            raise ValueError(f"shear must be 'full' or 'pressurized', got {shear!r}")
+        if not omega_ref > 0:
+            raise ValueError(f"omega_ref must be > 0 rad/s, got {omega_ref!r}")
+        self.geometry = geometry
+        if grid is None:
+            grid = default_grid(geometry.length_m / (2 * geometry.radius_m))
+        if not isinstance(grid, FilmGrid):
+            try:
+                n_theta, n_z = grid
+            except (TypeError, ValueError):
+                raise ValueError(f"grid must be (n_theta, n_z) or a FilmGrid, got {grid!r}") from None
+            grid = FilmGrid(n_theta, n_z, geometry.feed, geometry.radius_m, geometry.length_m, symmetric)
+        self.grid = grid
+        self.cavitation = get_model(cavitation)
+        self.shear = shear
+        self.omega_ref = float(omega_ref)
+        fns = _build_functions(grid, self.cavitation.name, getattr(self.cavitation, "smoothing", None),
+                               shear, self.omega_ref)
+        self.__dict__.update(fns)
+
+    # ---------------------------------------------------------------- inputs
+    def inputs(self, **kw) -> np.ndarray:
+        """Pack keyword inputs (names of :data:`frbcas.reynolds.INPUTS`) into the vector ``u``.
+
+        Geometry defaults to :attr:`geometry`; speeds, velocities, frame and pressures to 0.
+        """
+        u = np.zeros(N_INPUTS)
+        u[IDX["radius"]] = self.geometry.radius_m
+        u[IDX["length"]] = self.geometry.length_m
+        u[IDX["clearance"]] = self.geometry.clearance_m
+        u[IDX["mu"]] = np.nan
+        for k, v in kw.items():
+            if k not in IDX:
+                raise ValueError(f"unknown film input {k!r}; allowed: {', '.join(INPUTS)}")
+            u[IDX[k]] = float(v)
+        _check_inputs(u)
+        return u
+
+    # ---------------------------------------------------------------- solves
+    def solve(self, u: np.ndarray | None = None, *, exact: bool = True, guess=None, **kw) -> "FilmSolution":
+        """Steady film for given kinematics (``u`` vector or keyword inputs).
+
+        ``exact=True`` solves Swift-Stieber complementarity exactly (semismooth Newton on
+        min(P - P_cav, W) = 0, i.e. a primal-dual active-set method); ``exact=False`` solves the
+        smoothed Fischer-Burmeister system used inside DAEs and NLPs.  Gumbel needs one linear solve.
+        """
+        u = self.inputs(**kw) if u is None else np.asarray(u, float)
+        if u.shape != (N_INPUTS,):
+            raise ValueError(f"u must have {N_INPUTS} entries ({', '.join(INPUTS)})")
+        _check_inputs(u)
+        P, mask = self._solve(u, exact=exact, guess=guess)
+        return FilmSolution(self, u, P, exact=exact, mask=mask)
+
+    def solve_pressure(self, u, *, exact=True, guess=None) -> np.ndarray:
+        """Free-node pressures (dimensionless, by p_ref) for the input vector ``u``."""
+        return self._solve(u, exact=exact, guess=guess)[0]
+
+    def _solve(self, u, *, exact=True, guess=None, max_iter: int = 100):
+        """Return (P, mask): pressures and the set of nodes where the Reynolds balance holds."""
+        nf = self.grid.n_free
+        if self.cavitation.linear:
+            return self.f_pressure_linear.call([ca.DM(u)])[0].full().ravel(), np.ones(nf)
+        if not exact:
+            return self._solve_smooth(u, guess), None
+        P_cav = u[IDX["p_cav"]] / scaling.pressure_scale(u[IDX["mu"]], self.omega_ref, u[IDX["radius"]],
+                                                          u[IDX["clearance"]])
+        # primal-dual active-set (semismooth Newton on min(P - P_cav, W) = 0); starts from the
+        # linear solution, or from the set of a previous solution; finite for M-matrices.
+        mask = np.ones(nf) if guess is None else (np.asarray(guess) - P_cav > 0).astype(float)
+        u_dm = ca.DM(u)  # convert once: numpy -> DM conversion costs more than the solve
+        f = self.f_masked_solve
+        for it in range(max_iter):
+            P_dm, W_dm = f.call([u_dm, ca.DM(mask)])
+            P, W = P_dm.full().ravel(), W_dm.full().ravel()
+            new = np.where(mask > 0, P - P_cav > 0, W <= 0).astype(float)
+            if np.array_equal(new, mask):
+                scale = max(1.0, float(np.max(np.abs(P))))
+                viol = max(float(np.max(P_cav - P, initial=0.0)),
+                           float(np.max(-W[mask == 0], initial=0.0)),
+                           float(np.max(np.abs(W[mask > 0]), initial=0.0)))
+                if viol > 1e-8 * scale:
+                    raise FilmSolveError(f"Swift-Stieber active-set solve stalled with complementarity "
+                                         f"violation {viol:.3g} ({self.grid.describe()})")
+                return P, mask
+            mask = new
+        raise FilmSolveError(f"Swift-Stieber active-set solve did not converge in {max_iter} iterations "
+                             f"({self.grid.describe()}, x={u[0]:.4g} m, y={u[1]:.4g} m)")
+
+    def _solve_smooth(self, u, guess=None):
+        if "rf_smooth" not in self.__dict__:
+            opts = {"abstol": 1e-11, "abstolStep": 1e-14, "max_iter": 80, "linear_solver": "csparse",
+                    "error_on_fail": True}
+            self.rf_smooth = ca.rootfinder("film_rf_smooth", "newton", self.f_res_smooth, opts)
+        if guess is None:
+            guess = np.maximum(self._solve(u, exact=True)[0], 0.0)
+        try:
+            P = np.asarray(self.rf_smooth(guess, u)).ravel()
+        except RuntimeError as err:
+            raise FilmSolveError(f"smoothed Reynolds solve did not converge ({self.grid.describe()}): {err}") from err
+        return P
+
+    def solve_load(self, load_x: float, load_y: float, *, exact: bool = True, tol: float = 1e-9,
+                   max_iter: int = 60, **kw) -> "FilmSolution":
+        """Inverse problem: the journal position at which the film carries the external load.
+
+        Finds (x, y) with F_film(x, y) + (load_x, load_y) = 0 by a damped Newton iteration on the
+        position; the Jacobian dF/d(x, y) is exact (CasADi, through the pressure solve by the
+        implicit-function theorem).  Returns the :class:`FilmSolution` there; its ``eccentricity``
+        and ``attitude_deg`` (angle between load line and line of centres) answer the inverse problem.
+        """
+        W = np.array([load_x, load_y], float)
+        if not np.all(np.isfinite(W)) or np.hypot(*W) == 0:
+            raise ValueError("load must be a finite, non-zero vector (N)")
+        u = self.inputs(**kw)
+        c = u[IDX["clearance"]]
+        # start 0.3 c along the load, turned 45 degrees with the rotation
+        ang = np.arctan2(W[1], W[0]) + np.sign(u[IDX["omega_a"]] + u[IDX["omega_b"]] - 2 * u[IDX["omega_frame"]] or 1) * np.pi / 4
+        xy = 0.3 * c * np.array([np.cos(ang), np.sin(ang)])
+        scale = np.hypot(*W)
+        P = None
+        for it in range(max_iter):
+            u[0], u[1] = xy
+            P, mask = self._solve(u, exact=exact, guess=P)
+            F, J = self.force_and_jacobian(u, P, mask)
+            r = F + W
+            if np.linalg.norm(r) <= tol * scale:
+                return FilmSolution(self, u.copy(), P, exact=exact, mask=mask)
+            try:
+                step = -np.linalg.solve(J, r)
+            except np.linalg.LinAlgError:
+                raise FilmSolveError("load solve: singular film stiffness") from None
+            lam = 1.0
+            while True:
+                new = xy + lam * step
+                if np.hypot(*new) < c * (1 - 1e-4):
+                    u2 = u.copy()
+                    u2[0], u2[1] = new
+                    try:
+                        P2 = self.solve_pressure(u2, exact=exact, guess=P)
+                        F2 = self.force(u2, P2, smooth=not exact)
+                        if np.linalg.norm(F2 + W) < (1 - 1e-4 * lam) * np.linalg.norm(r) or lam < 1e-3:
+                            break
+                    except FilmSolveError:
+                        pass
+                lam *= 0.5
+                if lam < 1e-6:
+                    raise FilmSolveError(
+                        f"load solve: no position inside the clearance carries the load {W} N "
+                        f"(eccentricity reached {np.hypot(*xy) / c:.4f}); the film breaks down")
+            xy = new
+        raise FilmSolveError(f"load solve did not converge in {max_iter} iterations (residual {np.linalg.norm(r):.3g} N)")
+
+    def force(self, u, P, smooth=False) -> np.ndarray:
+        out = np.asarray((self.f_outputs_smooth if smooth else self.f_outputs)(P, u)).ravel()
+        return out[[OUT["force_x"], OUT["force_y"]]]
+
+    def force_and_jacobian(self, u, P, mask=None):
+        """Film force and its exact Jacobian with respect to (x, y) at converged pressures.
+
+        With a cavitated-set ``mask`` (exact solves) the derivative is that of the pressure solve on
+        that set; with ``mask=None`` (smoothed solves) it is the implicit-function derivative of the
+        smoothed residual.
+        """
+        if mask is not None:
+            F, J = self.f_force_jac_masked(u, mask)
+            return np.asarray(F).ravel(), np.asarray(J)
+        if "f_force_jac_smooth" not in self.__dict__:
+            Ps = ca.SX.sym("P", self.grid.n_free)
+            us = ca.SX.sym("u", N_INPUTS)
+            R = self.f_res_smooth(Ps, us)
+            F = self.f_outputs_smooth(Ps, us)[0:2]
+            self.f_force_jac_smooth = ca.Function("film_force_jac_smooth", [Ps, us], [
+                F, ca.jacobian(R, Ps), ca.jacobian(R, us[0:2]), ca.jacobian(F, Ps), ca.jacobian(F, us[0:2])])
+        F, dRdP, dRdx, dFdP, dFdx = (np.asarray(v) if not isinstance(v, ca.DM) else v
+                                     for v in self.f_force_jac_smooth(P, u))
+        import scipy.sparse as sp
+        import scipy.sparse.linalg as spla
+        A = sp.csc_matrix(dRdP)
+        J = np.asarray(dFdx.full()) - np.asarray(dFdP.full()) @ spla.spsolve(A, np.asarray(dRdx.full()))
+        return np.asarray(F.full()).ravel(), J
+
+    def describe(self) -> str:
+        return f"FilmModel({self.grid.describe()}, cavitation={self.cavitation.name!r}, shear={self.shear!r})"
+
+
+def _check_inputs(u):
+    names = INPUTS
+    if not np.all(np.isfinite(u)):
+        bad = [names[k] for k in np.nonzero(~np.isfinite(u))[0]]
+        raise ValueError(f"film inputs must be finite; not set or not finite: {', '.join(bad)}"
+                         + (" (mu: dynamic viscosity in Pa s, > 0)" if "mu" in bad else ""))
+    for n in ("mu", "radius", "length", "clearance"):
+        if not u[IDX[n]] > 0:
+            raise ValueError(f"film input {n} must be > 0, got {u[IDX[n]]!r}")
+    ecc = np.hypot(u[0], u[1]) / u[IDX["clearance"]]
+    if not ecc < 1.0:
+        raise ValueError(f"eccentricity ratio must be in [0, 1), got {ecc!r} (x={u[0]!r} m, y={u[1]!r} m, "
+                         f"clearance={u[IDX['clearance']]!r} m)")
+
+
+@functools.lru_cache(maxsize=64)
+def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega_ref: float) -> dict:
+    """Build every CasADi Function of a film once (cached per grid and model)."""
+    cav = get_model(cav_name) if smoothing is None else type(get_model(cav_name))(smoothing)
+    d = discretise(grid, omega_ref)
+    u = d.u
+    nf = grid.n_free
+    P = ca.SX.sym("P", nf)
+    W = d.A @ P - d.b
+    level = ca.sqrt(ca.sumsqr(P) / nf) + ca.fabs(d.P_feed) + 1e-12
+    R_smooth = cav.residual(P, W, d.P_cav, level)
+    R_exact = cav.residual_exact(P, W, d.P_cav)
+
+    fns = {}
+    fns["f_assemble"] = ca.Function("film_assemble", [u], [d.A, d.b], ["u"], ["A", "b"])
+    fns["f_res_smooth"] = ca.Function("film_residual", [P, u], [R_smooth], ["P", "u"], ["R"])
+    fns["f_res_exact"] = ca.Function("film_residual_exact", [P, u], [R_exact], ["P", "u"], ["R"])
+
+    # outputs (exact effective pressure for steady solves; smooth variant for DAEs/NLPs)
+    def outputs(smooth: bool):
+        P_all = d.full_pressure(P)
+        P_eff = cav.effective_pressure(P_all, d.P_cav, level, smooth=smooth)
+        if not smooth and not cav.linear:
+            P_eff = ca.fmax(P_all, d.P_cav)
+        nt, nr = grid.n_theta, grid.n_rows
+        th = np.tile(grid.theta, nr)
+        w_all = ca.DM(np.repeat(grid.wz, nt)) * d.dzeta * grid.dtheta  # dimensionless CV areas
+        sym = grid.sym_factor
+        R, L, c, mu = u[IDX["radius"]], u[IDX["length"]], u[IDX["clearance"]], u[IDX["mu"]]
+        om_a, om_b = u[IDX["omega_a"]], u[IDX["omega_b"]]
+        p_ref = d.p_ref
+        Fxg = -p_ref * R**2 * sym * ca.dot(P_eff * w_all, ca.DM(np.cos(th)))
+        Fyg = -p_ref * R**2 * sym * ca.dot(P_eff * w_all, ca.DM(np.sin(th)))
+        Fx = d.cos_phi * Fxg - d.sin_phi * Fyg
+        Fy = d.sin_phi * Fxg + d.cos_phi * Fyg
+        # shear torques
+        T_ref = scaling.torque_scale(mu, omega_ref, R, c)
+        dP_t = d._Dt @ P_eff
+        grad = ca.dot(d._Ft @ d.H_face, dP_t * d._wt_faces) * d.dzeta  # sum H_f dP w dzeta
+        H_all = ca.repmat(d.H_node, nr, 1)
+        if shear == "full":
+            filled = 1.0
+        else:
+            filled = ca.if_else(P_all - d.P_cav > 1e-9 * level, 1.0, 0.0)
+        couette = ca.sum1(filled * w_all / H_all) * (om_b - om_a) / omega_ref
+        T_a = T_ref * sym * (-3.0 * grad + couette)
+        T_b = T_ref * sym * (-3.0 * grad - couette)
+        power = -(T_a * om_a + T_b * om_b)
+        q_ref = scaling.flow_scale(omega_ref, R, c)
+        N = d.nodal_balance(P_all)
+        q_feed = q_ref * sym * ca.dot(ca.DM(d.is_feed), N)
+        q_cav = q_ref * sym * ca.dot(ca.DM(d.is_free), N)
+        q0, q1 = d.side_leakage(P_all)
+        q0, q1 = q_ref * q0, q_ref * q1
+        ecc2 = u[0] ** 2 + u[1] ** 2
+        hmin = c - ca.sqrt(ecc2)
+        ecc = ca.sqrt(ecc2) / c
+        pmax_d = ca.mmax(P_eff)
+        at_max = ca.if_else(P_eff >= pmax_d - 1e-12 * ca.fabs(pmax_d), 1.0, 0.0)
+        thf = ca.DM(th)
+        cx = ca.dot(at_max, ca.cos(thf))
+        sx = ca.dot(at_max, ca.sin(thf))
+        th_max = ca.atan2(d.sin_phi * cx + d.cos_phi * sx, d.cos_phi * cx - d.sin_phi * sx)
+        th_max = ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
+        area = 2 * np.pi * L / R
+        pmean = p_ref * sym * ca.dot(P_eff, w_all) / area
+        is_cav = ca.if_else(P_all - d.P_cav <= 1e-9 * level, 1.0, 0.0) * (1 - ca.DM(d.is_feed) - ca.DM(d.is_ambient))
+        cav_frac = sym * ca.dot(is_cav, w_all) / area
+        return ca.vertcat(Fx, Fy, T_a, T_b, power, q_feed, q0, q1, q_cav, hmin, ecc, p_ref * pmax_d, th_max,
+                          pmean, cav_frac), P_all, P_eff
+
+    out_exact, P_all_e, P_eff_e = outputs(smooth=False)
+    out_smooth, _, P_eff_s = outputs(smooth=True)
+    fns["f_outputs"] = ca.Function("film_outputs", [P, u], [out_exact], ["P", "u"], ["out"])
+    fns["f_outputs_smooth"] = ca.Function("film_outputs_smooth", [P, u], [out_smooth], ["P", "u"], ["out"])
+    fns["f_field"] = ca.Function("film_field", [P, u], [d.p_ref * P_all_e, d.p_ref * P_eff_e, d.H_node * u[IDX["clearance"]]],
+                                 ["P", "u"], ["p_all", "p_eff", "h"])
+    q_ref = scaling.flow_scale(omega_ref, u[IDX["radius"]], u[IDX["clearance"]])
+    fns["f_theta_flux"] = ca.Function("film_theta_flux", [P, u], [q_ref * grid.sym_factor * d.theta_flux(d.full_pressure(P))],
+                                      ["P", "u"], ["q_theta"])
+
+    # Pressure on a given cavitated set by one sparse LDL^T solve.  mask_k = 1 on nodes where the
+    # Reynolds balance holds, 0 on cavitated nodes (P = P_cav there).  Rows and columns of the
+    # cavitated nodes are replaced by the identity, so the matrix keeps the sparsity and symmetry of
+    # A for every set.  All ones gives the linear (Gumbel) pressure.  The primal-dual active-set
+    # iteration of FilmModel.solve_pressure calls this; its derivatives at a fixed set are the exact
+    # implicit-function derivatives of the Swift-Stieber solution (away from set changes).
+    m = ca.SX.sym("mask", nf)
+    Ai, Aj = d.A.sparsity().get_triplet()
+    Ai, Aj = np.asarray(Ai), np.asarray(Aj)
+    A_nz = d.A.nonzeros()
+    mm = [None] * len(A_nz)
+    for k, (r, cc) in enumerate(zip(Ai, Aj)):
+        e = A_nz[k] * m[int(r)] * m[int(cc)]
+        if r == cc:
+            e = e + (1 - m[int(r)])
+        mm[k] = e
+    A_m = ca.SX(d.A.sparsity(), ca.vertcat(*mm))
+    Pc_vec = d.P_cav * (1 - m)
+    b_m = m * (d.b - d.A @ Pc_vec) + Pc_vec
+    fns["f_assemble_masked"] = ca.Function("film_assemble_masked", [u, m], [A_m, b_m], ["u", "mask"], ["A", "b"])
+    uM = ca.MX.sym("u", N_INPUTS)
+    mM = ca.MX.sym("mask", nf)
+    A_M, b_M = fns["f_assemble_masked"](uM, mM)
+    P_M = ca.solve(A_M, b_M, "ldl")
+    W_M = fns["f_assemble"](uM)
+    W_M = W_M[0] @ P_M - W_M[1]
+    fns["f_masked_solve"] = ca.Function("film_masked_solve", [uM, mM], [P_M, W_M], ["u", "mask"], ["P", "W"])
+    ones = ca.DM.ones(nf)
+    P_lin = fns["f_masked_solve"](uM, ones)[0]
+    fns["f_pressure_linear"] = ca.Function("film_pressure_linear", [uM], [P_lin], ["u"], ["P"])
+    # exact force and its Jacobian wrt (x, y) on a fixed cavitated set
+    xyM = ca.MX.sym("xy", 2)
+    restM = ca.MX.sym("rest", N_INPUTS - 2)
+    u_xy = ca.vertcat(xyM, restM)
+    P_xy = fns["f_masked_solve"](u_xy, mM)[0]
+    F_xy = fns["f_outputs"](P_xy, u_xy)[0:2]
+    inner = ca.Function("film_force_jac_inner", [xyM, restM, mM], [F_xy, ca.jacobian(F_xy, xyM)])
+    Fo, Jo = inner(uM[0:2], uM[2:], mM)
+    fns["f_force_jac_masked"] = ca.Function("film_force_jac", [uM, mM], [Fo, Jo], ["u", "mask"], ["F", "J"])
+    fns["disc"] = d
+    return fns
+
+
+class FilmSolution:
+    """Steady film solution with named outputs (SI)."""
+
+    def __init__(self, model: FilmModel, u: np.ndarray, P: np.ndarray, exact: bool = True, mask=None):
+        self.model = model
+        self.mask = mask
+        self.u = np.asarray(u, float)
+        self.P = np.asarray(P, float)
+        f = model.f_outputs if exact else model.f_outputs_smooth
+        self._out = np.asarray(f(self.P, self.u)).ravel()
+
+    def __getattr__(self, name):
+        if name in OUT:
+            return float(self._out[OUT[name]])
+        raise AttributeError(name)
+
+    @property
+    def outputs(self) -> dict:
+        return {n: float(v) for n, v in zip(OUTPUTS, self._out)}
+
+    @property
+    def force(self) -> np.ndarray:
+        return self._out[[OUT["force_x"], OUT["force_y"]]].copy()
+
+    @property
+    def load(self) -> float:
+        return float(np.hypot(*self.force))
+
+    @property
+    def attitude_deg(self) -> float:
+        """Angle from the load line (-force) to the line of centres (x, y), degrees, in the
+        direction of rotation for a positive wedge speed."""
+        lx, ly = -self.force
+        a = np.degrees(np.arctan2(self.u[1], self.u[0]) - np.arctan2(ly, lx))
+        return float((a + 180.0) % 360.0 - 180.0)
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """Acting pressure on the whole film, shape (n_theta, n_z), Pa."""
+        _, p_eff, _ = self.model.f_field(self.P, self.u)
+        g = self.model.grid
+        return g.full_field(np.asarray(p_eff).reshape(g.n_rows, g.n_theta).T)
+
+    @property
+    def pressure_raw(self) -> np.ndarray:
+        """Solved nodal pressure before the cavitation condition of the integrals (Pa)."""
+        p_all, _, _ = self.model.f_field(self.P, self.u)
+        g = self.model.grid
+        return g.full_field(np.asarray(p_all).reshape(g.n_rows, g.n_theta).T)
+
+    def circumferential_flow(self, theta: float) -> float:
+        """Circumferential volume flow (m^3/s) through the film at angle ``theta`` (fixed frame),
+        interpolated periodically between the cell faces."""
+        g = self.model.grid
+        q = np.asarray(self.model.f_theta_flux(self.P, self.u)).ravel().reshape(g.n_theta, g.n_rows).sum(axis=1)
+        th_faces = g.theta + 0.5 * g.dtheta + self.u[IDX["phi"]]
+        t = (theta - th_faces[0]) % (2 * np.pi) / g.dtheta
+        k = int(np.floor(t))
+        s = t - k
+        return float((1 - s) * q[k % g.n_theta] + s * q[(k + 1) % g.n_theta])
