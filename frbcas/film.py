@@ -307,6 +307,36 @@ class FilmModel:
         J = np.asarray(dFdx.full()) - np.asarray(dFdP.full()) @ spla.spsolve(A, np.asarray(dRdx.full()))
         return np.asarray(F.full()).ravel(), J
 
+    # ---------------------------------------------------------------- symbolic interface
+    def symbolic_outputs(self, u):
+        """SX outputs (:data:`OUTPUTS`) of the film for symbolic inputs ``u`` with the pressures
+        eliminated: the interface every film offers to the coupled DAE.
+
+        The linear (Gumbel) pressure is written out as a symbolic banded LDL^T solve
+        (:func:`frbcas.reynolds.banded_ldl_solve`), so the result is a pure SX graph that CasADi
+        differentiates exactly and can compile to C; integrals use the smoothed positive part.
+        Swift-Stieber films cannot be eliminated by one linear solve: use :meth:`symbolic_residual`
+        with the pressures as algebraic unknowns.
+        """
+        if not self.cavitation.linear:
+            raise ValueError("symbolic_outputs eliminates pressures by one linear solve: it needs "
+                             "cavitation='gumbel'; with 'reynolds' keep the pressures as unknowns")
+        return self.f_outputs_eliminated(u)
+
+    @property
+    def f_outputs_eliminated(self):
+        if "_f_elim" not in self.__dict__:
+            from .reynolds import banded_ldl_solve
+            d = self.disc
+            P = banded_ldl_solve(d.A, d.b)
+            out = self.f_outputs_smooth(P, d.u)
+            self._f_elim = ca.Function("film_outputs_eliminated", [d.u], [out], ["u"], ["out"])
+        return self._f_elim
+
+    def symbolic_residual(self, P, u):
+        """Smoothed cavitation residual R(P, u) = 0 for pressures kept as unknowns (DAE/NLP)."""
+        return self.f_res_smooth(P, u)
+
     def describe(self) -> str:
         return f"FilmModel({self.grid.describe()}, cavitation={self.cavitation.name!r}, shear={self.shear!r})"
 
