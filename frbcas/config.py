@@ -286,7 +286,7 @@ class DampingConfig(_Node):
             _check("alpha_1s", self.alpha_1s, 0.0, None, True)
             _check("beta_s", self.beta_s, 0.0, None, True)
             if self.damping_ratio is not None:
-                raise ConfigError("damping_ratio", "applies to type = 'modal' only; remove it or set type = 'modal'")
+                raise ConfigError("damping_ratio", f"value {self.damping_ratio!r}: applies to type = 'modal' only; allowed only with type = 'modal'")
         else:
             _check("damping_ratio", self.damping_ratio, 0.0, 1.0, True, False)
             for key in ("alpha_1s", "beta_s"):
@@ -379,8 +379,8 @@ class FERotorConfig(_Node):
         if abs(expected - self.length_m) > tol:
             raise ConfigError(
                 f"sections[{len(self.sections) - 1}].end_m",
-                f"value {expected!r}: the last section must end at length_m = {self.length_m!r} "
-                f"(tolerance {tol:g} m)",
+                f"value {expected!r}: the last section must end at length_m; allowed value "
+                f"{self.length_m!r} (tolerance {tol:g} m)",
             )
         for i, d in enumerate(self.discs):
             _check(f"discs[{i}].position_m", d.position_m, 0.0, self.length_m, True, True,
@@ -765,8 +765,8 @@ class Turbocharger(_Node):
                 raise ConfigError(
                     f"rotor.sections[{k}].outer_diameter_m",
                     f"value {s.outer_diameter_m!r}: section under the inner film of bearing "
-                    f"{b.name!r} (bearings[{i}], [{a:g}, {z:g}] m) must have the journal diameter "
-                    f"ring.inner_diameter_m - 2 x inner_film.clearance_m = {d_j!r} m "
+                    f"{b.name!r} (bearings[{i}], [{a:g}, {z:g}] m) must have the journal diameter; "
+                    f"allowed value ring.inner_diameter_m - 2 x inner_film.clearance_m = {d_j!r} m "
                     f"(relative tolerance {JOURNAL_DIAMETER_RTOL:g})",
                 )
 

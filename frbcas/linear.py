@@ -7,11 +7,16 @@ DOFs can also be fixed (removed), e.g. for pinned supports.
 Eigenproblem: with state ``x = (q, q')`` the equation ``M q'' + (C + Omega G) q' + K q = 0`` gives
 ``x' = A x``; an eigenvalue ``lambda = sigma + i omega`` (omega > 0 kept) has damped natural
 frequency ``omega / 2 pi`` and damping ratio ``-sigma / |lambda|``.  Without damping and spin
-the symmetric problem ``K phi = omega^2 M phi`` is solved instead (real mode shapes).
+the symmetric problem ``K phi = omega^2 M phi`` is solved instead (real mode shapes); that path
+returns the rigid-body modes at zero frequency, while the state-space path (damping or spin)
+drops zero roots (``|lambda| < ZERO_ROOT_RTOL max|lambda|``) and overdamped real roots.  At zero
+speed the planar pairs are degenerate and their whirl sense is arbitrary.
 
 Whirl sense of a mode: at a reference node with complex amplitudes (x, y) the orbit is
 ``(Re x e^{i omega t}, Re y e^{i omega t})``; it turns from +X toward +Y (forward, +1) when
-``Im(conj(x) y) < 0`` (e.g. x = 1, y = -i gives (cos, sin)) and backward (-1) when it is positive; ``0`` means a straight-line orbit
+``Im(conj(x) y) < 0`` (e.g. x = 1, y = -i gives (cos, sin)) and backward (-1) when it is positive
+(for FE rotors the tilt orbit ``(thetaY, -thetaX)`` times the rotor length is added, so that
+nodes of pure tilt are classified too; the reference node is the one of largest such orbit); ``0`` means a straight-line orbit
 (e.g. planar modes of the non-rotating rotor) within a relative tolerance.
 """
 
@@ -29,6 +34,8 @@ __all__ = ["Modes", "supported_matrices", "modes", "free_free_modes", "campbell"
 FORWARD, BACKWARD, PLANAR = 1, -1, 0
 #: orbits with |Im(conj x y)| below this fraction of |x|^2 + |y|^2 count as planar (straight line)
 PLANAR_TOL = 1e-6
+#: state-space roots smaller than this fraction of the largest root are rigid-body zeros
+ZERO_ROOT_RTOL = 1e-7
 
 
 @dataclass
@@ -62,12 +69,20 @@ def _whirl(rotor: RotorModel, shape: np.ndarray, reference_node: int | None):
     dpn = rotor.dofs_per_node
     x = shape[0::dpn]
     y = shape[1::dpn]
-    node = int(np.argmax(np.abs(x) ** 2 + np.abs(y) ** 2)) if reference_node is None else reference_node
-    h = np.imag(np.conj(x[node]) * y[node])
-    scale = abs(x[node]) ** 2 + abs(y[node]) ** 2
-    if scale == 0.0 or abs(h) <= PLANAR_TOL * scale:
+    h = np.imag(np.conj(x) * y)
+    amp = np.abs(x) ** 2 + np.abs(y) ** 2
+    if dpn == 4:
+        # the tilt of the axis, (thetaY, -thetaX), whirls in the same sense; scaled by a length
+        # so that nodes of pure tilt (e.g. a disc at a node of a conical mode) are classified
+        span = float(np.ptp(rotor.node_z)) if len(rotor.node_z) > 1 else 0.0
+        ell2 = (span if span > 0 else 1.0) ** 2
+        tx, ty = shape[3::dpn], -shape[2::dpn]
+        h = h + ell2 * np.imag(np.conj(tx) * ty)
+        amp = amp + ell2 * (np.abs(tx) ** 2 + np.abs(ty) ** 2)
+    node = int(np.argmax(amp)) if reference_node is None else reference_node
+    if amp[node] == 0.0 or abs(h[node]) <= PLANAR_TOL * amp[node]:
         return PLANAR, node
-    return (FORWARD if h < 0 else BACKWARD), node
+    return (FORWARD if h[node] < 0 else BACKWARD), node
 
 
 def modes(rotor: RotorModel, speed_rad_s: float = 0.0, support_stiffness_Npm: float = 0.0,
@@ -98,9 +113,11 @@ def modes(rotor: RotorModel, speed_rad_s: float = 0.0, support_stiffness_Npm: fl
         A[nf:, :nf] = -np.linalg.solve(M, K)
         A[nf:, nf:] = -np.linalg.solve(M, D)
         lam_all, X = scipy.linalg.eig(A)
-        # one of each conjugate pair; real (overdamped or rigid-body) roots are dropped
+        # one of each conjugate pair; real (overdamped) roots and rigid-body zeros are dropped.
+        # Zero roots of the (defective) rigid-body blocks scatter by ~sqrt(eps) |A|, so roots
+        # below ZERO_ROOT_RTOL x the largest root count as zero.
         scale = max(np.max(np.abs(lam_all)), 1.0)
-        keep = lam_all.imag > 1e-9 * scale
+        keep = (lam_all.imag > 1e-9 * scale) & (np.abs(lam_all) > ZERO_ROOT_RTOL * scale)
         lam = lam_all[keep]
         vecs = X[:nf, keep]
     # sorted by undamped natural frequency |lambda|: heavily damped high modes (Rayleigh beta K)
