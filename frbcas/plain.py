@@ -1,0 +1,208 @@
+"""Plain journal bearing characteristics (Raimondi & Boyd variables) from the finite-difference film.
+
+A full 360 degree plain bearing with no feed and ambient sides is one :class:`~frbcas.film.FilmModel`
+with the journal turning at speed omega (N = omega / 2 pi rev/s) and the bush fixed.  The journal
+sits at eccentricity ratio eps along +X; the film force then fixes the load W = |F| and the
+classic dimensionless design variables
+
+* Sommerfeld number      S = (R/c)^2 mu N / P,  P = W / (2 R L)
+* attitude angle         phi, from the load line to the line of centres (degrees)
+* friction variable      (R/c) f,  f = F_friction / W,  F_friction = -T_journal / R
+* flow variable          Q / (R c N L), Q the circumferential flow entering the film at the
+  position of maximum film thickness
+* side-flow ratio        Q_s / Q, Q_s the leakage through both sides
+* pressure ratio         P / p_max
+
+Every one of them is independent of the (arbitrary) R, c, mu and N used to evaluate it; the
+keyword arguments ``radius_m``, ``clearance_m``, ``viscosity_pa_s`` and ``speed_rev_s`` exist only
+so that this can be checked.
+
+Closed forms used to validate the film model live here too: the long (Sommerfeld/Guembel) bearing,
+the short (Ocvirk/Guembel) bearing and Petroff's friction law.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .film import FilmGeometry, FilmModel, default_grid
+
+__all__ = [
+    "PlainBearingCharacteristics",
+    "plain_bearing_characteristics",
+    "long_bearing_gumbel",
+    "short_bearing_ocvirk",
+    "sommerfeld_pressure",
+    "petroff_friction_variable",
+]
+
+
+@dataclass(frozen=True)
+class PlainBearingCharacteristics:
+    """Raimondi & Boyd variables of a plain bearing (arrays over the eccentricities asked for)."""
+
+    l_over_d: float
+    eccentricity: np.ndarray
+    sommerfeld: np.ndarray
+    attitude_deg: np.ndarray
+    friction_variable: np.ndarray
+    flow_variable: np.ndarray
+    side_flow_ratio: np.ndarray
+    pressure_ratio: np.ndarray
+    grid: tuple[int, int]
+    cavitation: str
+    friction_convention: str
+
+    @property
+    def min_film_variable(self) -> np.ndarray:
+        """h_min / c = 1 - eps."""
+        return 1.0 - self.eccentricity
+
+    def as_rows(self) -> list[dict]:
+        """One dict per eccentricity (for CSV output)."""
+        keys = ("eccentricity", "sommerfeld", "attitude_deg", "friction_variable", "flow_variable",
+                "side_flow_ratio", "pressure_ratio")
+        arrs = [np.atleast_1d(getattr(self, k)) for k in keys]
+        return [{k: float(a[i]) for k, a in zip(keys, arrs)} for i in range(arrs[0].size)]
+
+
+def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None = None, n_z: int | None = None,
+                                  cavitation: str = "reynolds", friction_convention: str = "full",
+                                  radius_m: float = 0.025, clearance_m: float = 25e-6,
+                                  viscosity_pa_s: float = 0.02, speed_rev_s: float = 50.0,
+                                  ) -> PlainBearingCharacteristics:
+    """Raimondi & Boyd design variables of a full plain bearing from the FD film model.
+
+    Parameters
+    ----------
+    l_over_d:
+        Length over diameter, > 0 (at most 20).
+    eccentricity:
+        Eccentricity ratio(s) in (0, 1); scalar or array (one film model serves all of them).
+        eps = 0 carries no load (S infinite) and is rejected.
+    n_theta, n_z:
+        Grid (circumferential nodes, axial nodes over the full length).  Default
+        :func:`frbcas.film.default_grid`: 48 x 12 for L/D <= 1, chosen by ``scripts/grid_study.py``.
+        With Reynolds cavitation its error against the Richardson-extrapolated values is below
+        about 1% in S, 0.5 degree in attitude and 0.5% in (R/c) f for 1/4 <= L/D <= 1 and
+        eps <= 0.8 (see ``results/grid_study.csv``); at eps = 0.9 it grows to about 2% in S.
+    cavitation:
+        ``"reynolds"`` (Swift-Stieber, as Raimondi & Boyd) or ``"gumbel"`` (half-Sommerfeld).
+    friction_convention:
+        ``"full"``: Couette shear of the whole 360 degree film (the classic charts);
+        ``"pressurized"``: shear only where the film is not cavitated.
+    radius_m, clearance_m, viscosity_pa_s, speed_rev_s:
+        Dimensional values used for the evaluation; the results do not depend on them.
+
+    Returns
+    -------
+    PlainBearingCharacteristics
+        Arrays of the same shape as ``np.atleast_1d(eccentricity)``.
+    """
+    ld = float(l_over_d)
+    if not (np.isfinite(ld) and 0 < ld <= 20):
+        raise ValueError(f"l_over_d must be in (0, 20], got {l_over_d!r}")
+    eps = np.atleast_1d(np.asarray(eccentricity, float))
+    if eps.ndim != 1 or not np.all(np.isfinite(eps)) or np.any(eps <= 0) or np.any(eps >= 1):
+        raise ValueError(f"eccentricity must be in (0, 1) (eps = 0 carries no load), got {eccentricity!r}")
+    if friction_convention not in ("full", "pressurized"):
+        raise ValueError(f"friction_convention must be 'full' or 'pressurized', got {friction_convention!r}")
+    for name, v in (("radius_m", radius_m), ("clearance_m", clearance_m), ("viscosity_pa_s", viscosity_pa_s),
+                    ("speed_rev_s", speed_rev_s)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+    nt_d, nz_d = default_grid(ld)
+    nt = nt_d if n_theta is None else n_theta
+    nz = nz_d if n_z is None else n_z
+    R, c = float(radius_m), float(clearance_m)
+    L = 2 * R * ld
+    geom = FilmGeometry(R, L, c)
+    fm = FilmModel(geom, (nt, nz), cavitation=cavitation, shear=friction_convention)
+    omega = 2 * np.pi * speed_rev_s
+    N = float(speed_rev_s)
+    mu = float(viscosity_pa_s)
+    out = {k: np.empty(eps.size) for k in ("S", "phi", "f", "q", "qs", "pr")}
+    for k, e in enumerate(eps):
+        s = fm.solve(x=e * c, y=0.0, omega_a=omega, mu=mu)
+        W = s.load
+        P = W / (2 * R * L)
+        out["S"][k] = (R / c) ** 2 * mu * N / P
+        out["phi"][k] = s.attitude_deg
+        out["f"][k] = (R / c) * (-s.torque_a / R) / W
+        # maximum film thickness opposite the line of centres (journal displaced along +X)
+        Q = s.circumferential_flow(np.pi)
+        out["q"][k] = Q / (R * c * N * L)
+        out["qs"][k] = (s.flow_side0 + s.flow_side1) / Q
+        out["pr"][k] = P / s.pmax
+    return PlainBearingCharacteristics(
+        l_over_d=ld, eccentricity=eps, sommerfeld=out["S"], attitude_deg=out["phi"],
+        friction_variable=out["f"], flow_variable=out["q"], side_flow_ratio=out["qs"],
+        pressure_ratio=out["pr"], grid=(int(nt), int(nz)), cavitation=fm.cavitation.name,
+        friction_convention=friction_convention)
+
+
+# ---------------------------------------------------------------------------------- closed forms
+def _check_eps(eps):
+    e = np.asarray(eps, float)
+    if not np.all(np.isfinite(e)) or np.any(e <= 0) or np.any(e >= 1):
+        raise ValueError(f"eccentricity must be in (0, 1), got {eps!r}")
+    return e
+
+
+def sommerfeld_pressure(theta, eps):
+    """Full-Sommerfeld long-bearing pressure p / (6 mu omega (R/c)^2).
+
+    ``theta`` is measured from the position of maximum film thickness in the direction of rotation
+    (h = c (1 + eps cos theta)); the journal turns at omega, the bush is fixed.
+    """
+    e = _check_eps(eps)
+    th = np.asarray(theta, float)
+    return e * np.sin(th) * (2 + e * np.cos(th)) / ((2 + e**2) * (1 + e * np.cos(th)) ** 2)
+
+
+def long_bearing_gumbel(eps):
+    """Long (infinitely long) bearing with the Guembel (half-Sommerfeld) condition.
+
+    Returns a dict of arrays: ``w_radial`` and ``w_tangential`` (load per unit length along and
+    perpendicular to the line of centres, in units of 6 mu omega R^3 / c^2, i.e. the integrals of
+    :func:`sommerfeld_pressure` times -cos / sin over its positive half 0 < theta < pi),
+    ``attitude_deg`` and ``sommerfeld`` (S = (R/c)^2 mu N / P, P = w / 2R):
+
+        w_r = 2 eps^2 / ((2 + eps^2)(1 - eps^2)),   w_t = pi eps / ((2 + eps^2) sqrt(1 - eps^2)),
+        tan(phi) = pi sqrt(1 - eps^2) / (2 eps),
+        S = (2 + eps^2)(1 - eps^2) / (6 pi^2 eps sqrt(1 - eps^2 + 4 eps^2 / pi^2)).
+    """
+    e = _check_eps(eps)
+    wr = 2 * e**2 / ((2 + e**2) * (1 - e**2))
+    wt = np.pi * e / ((2 + e**2) * np.sqrt(1 - e**2))
+    w = np.hypot(wr, wt)
+    # S = (R/c)^2 mu (omega / 2 pi) 2 R / (6 mu omega R^3 / c^2 * w) = 1 / (6 pi w)
+    return {"w_radial": wr, "w_tangential": wt, "attitude_deg": np.degrees(np.arctan2(wt, wr)),
+            "sommerfeld": 1.0 / (6 * np.pi * w)}
+
+
+def short_bearing_ocvirk(eps, l_over_d):
+    """Short bearing (Ocvirk) with the Guembel condition.
+
+    Load components along / perpendicular to the line of centres in units of mu omega R L^3 / c^2:
+
+        w_r = eps^2 / (1 - eps^2)^2,   w_t = pi eps / (4 (1 - eps^2)^1.5),
+
+    attitude tan(phi) = pi sqrt(1 - eps^2) / (4 eps) and
+    S (L/D)^2 = (1 - eps^2)^2 / (pi eps sqrt(16 eps^2 + pi^2 (1 - eps^2))).
+    """
+    e = _check_eps(eps)
+    ld = float(l_over_d)
+    if not ld > 0:
+        raise ValueError(f"l_over_d must be > 0, got {l_over_d!r}")
+    wr = e**2 / (1 - e**2) ** 2
+    wt = np.pi * e / (4 * (1 - e**2) ** 1.5)
+    S = (1 - e**2) ** 2 / (np.pi * e * np.sqrt(16 * e**2 + np.pi**2 * (1 - e**2))) / ld**2
+    return {"w_radial": wr, "w_tangential": wt, "attitude_deg": np.degrees(np.arctan2(wt, wr)), "sommerfeld": S}
+
+
+def petroff_friction_variable(sommerfeld):
+    """Petroff's law for a concentric journal: (R/c) f = 2 pi^2 S."""
+    return 2 * np.pi**2 * np.asarray(sommerfeld, float)
