@@ -1,0 +1,221 @@
+"""Time integration of the coupled model: IDAS (SUNDIALS, through ``casadi.integrator``) and the
+paper's Newmark-beta scheme (eqs. (19)-(30)) on the same model functions.
+
+IDAS integrates the model in chunks of ``chunk_revs`` shaft revolutions with one integrator
+object built once (the chunk's start time is a parameter), so that between chunks the run can
+report progress, check for film breakdown (minimum film thickness below ``breakdown_fraction`` of
+the clearance in any film) and keep what it has computed.  A failure stops the run with
+:class:`TransientError` naming the time and the reason; the solution computed up to there is on
+the exception (``err.solution``) and, with ``out_dir``, already written to disk.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+
+import casadi as ca
+import numpy as np
+
+from .solution import TransientSolution
+
+
+class TransientError(RuntimeError):
+    """A transient stopped early (film breakdown or solver failure); ``solution`` holds the part done."""
+
+    def __init__(self, message, solution=None, reason="solver"):
+        super().__init__(message)
+        self.solution = solution
+        self.reason = reason
+
+
+class FilmBreakdownError(TransientError):
+    pass
+
+
+def _progress(total, enabled):
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return None
+    return tqdm(total=total, unit="ms", desc="simulated", bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} ms "
+                "[{elapsed}<{remaining}]")
+
+
+def _idas_function(model, n_out, dtau, rtol, atol, max_steps):
+    key = ("idas", n_out, dtau, rtol, atol, max_steps)
+    cache = model.__dict__.setdefault("_integrators", {})
+    if key in cache:
+        return cache[key]
+    off = ca.SX.sym("tau0")
+    pe = ca.vertcat(model.p_sym, off)
+    tau = ca.SX.sym("tau_rel")
+    rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
+    alg = ca.substitute(model.alg, model.t_sym, tau + off)
+    dae = {"x": model.x_sym, "p": pe, "t": tau, "ode": rhs}
+    if model.n_z:
+        dae["z"] = model.z_sym
+        dae["alg"] = alg
+    grid = [dtau * k for k in range(1, n_out + 1)]
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
+            "print_stats": False, "max_order": 5}
+    F = ca.integrator("frb_idas", "idas", dae, 0.0, grid, opts)
+    cache[key] = F
+    return F
+
+
+def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
+             rtol=1e-5, atol=1e-5, outputs_per_rev=24, chunk_revs=4, breakdown_fraction=0.05,
+             x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
+             newmark_iteration="newton") -> TransientSolution:
+    """Simulate the turbocharger.
+
+    Parameters
+    ----------
+    speed_rpm / runup:
+        Constant speed (default: the configured one) or ``(rpm_start, rpm_end, seconds)``.
+    duration / revolutions:
+        Simulated time (s) or number of shaft revolutions at the reference speed.
+    integrator:
+        ``"idas"`` or ``"newmark"``.
+    rtol, atol:
+        IDAS tolerances on the scaled states (displacements in units of the smallest clearance).
+    breakdown_fraction:
+        Stop when any film's minimum thickness falls below this fraction of its clearance.
+    x0:
+        Scaled initial state; default: the static equilibrium at the start speed (consistent
+        initial conditions), or, at zero speed, centred rings.
+    """
+    from .steady import EquilibriumError, equilibrium, initial_guess
+
+    if not 0 < breakdown_fraction < 1:
+        raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
+    p = model.default_parameters(speed_rpm, runup=runup)
+    omega_ref = model.scales.omega
+    if duration is None:
+        if revolutions is None:
+            raise ValueError("give duration (s) or revolutions")
+        duration = revolutions * 2 * math.pi / omega_ref
+    if not duration > 0:
+        raise ValueError(f"duration must be > 0 s, got {duration!r}")
+    if outputs_per_rev < 4:
+        raise ValueError(f"outputs_per_rev must be >= 4, got {outputs_per_rev!r}")
+    settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
+                    atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
+                    model=model.describe())
+    # consistent initial conditions from the static equilibrium at the start speed
+    if x0 is None:
+        p_eq = p.copy()
+        p_eq[1] = p_eq[0]
+        if p[0] > 0:
+            try:
+                x0 = equilibrium(model, p_eq).x
+            except EquilibriumError:
+                x0 = initial_guess(model, p_eq)
+        else:
+            x0 = initial_guess(model, p_eq)
+    x0 = np.asarray(x0, float)
+    dtau = 2 * math.pi / outputs_per_rev
+    n_total = int(math.ceil(duration * omega_ref / dtau))
+    sol = TransientSolution(model, p, settings)
+    sol.append(np.array([0.0]), x0[None, :])
+    bar = _progress(duration * 1e3, progress)
+    t_wall = _time.perf_counter()
+    try:
+        if integrator == "idas":
+            _run_idas(model, sol, x0, p, n_total, dtau, rtol, atol, chunk_revs * outputs_per_rev, max_steps,
+                      breakdown_fraction, bar, out_dir)
+        elif integrator == "newmark":
+            from .newmark import run_newmark
+            run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
+                        newmark_iteration, out_dir)
+        else:
+            raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+    except TransientError as err:
+        sol.wall_time = _time.perf_counter() - t_wall
+        sol.status = err.reason
+        sol.message = str(err)
+        if out_dir is not None:
+            sol.save(out_dir)
+        err.solution = sol
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    sol.wall_time = _time.perf_counter() - t_wall
+    sol.status = "ok"
+    if out_dir is not None:
+        sol.save(out_dir)
+    return sol
+
+
+def _check_breakdown(model, sol, y_rows, t_rows, fraction):
+    """Raise FilmBreakdownError at the first output row where a film is too thin."""
+    names = model.output_names
+    for b in model.bearings:
+        for tag, film in (("inner", b.inner), ("outer", b.outer)):
+            k = names.index(f"{b.name}_hmin_{tag}_m")
+            limit = fraction * film.geometry.clearance_m
+            bad = np.nonzero(y_rows[:, k] < limit)[0]
+            if bad.size:
+                i = bad[0]
+                raise FilmBreakdownError(
+                    f"film breakdown at t = {t_rows[i] * 1e3:.4f} ms: {b.name} {tag} film minimum "
+                    f"thickness {y_rows[i, k] * 1e6:.3f} um < {fraction:g} x clearance "
+                    f"({limit * 1e6:.3f} um); results saved up to this time", reason="film_breakdown")
+
+
+def _run_idas(model, sol, x0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir):
+    omega_ref = model.scales.omega
+    F = _idas_function(model, chunk, dtau, rtol, atol, max_steps)
+    x = x0.copy()
+    z = np.zeros(model.n_z)
+    done = 0
+    while done < n_total:
+        tau0 = done * dtau
+        try:
+            res = F(x0=x, z0=z, p=np.r_[p, tau0])
+        except RuntimeError as err:
+            raise TransientError(f"IDAS failed between t = {tau0 / omega_ref * 1e3:.4f} ms and "
+                                 f"{(tau0 + chunk * dtau) / omega_ref * 1e3:.4f} ms: {str(err).splitlines()[-1]}; "
+                                 "results saved up to the last completed chunk", reason="solver_failure") from err
+        xf = np.asarray(res["xf"])
+        if model.n_z:
+            z = np.asarray(res["zf"])[:, -1]
+        if not np.all(np.isfinite(xf)):
+            raise TransientError(f"IDAS returned non-finite states after t = {tau0 / omega_ref * 1e3:.4f} ms",
+                                 reason="solver_failure")
+        n_keep = min(chunk, n_total - done)
+        taus = tau0 + dtau * np.arange(1, n_keep + 1)
+        X = xf[:, :n_keep].T
+        t_rows = taus / omega_ref
+        Y = sol.evaluate_outputs(X, t_rows)
+        try:
+            _check_breakdown(model, sol, Y, t_rows, fraction)
+        except FilmBreakdownError:
+            # keep the rows before the breakdown
+            names = model.output_names
+            good = np.ones(len(t_rows), bool)
+            for b in model.bearings:
+                for tag, film in (("inner", b.inner), ("outer", b.outer)):
+                    kk = names.index(f"{b.name}_hmin_{tag}_m")
+                    good &= Y[:, kk] >= fraction * film.geometry.clearance_m
+            first_bad = int(np.argmin(good)) if not good.all() else len(good)
+            sol.append(t_rows[:first_bad], X[:first_bad], Y[:first_bad])
+            raise
+        sol.append(t_rows, X, Y)
+        sol.n_steps += chunk  # outputs; IDAS internal steps are in stats below
+        try:
+            st = F.stats()
+            sol.solver_steps += int(st.get("nsteps", 0))
+            sol.rhs_evals += int(st.get("nfevals", 0))
+        except Exception:  # pragma: no cover
+            pass
+        x = xf[:, n_keep - 1].copy()
+        done += n_keep
+        if bar is not None:
+            bar.update(n_keep * dtau / omega_ref * 1e3)
+        if out_dir is not None and done % (chunk * 25) == 0:
+            sol.save(out_dir)

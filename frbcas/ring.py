@@ -1,0 +1,155 @@
+"""Floating ring bearing: the ring as a body between an inner and an outer film.
+
+The ring translates (X_r, Y_r) and spins (Omega_r) (paper eq. (2)).  Its inner film lies between
+journal and ring bore, with the relative kinematics of eqs. (14)-(15) and wedge speed
+(Omega_j + Omega_r)/2 (eqs. (6), (17)); its outer film between ring and housing, wedge speed
+Omega_r / 2 (eqs. (7), (18)).  Both are the one film model of :mod:`frbcas.film` (or the
+short-bearing film of :mod:`frbcas.short`).  The film torques drive the spin:
+
+    I_r dOmega_r/dt = T_ring(inner film) + T_ring(outer film).
+
+Oil path: the housing feed (groove or holes) holds the supply pressure p_s on the outer film; the
+ring's radial holes (at the housing feed, rotating with the ring) feed the inner film.  Oil in the
+spinning holes flows inward against the centrifugal pressure rise, so the inner feed pressure is
+
+    p_feed,inner = p_s - rho Omega_r^2 (R_o^2 - R_b^2) / 2,
+
+about 3.5 bar at 110,000 rpm and a ring speed ratio of 0.3 -- more than the 3 bar supply.  The feed
+can then not be below the cavitation pressure: p_feed,inner = max(., p_cav), taken smoothly
+(``smooth_pos`` with a 0.5 kPa width), so a starved feed is physics (the hole nodes sit at the
+cavitation pressure and no oil enters) and never a crash.  Hole losses are neglected.
+
+The inner film's grid turns with the ring (frame angle phi_r, speed Omega_r) so that the holes
+stay at their nodes; the ring angle phi_r is a state of the DAE.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .cavitation import smooth_pos
+from .config import BearingConfig, OilConfig
+from .film import FilmGeometry, FilmModel
+from .grid import feed_from_spec
+
+#: width (Pa) of the smooth max() that keeps the inner feed pressure at or above p_cav
+FEED_SMOOTHING_PA = 500.0
+
+
+def film_geometry(bearing: BearingConfig, which: str) -> FilmGeometry:
+    """Film geometry of the inner (journal radius, eq. (6)) or outer (ring outer radius, eq. (7)) film."""
+    f = bearing.film(which)
+    if which == "inner":
+        radius = 0.5 * bearing.journal_diameter_m
+    else:
+        radius = 0.5 * bearing.ring.outer_diameter_m
+    feed = feed_from_spec(f.feed, width_m=f.feed_width_m, angles_deg=f.feed_angles_deg,
+                          diameter_m=f.feed_hole_diameter_m, position=f.feed_axial_position)
+    return FilmGeometry(radius, f.length_m, f.clearance_m, feed)
+
+
+def centrifugal_pressure_drop(rho, omega_ring, r_outer, r_bore):
+    """rho Omega_r^2 (R_o^2 - R_b^2) / 2: pressure lost by oil flowing inward through the holes."""
+    return 0.5 * rho * omega_ring**2 * (r_outer**2 - r_bore**2)
+
+
+def inner_feed_pressure(p_supply, p_cav, rho, omega_ring, r_outer, r_bore, smooth=True):
+    """Feed pressure of the inner film, never below the cavitation pressure (smooth or exact)."""
+    p = p_supply - centrifugal_pressure_drop(rho, omega_ring, r_outer, r_bore)
+    if smooth:
+        return p_cav + smooth_pos(p - p_cav, FEED_SMOOTHING_PA)
+    return np.maximum(p, p_cav)
+
+
+@dataclass
+class FloatingRingBearing:
+    """One FRB: its configuration, its two film models and the ring's inertia."""
+
+    config: BearingConfig
+    oil: OilConfig
+    inner: FilmModel
+    outer: FilmModel
+
+    @classmethod
+    def build(cls, bearing: BearingConfig, oil: OilConfig, *, grid=None, film: str = "fd",
+              cavitation: str = "gumbel", inner_grid=None, outer_grid=None):
+        """Build the two films.  ``film`` is ``"fd"`` (finite differences) or ``"short"``."""
+        gi = film_geometry(bearing, "inner")
+        go = film_geometry(bearing, "outer")
+        if film == "fd":
+            inner = FilmModel(gi, inner_grid or grid, cavitation=cavitation)
+            outer = FilmModel(go, outer_grid or grid, cavitation=cavitation)
+        elif film == "short":
+            from .short import ShortBearingFilm
+            inner = ShortBearingFilm(gi)
+            outer = ShortBearingFilm(go)
+        else:
+            raise ValueError(f"film must be 'fd' or 'short', got {film!r}")
+        return cls(bearing, oil, inner, outer)
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    @property
+    def ring_mass(self) -> float:
+        return self.config.ring_mass_kg
+
+    @property
+    def ring_inertia(self) -> float:
+        return self.config.ring_polar_inertia_kgm2
+
+    @property
+    def mu_inner(self) -> float:
+        return self.oil.inner_viscosity(self.config.inner_film)
+
+    @property
+    def mu_outer(self) -> float:
+        return self.oil.outer_viscosity(self.config.outer_film)
+
+    @property
+    def rho_feed(self) -> float:
+        """Oil density in the ring holes (at the supply temperature)."""
+        return float(self.oil.density_kgm3(self.oil.supply_temperature_C))
+
+    @property
+    def r_outer(self) -> float:
+        return 0.5 * self.config.ring.outer_diameter_m
+
+    @property
+    def r_bore(self) -> float:
+        return 0.5 * self.config.ring.inner_diameter_m
+
+    def film_inputs(self, journal, ring, omega_j, omega_r, phi_r, p_supply, mu_i=None, mu_o=None,
+                    smooth=True):
+        """Input vectors (u) of the inner and outer film.
+
+        ``journal`` and ``ring`` are (X, Y, Xdot, Ydot) in the fixed frame (SX or floats).
+        """
+        Xj, Yj, Vxj, Vyj = journal
+        Xr, Yr, Vxr, Vyr = ring
+        mu_i = self.mu_inner if mu_i is None else mu_i
+        mu_o = self.mu_outer if mu_o is None else mu_o
+        p_cav = self.oil.cavitation_pressure_Pa
+        p_in = inner_feed_pressure(p_supply, p_cav, self.rho_feed, omega_r, self.r_outer, self.r_bore, smooth)
+        holes = self.config.ring.feed_holes > 0
+        gi, go = self.inner.geometry, self.outer.geometry
+        u_in = [Xj - Xr, Yj - Yr, Vxj - Vxr, Vyj - Vyr,          # eqs. (14)-(15)
+                omega_j, omega_r,                                 # wedge (Omega_j + Omega_r)/2, eq. (6)
+                phi_r if holes else 0.0, omega_r if holes else 0.0,
+                mu_i, p_in, p_cav, gi.radius_m, gi.length_m, gi.clearance_m]
+        u_out = [Xr, Yr, Vxr, Vyr, omega_r, 0.0, 0.0, 0.0,       # wedge Omega_r / 2, eq. (7)
+                 mu_o, p_supply, p_cav, go.radius_m, go.length_m, go.clearance_m]
+        if isinstance(Xj, (ca.SX, ca.MX)) or isinstance(Xr, (ca.SX, ca.MX)) or isinstance(omega_r, (ca.SX, ca.MX)):
+            return ca.vertcat(*u_in), ca.vertcat(*u_out)
+        return np.array(u_in, float), np.array(u_out, float)
+
+    def concentric_speed_ratio(self) -> float:
+        """Ring speed ratio of the unloaded concentric ring from the Petroff torque balance,
+        1 / (1 + (mu_o/mu_i)(L_o/L_i)(R_o/R_i)^3 (C_i/C_o))."""
+        gi, go = self.inner.geometry, self.outer.geometry
+        return 1.0 / (1.0 + (self.mu_outer / self.mu_inner) * (go.length_m / gi.length_m)
+                      * (go.radius_m / gi.radius_m) ** 3 * (gi.clearance_m / go.clearance_m))

@@ -1,0 +1,163 @@
+"""Solution object of a transient: named outputs, final-cycle statistics, spectra, files."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+
+import numpy as np
+
+#: columns of timeseries.csv per bearing B (the issue's contract)
+BEARING_COLUMNS = ("journal_x_m", "journal_y_m", "ring_x_m", "ring_y_m", "ring_speed_ratio", "eps_inner",
+                   "eps_outer", "hmin_inner_m", "hmin_outer_m", "power_inner_W", "power_outer_W")
+
+
+class TransientSolution:
+    """Time history of a transient with named outputs (SI).
+
+    ``t`` (s), ``x`` (scaled states, one row per output time) and ``y`` (outputs named by
+    ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output.
+    """
+
+    def __init__(self, model, p, settings):
+        self.model = model
+        self.p = np.asarray(p, float)
+        self.settings = dict(settings)
+        self.t = np.zeros(0)
+        self.x = np.zeros((0, model.n_x))
+        self.y = np.zeros((0, len(model.output_names)))
+        self.status = "running"
+        self.message = ""
+        self.wall_time = 0.0
+        self.n_steps = 0
+        self.solver_steps = 0
+        self.rhs_evals = 0
+        fo = model.f_out
+        self._fmap = {}
+        self._fo = fo
+
+    # ------------------------------------------------------------------ building
+    def evaluate_outputs(self, X, t):
+        """Outputs at scaled states X (rows) and times t (s), evaluated by one mapped Function."""
+        n = X.shape[0]
+        if n == 0:
+            return np.zeros((0, len(self.model.output_names)))
+        f = self._fmap.get(n)
+        if f is None:
+            f = self._fo.map(n)
+            self._fmap[n] = f
+        z = np.zeros((self.model.n_z, n))
+        Y = np.asarray(f(X.T, z, np.asarray(t) * self.model.scales.omega, np.tile(self.p[:, None], (1, n))))
+        return Y.T
+
+    def append(self, t, X, Y=None):
+        t = np.atleast_1d(t)
+        if Y is None:
+            Y = self.evaluate_outputs(X, t)
+        self.t = np.r_[self.t, t]
+        self.x = np.vstack([self.x, X])
+        self.y = np.vstack([self.y, Y])
+
+    # ------------------------------------------------------------------ access
+    def __getitem__(self, name):
+        try:
+            return self.y[:, self.model.output_names.index(name)]
+        except ValueError:
+            raise KeyError(f"no output {name!r}; outputs: {', '.join(self.model.output_names)}") from None
+
+    @property
+    def output_names(self):
+        return list(self.model.output_names)
+
+    @property
+    def revolutions(self) -> float:
+        return float(self.t[-1] * self.model.scales.omega / (2 * math.pi)) if self.t.size else 0.0
+
+    def final(self, fraction=0.5):
+        """Index mask of the final ``fraction`` of the run (the 'final cycles')."""
+        return self.t >= self.t[0] + (1 - fraction) * (self.t[-1] - self.t[0])
+
+    def spectrum(self, name, fraction=0.5):
+        """Amplitude spectrum (Hann window) of an output over the final ``fraction``.
+
+        Returns (frequency Hz, amplitude in the output's unit)."""
+        m = self.final(fraction)
+        s = self[name][m]
+        s = s - s.mean()
+        t = self.t[m]
+        dt = np.mean(np.diff(t))
+        w = np.hanning(s.size)
+        A = np.abs(np.fft.rfft(s * w)) * 2 / w.sum()
+        f = np.fft.rfftfreq(s.size, dt)
+        return f, A
+
+    def dominant_frequencies(self, name, n=3, fraction=0.5, min_rel=0.05):
+        """Largest spectral peaks as (frequency Hz, multiple of shaft speed, amplitude)."""
+        f, A = self.spectrum(name, fraction)
+        if f.size < 3:
+            return []
+        pk = [i for i in range(1, len(A) - 1) if A[i] >= A[i - 1] and A[i] >= A[i + 1]]
+        pk.sort(key=lambda i: -A[i])
+        if not pk:
+            return []
+        amax = A[pk[0]]
+        shaft_hz = np.mean(self["speed_rpm"][self.final(fraction)]) / 60.0
+        out = []
+        for i in pk:
+            if A[i] < min_rel * amax or len(out) >= n:
+                break
+            # parabolic interpolation of the peak
+            a, b, c = A[i - 1], A[i], A[i + 1]
+            d = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+            fi = f[i] + d * (f[1] - f[0])
+            out.append((float(fi), float(fi / shaft_hz) if shaft_hz > 0 else float("nan"), float(b)))
+        return out
+
+    def summary(self) -> dict:
+        m = self.final(0.5)
+        d = {"settings": self.settings, "status": self.status, "message": self.message,
+             "wall_time_s": self.wall_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
+             "revolutions": self.revolutions,
+             "revs_per_wall_s": self.revolutions / self.wall_time if self.wall_time > 0 else None,
+             "output_points": int(self.t.size), "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals,
+             "bearings": {}}
+        if not m.any():
+            return d
+        for b in self.model.bearing_names:
+            e = {}
+            for part in ("journal", "ring"):
+                x, y = self[f"{b}_{part}_x_m"][m], self[f"{b}_{part}_y_m"][m]
+                e[f"{part}_orbit_amplitude_x_m"] = float(0.5 * (x.max() - x.min()))
+                e[f"{part}_orbit_amplitude_y_m"] = float(0.5 * (y.max() - y.min()))
+                e[f"{part}_mean_x_m"], e[f"{part}_mean_y_m"] = float(x.mean()), float(y.mean())
+            e["ring_speed_ratio_mean"] = float(self[f"{b}_ring_speed_ratio"][m].mean())
+            for tag in ("inner", "outer"):
+                e[f"eps_{tag}_max"] = float(self[f"{b}_eps_{tag}"][m].max())
+                e[f"hmin_{tag}_min_m"] = float(self[f"{b}_hmin_{tag}_m"][m].min())
+                e[f"power_{tag}_mean_W"] = float(self[f"{b}_power_{tag}_W"][m].mean())
+            e["dominant_frequencies"] = [
+                {"hz": f, "shaft_multiple": r, "amplitude_m": a}
+                for f, r, a in self.dominant_frequencies(f"{b}_journal_x_m")]
+            d["bearings"][b] = e
+        return d
+
+    # ------------------------------------------------------------------ files
+    def timeseries_columns(self):
+        cols = ["t_s", "speed_rpm"]
+        for b in self.model.bearing_names:
+            cols += [f"{b}_{c}" for c in BEARING_COLUMNS]
+        return cols
+
+    def save(self, out_dir):
+        """Write ``timeseries.csv`` and ``summary.json`` into ``out_dir``."""
+        os.makedirs(out_dir, exist_ok=True)
+        cols = self.timeseries_columns()
+        with open(os.path.join(out_dir, "timeseries.csv"), "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            data = np.column_stack([self.t] + [self[c] for c in cols[1:]])
+            w.writerows([[f"{v:.9g}" for v in row] for row in data])
+        with open(os.path.join(out_dir, "summary.json"), "w") as fh:
+            json.dump(self.summary(), fh, indent=2, default=str)

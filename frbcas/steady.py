@@ -1,0 +1,195 @@
+"""Static equilibrium of the coupled model and its linearisation.
+
+The equilibrium solves the model's equations of motion with all velocities and accelerations zero
+and the ring spins at their torque balance (dOmega_r/dt = 0): unknowns are the rotor coordinates,
+the ring positions and the ring spins.  The ring angles (feed-hole positions) are frozen at
+``phi`` (quasi-static: the holes pass a point of the film N_holes Omega_r times a second).  A damped
+Newton iteration with CasADi's exact Jacobian keeps every film inside its clearance.
+
+The linearisation at the equilibrium takes CasADi's exact Jacobian of the scaled right-hand side
+with respect to the mechanical states (pressures eliminated), without the ring angles; its
+eigenvalues give whirl frequencies (as multiples of the shaft speed) and damping ratios.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .film import FilmSolveError
+
+
+class EquilibriumError(RuntimeError):
+    """The static equilibrium could not be found (the films cannot carry the load)."""
+
+
+@dataclass
+class Equilibrium:
+    model: object
+    x: np.ndarray           # scaled state at equilibrium (velocities zero)
+    p: np.ndarray
+    iterations: int
+    residual: float
+
+    @property
+    def outputs(self) -> dict:
+        y = np.asarray(self.model.f_out(self.x, [], 0.0, self.p)).ravel()
+        return dict(zip(self.model.output_names, map(float, y)))
+
+
+def _unknown_index(model):
+    nq = model.n_q
+    idx = list(range(nq))
+    for k in range(model.n_bearings):
+        s = 2 * nq + 6 * k
+        idx += [s, s + 1, s + 4]
+    return np.array(idx)
+
+
+def _residual_index(model):
+    nq = model.n_q
+    idx = list(range(nq, 2 * nq))      # accelerations
+    for k in range(model.n_bearings):
+        s = 2 * nq + 6 * k
+        idx += [s + 2, s + 3, s + 4]   # ring accelerations and spin rate
+    return np.array(idx)
+
+
+def _functions(model):
+    if getattr(model, "_steady_fns", None) is None:
+        ui, ri = _unknown_index(model), _residual_index(model)
+        w = ca.SX.sym("w", ui.size)
+        xfix = ca.SX.sym("xfix", model.n_x)
+        p = model.p_sym
+        x = ca.SX(xfix)
+        for k, i in enumerate(ui):
+            x[int(i)] = w[k]
+        rhs = ca.substitute(model.rhs, model.x_sym, x)
+        rhs = ca.substitute(rhs, model.t_sym, ca.SX(0.0))
+        r = rhs[ri.tolist()]
+        model._steady_fns = ca.Function("steady", [w, xfix, p], [r, ca.jacobian(r, w)])
+    return model._steady_fns
+
+
+def initial_guess(model, p) -> np.ndarray:
+    """Rings centred and spinning at the concentric torque balance, rotor undeflected."""
+    x = np.zeros(model.n_x)
+    wj = p[0]
+    for k, b in enumerate(model.bearings):
+        x[2 * model.n_q + 6 * k + 4] = b.concentric_speed_ratio() * wj / model.scales.omega
+    return x
+
+
+def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> Equilibrium:
+    """Static equilibrium at constant speed ``p`` (default: the configured operating point)."""
+    p = model.default_parameters() if p is None else np.asarray(p, float)
+    if model.n_z:
+        raise ValueError("equilibrium() works on the eliminated formulation (formulation='eliminated')")
+    f = _functions(model)
+    x = initial_guess(model, p) if x0 is None else np.array(x0, float)
+    nq = model.n_q
+    x[nq:2 * nq] = 0.0
+    for k in range(model.n_bearings):
+        s = 2 * nq + 6 * k
+        x[s + 2] = x[s + 3] = 0.0
+        x[s + 5] = phi
+    ui = _unknown_index(model)
+    w = x[ui].copy()
+    # residual scale: accelerations of 1 g in scaled units
+    sc = model.scales
+    rscale = np.ones(ui.size)
+    rscale[:] = 9.81 / (sc.velocity * sc.omega)
+    for k in range(model.n_bearings):
+        rscale[nq + 3 * k + 2] = 1e3 / (sc.omega ** 2)   # 1e3 rad/s^2
+    res_norm = np.inf
+    for it in range(max_iter):
+        r, J = f(w, x, p)
+        r = np.asarray(r).ravel() / rscale
+        J = np.asarray(J) / rscale[:, None]
+        if not np.all(np.isfinite(r)):
+            raise EquilibriumError("equilibrium: non-finite residual (a film left its clearance)")
+        res_norm = np.linalg.norm(r, np.inf)
+        if res_norm < tol:
+            x[ui] = w
+            return Equilibrium(model, x, p, it, res_norm)
+        try:
+            step = -np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            raise EquilibriumError("equilibrium: singular Jacobian") from None
+        lam = 1.0
+        while lam > 1e-6:
+            w_new = w + lam * step
+            x_try = x.copy()
+            x_try[ui] = w_new
+            if _inside(model, x_try, margin=0.02):
+                r_new = np.asarray(f(w_new, x, p)[0]).ravel() / rscale
+                if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new, np.inf) < (1 - 1e-4 * lam) * res_norm:
+                    break
+            lam *= 0.5
+        else:
+            raise EquilibriumError(f"equilibrium: line search failed at residual {res_norm:.3g} "
+                                   "(the films may not carry the load at this speed)")
+        w = w_new
+    raise EquilibriumError(f"equilibrium did not converge in {max_iter} iterations (residual {res_norm:.3g})")
+
+
+def _inside(model, x, margin=0.0) -> bool:
+    """True when every film's eccentricity ratio is below 1 - margin."""
+    nq = model.n_q
+    pos = model.journal_positions(x)
+    L = model.scales.length
+    for k, b in enumerate(model.bearings):
+        s = 2 * nq + 6 * k
+        Xr, Yr = x[s] * L, x[s + 1] * L
+        Xj, Yj = pos[b.name]
+        ei = np.hypot(Xj - Xr, Yj - Yr) / b.inner.geometry.clearance_m
+        eo = np.hypot(Xr, Yr) / b.outer.geometry.clearance_m
+        if not (ei < 1 - margin and eo < 1 - margin):
+            return False
+    return True
+
+
+@dataclass
+class Linearisation:
+    eigenvalues: np.ndarray      # rad/s
+    shaft_speed: float           # rad/s
+
+    @property
+    def whirl_ratio(self) -> np.ndarray:
+        """Whirl frequency as a multiple of the shaft speed (imaginary part / Omega)."""
+        return np.abs(self.eigenvalues.imag) / self.shaft_speed
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        return -self.eigenvalues.real / np.maximum(np.abs(self.eigenvalues), 1e-300)
+
+    @property
+    def max_real(self) -> float:
+        """Largest real part (1/s): > 0 means the equilibrium is unstable."""
+        return float(np.max(self.eigenvalues.real))
+
+    def least_stable(self):
+        k = int(np.argmax(self.eigenvalues.real))
+        return self.eigenvalues[k], self.whirl_ratio[k], self.damping_ratio[k]
+
+    def table(self):
+        """Oscillatory modes (Im > 0), least stable first: (whirl ratio, damping ratio, Re, Im)."""
+        ev = self.eigenvalues[self.eigenvalues.imag > 1e-9 * self.shaft_speed]
+        order = np.argsort(-ev.real)
+        ev = ev[order]
+        return [(float(abs(e.imag) / self.shaft_speed), float(-e.real / abs(e)), float(e.real), float(e.imag))
+                for e in ev]
+
+
+def linearise(model, eq: Equilibrium) -> Linearisation:
+    """Eigenvalues of the linearised model at ``eq`` (ring angles frozen)."""
+    if getattr(model, "_jac_fn", None) is None:
+        model._jac_fn = ca.Function("rhs_jac", [model.x_sym, model.t_sym, model.p_sym],
+                                    [ca.jacobian(model.rhs, model.x_sym)])
+    J = np.asarray(model._jac_fn(eq.x, 0.0, eq.p))
+    keep = [i for i in range(model.n_x) if not model.state_names()[i].endswith("_ring_phi")]
+    A = J[np.ix_(keep, keep)] * model.scales.omega  # d/dt = omega_ref d/dtau
+    ev = np.linalg.eigvals(A)
+    return Linearisation(ev, float(eq.p[0]) if eq.p[0] > 0 else model.scales.omega)

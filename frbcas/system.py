@@ -1,0 +1,340 @@
+"""The coupled rotor - ring - film system (paper eqs. (1)-(4)) as one symbolic CasADi model.
+
+State (all scaled by :class:`MechanicalScales`, see :mod:`frbcas.scaling`):
+
+* rotor coordinates q and velocities v (reduced by Craig-Bampton: the bearing-station X, Y DOFs
+  are kept as physical coordinates, the rest of the FE rotor is represented by fixed-interface
+  modes; ``reduction="none"`` keeps every FE DOF),
+* per bearing: ring position (X_r, Y_r), velocity, spin Omega_r and angle phi_r.
+
+Film pressures are **eliminated** inside the force evaluation: every film's linear (Gumbel)
+Reynolds system is solved by a symbolic banded LDL^T factorisation written into the same SX graph
+(:func:`frbcas.reynolds.banded_ldl_solve`), so IDAS sees only the mechanical states and gets the
+exact Jacobian of the whole model from CasADi's AD.  Why this formulation (measured, see
+``scripts/bench_transient.py``): keeping pressures as algebraic states makes the DAE index-1 but
+~10x larger and stiff in the algebraic part; the smoothed complementarity needed for
+Swift-Stieber then forces tiny steps.  The elimination keeps the step count set by the mechanics
+(whirl and unbalance), and the band structure keeps each force evaluation at O(n bw^2).
+The algebraic formulation is kept (``formulation="algebraic"``) for comparison and for
+Swift-Stieber cavitation in the time domain.
+
+Equations (SI before scaling):
+
+    M_R qdd + (C_R + Omega(t) G_R) qd + K_R q = F_unbalance(t) + F_gravity + sum_b B_b^T F_inner,b   (1)
+    m_r Xdd_r = F_outer - F_inner - m_r g e_Y                                                       (2)
+    I_r dOmega_r/dt = T_ring,inner + T_ring,outer,     dphi_r/dt = Omega_r
+
+Parameters p (:data:`PARAMS`): the speed schedule, the supply pressure and scale factors for the
+unbalance and gravity, so that one built model serves constant speed, run-up and run-down.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+import scipy.linalg as sla
+
+from . import scaling
+from .config import Turbocharger
+from .film import OUT, OUTPUTS
+from .ring import FloatingRingBearing
+from .rotor import RotorModel, build_rotor
+
+#: Parameter vector of the model functions (SI).
+PARAMS = ("speed_start", "speed_end", "ramp_start", "ramp_duration", "supply_pressure",
+          "unbalance_scale", "gravity")
+PIDX = {n: k for k, n in enumerate(PARAMS)}
+
+
+@dataclass(frozen=True)
+class MechanicalScales:
+    """Scales of the DAE: lengths by ``length`` (m), time by 1/``omega`` (s), spins by ``omega``."""
+
+    length: float
+    omega: float
+
+    @property
+    def velocity(self) -> float:
+        return self.length * self.omega
+
+
+def speed_schedule(t, p):
+    """Shaft speed Omega(t), angle psi(t) and acceleration for a linear ramp (SX or float).
+
+    Omega = speed_start before ramp_start, speed_end after ramp_start + ramp_duration, linear
+    between; psi is its exact integral (psi(0) = 0).
+    """
+    w0, w1 = p[PIDX["speed_start"]], p[PIDX["speed_end"]]
+    t0, T = p[PIDX["ramp_start"]], p[PIDX["ramp_duration"]]
+    a = (w1 - w0) / T
+    s = t - t0
+    if isinstance(t, (ca.SX, ca.MX)) or isinstance(w0, (ca.SX, ca.MX)):
+        before = s <= 0
+        after = s >= T
+        omega = ca.if_else(before, w0, ca.if_else(after, w1, w0 + a * s))
+        psi = ca.if_else(before, w0 * t, ca.if_else(after, w0 * t0 + 0.5 * (w0 + w1) * T + w1 * (s - T),
+                                                    w0 * t0 + w0 * s + 0.5 * a * s * s))
+        alpha = ca.if_else(before, 0, ca.if_else(after, 0, a))
+        return omega, psi, alpha
+    if s <= 0:
+        return w0, w0 * t, 0.0
+    if s >= T:
+        return w1, w0 * t0 + 0.5 * (w0 + w1) * T + w1 * (s - T), 0.0
+    return w0 + a * s, w0 * t0 + w0 * s + 0.5 * a * s * s, a
+
+
+def craig_bampton(rotor: RotorModel, boundary: list[int], n_modes: int):
+    """Craig-Bampton basis T (n_dof x (n_b + n_modes)): q_full = T q_red.
+
+    Boundary DOFs (bearing X, Y) are kept physical; interior DOFs are the static constraint modes
+    plus the ``n_modes`` lowest fixed-interface modes (normalised to unit largest translation, so
+    that modal coordinates are in metres).
+    """
+    n = rotor.n_dof
+    b = np.asarray(boundary, int)
+    i = np.setdiff1d(np.arange(n), b)
+    K, M = rotor.K, rotor.M
+    Kii, Kib = K[np.ix_(i, i)], K[np.ix_(i, b)]
+    Mii = M[np.ix_(i, i)]
+    psi = -np.linalg.solve(Kii, Kib)
+    n_modes = int(min(n_modes, i.size))
+    w2, phi = sla.eigh(Kii, Mii, subset_by_index=[0, n_modes - 1]) if n_modes > 0 else (np.zeros(0), np.zeros((i.size, 0)))
+    # unit largest translation (X, Y DOFs are the even local indices of 4-DOF nodes)
+    trans = np.array([k % rotor.dofs_per_node < 2 for k in i])
+    for k in range(phi.shape[1]):
+        s = np.max(np.abs(phi[trans, k])) if trans.any() else np.max(np.abs(phi[:, k]))
+        phi[:, k] /= s
+    T = np.zeros((n, b.size + n_modes))
+    T[b, np.arange(b.size)] = 1.0
+    T[np.ix_(i, np.arange(b.size))] = psi
+    T[np.ix_(i, b.size + np.arange(n_modes))] = phi
+    return T, np.sqrt(np.maximum(w2, 0.0))
+
+
+class TurbochargerModel:
+    """Symbolic model of a turbocharger on floating ring bearings (built once).
+
+    Parameters
+    ----------
+    tc:
+        The configuration (:class:`frbcas.config.Turbocharger`).
+    film:
+        ``"fd"`` (finite-difference films) or ``"short"`` (analytic short-bearing films).
+    grid:
+        ``(n_theta, n_z)`` of every FD film (default :data:`DEFAULT_GRID`).
+    reduction:
+        ``"craig-bampton"`` (default) or ``"none"``.
+    n_modes:
+        Fixed-interface modes kept by Craig-Bampton (default 8: the four lowest bending pairs, all
+        above 4x the 110,000 rpm running frequency for the Table 1 rotor).
+    formulation:
+        ``"eliminated"`` (pressures solved inside the force evaluation; default) or
+        ``"algebraic"`` (pressures as IDAS algebraic states).
+    cavitation:
+        ``"gumbel"`` (default in the time domain, see the module docstring) or ``"reynolds"``
+        (only with ``formulation="algebraic"``).
+    """
+
+    DEFAULT_GRID = (32, 9)
+
+    def __init__(self, tc: Turbocharger, *, film: str = "fd", grid=None, reduction: str = "craig-bampton",
+                 n_modes: int = 8, formulation: str = "eliminated", cavitation: str = "gumbel"):
+        if formulation not in ("eliminated", "algebraic"):
+            raise ValueError(f"formulation must be 'eliminated' or 'algebraic', got {formulation!r}")
+        if reduction not in ("craig-bampton", "none"):
+            raise ValueError(f"reduction must be 'craig-bampton' or 'none', got {reduction!r}")
+        if cavitation == "reynolds" and formulation == "eliminated":
+            raise ValueError("cavitation='reynolds' in the time domain needs formulation='algebraic' "
+                             "(Swift-Stieber pressures cannot be eliminated by one linear solve)")
+        if film == "short" and formulation == "algebraic":
+            raise ValueError("the short-bearing film has no pressure unknowns: use formulation='eliminated'")
+        if len(tc.bearings) < 1:
+            raise ValueError("the turbocharger needs at least one bearing")
+        self.tc = tc
+        self.film = film
+        self.grid = tuple(grid) if grid is not None else self.DEFAULT_GRID
+        self.formulation = formulation
+        self.cavitation = cavitation
+        self.rotor = build_rotor(tc)
+        self.bearings = [FloatingRingBearing.build(b, tc.oil, grid=self.grid, film=film, cavitation=cavitation)
+                         for b in tc.bearings]
+        # ---- rotor reduction
+        bdofs = [d for b in tc.bearings for d in self.rotor.bearing_dofs[b.name]]
+        if reduction == "craig-bampton" and self.rotor.kind == "fe":
+            self.T, self.cb_freqs = craig_bampton(self.rotor, bdofs, n_modes)
+        else:
+            self.T, self.cb_freqs = np.eye(self.rotor.n_dof), np.zeros(0)
+        self.reduction = reduction if self.rotor.kind == "fe" else "none"
+        T = self.T
+        self.Mr, self.Cr, self.Gr, self.Kr = (T.T @ X @ T for X in (self.rotor.M, self.rotor.C, self.rotor.G, self.rotor.K))
+        self.n_q = T.shape[1]
+        c_ref = min(min(b.inner.geometry.clearance_m, b.outer.geometry.clearance_m) for b in self.bearings)
+        self.scales = MechanicalScales(length=c_ref, omega=scaling.rpm_to_rad_s(tc.operation.speed_rpm))
+        self._build()
+
+    # ------------------------------------------------------------------ layout
+    @property
+    def n_bearings(self) -> int:
+        return len(self.bearings)
+
+    @property
+    def bearing_names(self) -> list[str]:
+        return [b.name for b in self.bearings]
+
+    def state_names(self) -> list[str]:
+        names = [f"q{k}" for k in range(self.n_q)] + [f"v{k}" for k in range(self.n_q)]
+        for b in self.bearings:
+            names += [f"{b.name}_ring_{s}" for s in ("x", "y", "vx", "vy", "omega", "phi")]
+        return names
+
+    def _ring_slice(self, k):
+        s = 2 * self.n_q + 6 * k
+        return slice(s, s + 6)
+
+    @property
+    def n_x(self) -> int:
+        return 2 * self.n_q + 6 * self.n_bearings
+
+    def default_parameters(self, speed_rpm=None, *, runup=None, supply_pressure=None, unbalance_scale=1.0,
+                           gravity=None) -> np.ndarray:
+        """Parameter vector (:data:`PARAMS`): constant speed, or ``runup=(rpm0, rpm1, seconds)``."""
+        if runup is not None:
+            r0, r1, T = runup
+            if not (r0 >= 0 and r1 >= 0):
+                raise ValueError(f"run-up speeds must be >= 0 rpm, got {r0!r}:{r1!r}")
+            if not T > 0:
+                raise ValueError(f"run-up duration must be > 0 s, got {T!r}")
+            w0, w1, dur = scaling.rpm_to_rad_s(r0), scaling.rpm_to_rad_s(r1), float(T)
+        else:
+            rpm = self.tc.operation.speed_rpm if speed_rpm is None else speed_rpm
+            if not rpm >= 0:
+                raise ValueError(f"speed must be >= 0 rpm, got {rpm!r}")
+            w0 = w1 = scaling.rpm_to_rad_s(rpm)
+            dur = 1.0
+        p = np.zeros(len(PARAMS))
+        p[PIDX["speed_start"]], p[PIDX["speed_end"]] = w0, w1
+        p[PIDX["ramp_start"]], p[PIDX["ramp_duration"]] = 0.0, dur
+        p[PIDX["supply_pressure"]] = self.tc.oil.supply_pressure_Pa if supply_pressure is None else supply_pressure
+        p[PIDX["unbalance_scale"]] = unbalance_scale
+        p[PIDX["gravity"]] = self.tc.operation.gravity_mps2 if gravity is None else gravity
+        return p
+
+    # ------------------------------------------------------------------ symbolic build
+    def _build(self):
+        sc = self.scales
+        nq = self.n_q
+        xs = ca.SX.sym("x", self.n_x)      # scaled state
+        ts = ca.SX.sym("tau")              # scaled time omega_ref t
+        p = ca.SX.sym("p", len(PARAMS))
+        t = ts / sc.omega
+        q = xs[0:nq] * sc.length
+        v = xs[nq:2 * nq] * sc.velocity
+        omega, psi, alpha = speed_schedule(t, p)
+        T = self.T
+        rotor = self.rotor
+        # generalized rotor force
+        F = ca.SX.zeros(nq)
+        g = p[PIDX["gravity"]]
+        F += ca.DM(T.T @ rotor.gravity_force(1.0)) * g
+        for name, ix, iy, U, ph in rotor.unbalances:
+            ang = psi + ph
+            fx = U * (omega**2 * ca.cos(ang) - alpha * ca.sin(ang))
+            fy = U * (omega**2 * ca.sin(ang) + alpha * ca.cos(ang))
+            F += p[PIDX["unbalance_scale"]] * (ca.DM(T[ix, :]) * fx + ca.DM(T[iy, :]) * fy)
+        dx = [None] * self.n_x
+        alg = []
+        zsyms = []
+        outs = []
+        ring_rates = []
+        for k, brg in enumerate(self.bearings):
+            ixj, iyj = rotor.bearing_dofs[brg.name]
+            Xj, Yj = ca.dot(ca.DM(T[ixj, :]), q), ca.dot(ca.DM(T[iyj, :]), q)
+            Vxj, Vyj = ca.dot(ca.DM(T[ixj, :]), v), ca.dot(ca.DM(T[iyj, :]), v)
+            rs = xs[self._ring_slice(k)]
+            Xr, Yr = rs[0] * sc.length, rs[1] * sc.length
+            Vxr, Vyr = rs[2] * sc.velocity, rs[3] * sc.velocity
+            Om_r, phi_r = rs[4] * sc.omega, rs[5]
+            u_in, u_out = brg.film_inputs((Xj, Yj, Vxj, Vyj), (Xr, Yr, Vxr, Vyr), omega, Om_r, phi_r,
+                                          p[PIDX["supply_pressure"]])
+            if self.formulation == "eliminated":
+                o_in = brg.inner.symbolic_outputs(u_in)
+                o_out = brg.outer.symbolic_outputs(u_out)
+            else:
+                Pi = ca.SX.sym(f"P_{brg.name}_inner", brg.inner.grid.n_free)
+                Po = ca.SX.sym(f"P_{brg.name}_outer", brg.outer.grid.n_free)
+                zsyms += [Pi, Po]
+                alg += [brg.inner.symbolic_residual(Pi, u_in), brg.outer.symbolic_residual(Po, u_out)]
+                o_in = brg.inner.f_outputs_smooth(Pi, u_in)
+                o_out = brg.outer.f_outputs_smooth(Po, u_out)
+            Fi = ca.vertcat(o_in[OUT["force_x"]], o_in[OUT["force_y"]])
+            Fo = ca.vertcat(o_out[OUT["force_x"]], o_out[OUT["force_y"]])
+            F += ca.DM(T[ixj, :]) * Fi[0] + ca.DM(T[iyj, :]) * Fi[1]
+            m_r, I_r = brg.ring_mass, brg.ring_inertia
+            ax = (Fo[0] - Fi[0]) / m_r
+            ay = (Fo[1] - Fi[1]) / m_r - g
+            dOm = (o_in[OUT["torque_b"]] + o_out[OUT["torque_a"]]) / I_r
+            ring_rates.append((k, Vxr, Vyr, ax, ay, dOm, Om_r))
+            outs.append((brg, Xj, Yj, Xr, Yr, Om_r, omega, o_in, o_out))
+        Minv = np.linalg.inv(self.Mr)
+        acc = ca.DM(Minv) @ (F - ca.DM(self.Cr) @ v - omega * (ca.DM(self.Gr) @ v) - ca.DM(self.Kr) @ q)
+        # scaled rates d(x_scaled)/d(tau) = (dx/dt) / (scale * omega_ref)
+        rhs = ca.vertcat(v / (sc.length * sc.omega), acc / (sc.velocity * sc.omega))
+        ring_parts = []
+        for (k, Vxr, Vyr, ax, ay, dOm, Om_r) in ring_rates:
+            ring_parts += [Vxr / (sc.length * sc.omega), Vyr / (sc.length * sc.omega),
+                           ax / (sc.velocity * sc.omega), ay / (sc.velocity * sc.omega),
+                           dOm / (sc.omega * sc.omega), Om_r / sc.omega]
+        rhs = ca.vertcat(rhs, *ring_parts)
+        z = ca.vertcat(*zsyms) if zsyms else ca.SX(0, 1)
+        algv = ca.vertcat(*alg) if alg else ca.SX(0, 1)
+        # named outputs (SI)
+        onames, ovals = ["speed_rpm"], [omega * 60 / (2 * np.pi)]
+        for (brg, Xj, Yj, Xr, Yr, Om_r, om, o_in, o_out) in outs:
+            b = brg.name
+            ratio = Om_r / ca.if_else(ca.fabs(om) > 1e-9, om, 1e-9)
+            onames += [f"{b}_journal_x_m", f"{b}_journal_y_m", f"{b}_ring_x_m", f"{b}_ring_y_m",
+                       f"{b}_ring_speed_ratio", f"{b}_ring_speed_rpm"]
+            ovals += [Xj, Yj, Xr, Yr, ratio, Om_r * 60 / (2 * np.pi)]
+            for tag, o in (("inner", o_in), ("outer", o_out)):
+                for n, unit in (("eccentricity", ""), ("hmin", "_m"), ("power", "_W"), ("force_x", "_N"),
+                                ("force_y", "_N"), ("flow_supply", "_m3s"), ("flow_side0", "_m3s"),
+                                ("flow_side1", "_m3s"), ("pmean", "_Pa"), ("pmax", "_Pa"),
+                                ("torque_a", "_Nm"), ("torque_b", "_Nm")):
+                    short = {"eccentricity": "eps"}.get(n, n)
+                    onames.append(f"{b}_{short}_{tag}{unit}")
+                    ovals.append(o[OUT[n]])
+        for name, ix, iy, U, ph in rotor.unbalances:
+            onames += [f"{name}_disc_x_m", f"{name}_disc_y_m"]
+            ovals += [ca.dot(ca.DM(T[ix, :]), q), ca.dot(ca.DM(T[iy, :]), q)]
+        self.output_names = onames
+        self.x_sym, self.t_sym, self.p_sym, self.z_sym = xs, ts, p, z
+        self.rhs, self.alg = rhs, algv
+        self.f_rhs = ca.Function("frb_rhs", [xs, z, ts, p], [rhs, algv], ["x", "z", "t", "p"], ["ode", "alg"])
+        self.f_out = ca.Function("frb_outputs", [xs, z, ts, p], [ca.vertcat(*ovals)], ["x", "z", "t", "p"], ["y"])
+        self.n_z = z.numel()
+
+    # ------------------------------------------------------------------ helpers
+    def scale_state(self, x_si: np.ndarray) -> np.ndarray:
+        """SI state (positions m, velocities m/s, spins rad/s, angles rad) -> scaled state."""
+        return np.asarray(x_si, float) / self.state_scale
+
+    @property
+    def state_scale(self) -> np.ndarray:
+        sc = self.scales
+        s = np.r_[np.full(self.n_q, sc.length), np.full(self.n_q, sc.velocity)]
+        for _ in self.bearings:
+            s = np.r_[s, sc.length, sc.length, sc.velocity, sc.velocity, sc.omega, 1.0]
+        return s
+
+    def journal_positions(self, x_scaled) -> dict:
+        q = np.asarray(x_scaled)[: self.n_q] * self.scales.length
+        return {b.name: (self.T[self.rotor.bearing_dofs[b.name][0]] @ q, self.T[self.rotor.bearing_dofs[b.name][1]] @ q)
+                for b in self.bearings}
+
+    def describe(self) -> str:
+        films = f"{self.film} films" + (f" {self.grid[0]}x{self.grid[1]}" if self.film == "fd" else "")
+        return (f"{self.tc.name}: {self.rotor.kind} rotor ({self.reduction}, {self.n_q} coordinates), "
+                f"{self.n_bearings} FRBs, {films}, {self.formulation} pressures, {self.n_x} states"
+                + (f" + {self.n_z} algebraic" if self.n_z else ""))
