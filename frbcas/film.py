@@ -118,11 +118,18 @@ class FilmModel:
         Half-domain choice passed to :class:`FilmGrid` (``None``: automatic).
     omega_ref:
         Reference speed of the pressure scale (rad/s), :mod:`frbcas.scaling`.
+    compiled:
+        ``True`` compiles the steady pressure solve to C (:mod:`frbcas.compile`, cached on disk by
+        a hash of the source): a symbolic banded LDL^T solve inside a fixed number
+        (:data:`ACTIVE_SET_SWEEPS`) of active-set sweeps evaluated in one call, with the Python
+        active-set loop as the fallback when those sweeps have not converged.  The first build of a
+        grid costs a C compile (seconds); results agree with the uncompiled path to round-off.
     """
 
     def __init__(self, geometry: FilmGeometry, grid: tuple[int, int] | FilmGrid | None = None, *,
                  cavitation: str | CavitationModel = "reynolds", shear: str = "full",
-                 symmetric: bool | None = None, omega_ref: float = scaling.DEFAULT_OMEGA_REF):
+                 symmetric: bool | None = None, omega_ref: float = scaling.DEFAULT_OMEGA_REF,
+                 compiled: bool = False):
         if not isinstance(geometry, FilmGeometry):
             raise TypeError("geometry must be a FilmGeometry")
         if shear not in ("full", "pressurized"):
@@ -145,6 +152,10 @@ class FilmModel:
         fns = _build_functions(grid, self.cavitation.name, getattr(self.cavitation, "smoothing", None),
                                shear, self.omega_ref)
         self.__dict__.update(fns)
+        self.compiled = bool(compiled)
+        if self.compiled:
+            self._f_compiled = _compiled_solver(grid, self.cavitation.name,
+                                                getattr(self.cavitation, "smoothing", None), shear, self.omega_ref)
 
     # ---------------------------------------------------------------- inputs
     def inputs(self, **kw) -> np.ndarray:
@@ -187,6 +198,8 @@ class FilmModel:
         """Return (P, mask): pressures and the set of nodes where the Reynolds balance holds."""
         nf = self.grid.n_free
         if self.cavitation.linear:
+            if self.compiled:
+                return self._f_compiled(u)[0], np.ones(nf)
             return self.f_pressure_linear.call([ca.DM(u)])[0].full().ravel(), np.ones(nf)
         if not exact:
             return self._solve_smooth(u, guess), None
@@ -195,6 +208,14 @@ class FilmModel:
         # primal-dual active-set (semismooth Newton on min(P - P_cav, W) = 0); starts from the
         # linear solution, or from the set of a previous solution; finite for M-matrices.
         mask = np.ones(nf) if guess is None else (np.asarray(guess) - P_cav > 0).astype(float)
+        if self.compiled:
+            # ACTIVE_SET_SWEEPS sweeps in one compiled call (ctypes on numpy buffers, no DM
+            # conversions); converged when the last sweep kept the set
+            P, W, m_last, m_prev = self._f_compiled(u, mask)
+            if np.array_equal(m_last, m_prev):
+                self._check_complementarity(P, W, m_prev, P_cav)
+                return P, m_prev
+            mask = m_last
         u_dm = ca.DM(u)  # convert once: numpy -> DM conversion costs more than the solve
         f = self.f_masked_solve
         for it in range(max_iter):
@@ -202,17 +223,20 @@ class FilmModel:
             P, W = P_dm.full().ravel(), W_dm.full().ravel()
             new = np.where(mask > 0, P - P_cav > 0, W <= 0).astype(float)
             if np.array_equal(new, mask):
-                scale = max(1.0, float(np.max(np.abs(P))))
-                viol = max(float(np.max(P_cav - P, initial=0.0)),
-                           float(np.max(-W[mask == 0], initial=0.0)),
-                           float(np.max(np.abs(W[mask > 0]), initial=0.0)))
-                if viol > 1e-8 * scale:
-                    raise FilmSolveError(f"Swift-Stieber active-set solve stalled with complementarity "
-                                         f"violation {viol:.3g} ({self.grid.describe()})")
+                self._check_complementarity(P, W, mask, P_cav)
                 return P, mask
             mask = new
         raise FilmSolveError(f"Swift-Stieber active-set solve did not converge in {max_iter} iterations "
                              f"({self.grid.describe()}, x={u[0]:.4g} m, y={u[1]:.4g} m)")
+
+    def _check_complementarity(self, P, W, mask, P_cav):
+        scale = max(1.0, float(np.max(np.abs(P))))
+        viol = max(float(np.max(P_cav - P, initial=0.0)),
+                   float(np.max(-W[mask == 0], initial=0.0)),
+                   float(np.max(np.abs(W[mask > 0]), initial=0.0)))
+        if viol > 1e-8 * scale:
+            raise FilmSolveError(f"Swift-Stieber active-set solve stalled with complementarity "
+                                 f"violation {viol:.3g} ({self.grid.describe()})")
 
     def _solve_smooth(self, u, guess=None):
         if "rf_smooth" not in self.__dict__:
@@ -478,6 +502,68 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     fns["f_force_jac_masked"] = ca.Function("film_force_jac", [uM, mM], [Fo, Jo], ["u", "mask"], ["F", "J"])
     fns["disc"] = d
     return fns
+
+
+#: Active-set sweeps evaluated in one call of the compiled steady solver (the Swift-Stieber sets of
+#: the films of this package settle in 3-6 sweeps from the full-film start; more fall back to Python).
+ACTIVE_SET_SWEEPS = 6
+
+
+@functools.lru_cache(maxsize=16)
+def _compiled_solver(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega_ref: float) -> ca.Function:
+    """C-compiled steady pressure solve of one film (see ``FilmModel(compiled=True)``).
+
+    Linear (Gumbel) films: u -> P by one symbolic banded LDL^T solve.  Swift-Stieber films:
+    (u, mask0) -> (P, W, mask_K, mask_{K-1}) after K = ACTIVE_SET_SWEEPS primal-dual active-set
+    sweeps, each a banded LDL^T solve on the current set (CasADi mapaccum: the sweep is generated
+    once and called K times, so the C source and compile time do not grow with K).  The matrix and
+    right-hand side are assembled once per call, outside the sweeps.
+    """
+    from .compile import compile_function
+    from .reynolds import banded_ldl_solve
+
+    fns = _build_functions(grid, cav_name, smoothing, shear, omega_ref)
+    d = fns["disc"]
+    nf = grid.n_free
+    sp = d.A.sparsity()
+    f_asm = ca.Function("film_asm_nz", [d.u], [ca.vertcat(*d.A.nonzeros()), d.b, d.P_cav])
+    a_nz = ca.SX.sym("a", sp.nnz())
+    b = ca.SX.sym("b", nf)
+    pc = ca.SX.sym("pc")
+    A = ca.SX(sp, a_nz)
+    tag = f"{grid.n_theta}x{grid.n_z}_{grid.n_free}"
+    if get_model(cav_name).linear:
+        P = banded_ldl_solve(A, b)
+        f_ldl = ca.Function("film_ldl", [a_nz, b], [P])
+        uM = ca.MX.sym("u", N_INPUTS)
+        a_M, b_M, _ = f_asm(uM)
+        f = ca.Function(f"frbcas_film_linear_{tag}", [uM], [f_ldl(a_M, b_M)], ["u"], ["P"])
+        return compile_function(f)
+    m = ca.SX.sym("m", nf)
+    rows, cols = sp.get_triplet()
+    mm = []
+    for k, (r, cc) in enumerate(zip(rows, cols)):
+        e = a_nz[k] * m[int(r)] * m[int(cc)]
+        if r == cc:
+            e = e + (1 - m[int(r)])
+        mm.append(e)
+    A_m = ca.SX(sp, ca.vertcat(*mm))
+    Pc_vec = pc * (1 - m)
+    b_m = m * (b - A @ Pc_vec) + Pc_vec
+    P = banded_ldl_solve(A_m, b_m)
+    W = A @ P - b
+    new = ca.if_else(m > 0.5, P - pc > 0, W <= 0)
+    sweep = ca.Function("film_as_sweep", [m, a_nz, b, pc], [new, P, W])
+    K = ACTIVE_SET_SWEEPS
+    acc = sweep.mapaccum("film_as_sweeps", K)
+    uM = ca.MX.sym("u", N_INPUTS)
+    m0 = ca.MX.sym("mask", nf)
+    a_M, b_M, pc_M = f_asm(uM)
+    M, Ps, Ws = acc(m0, ca.repmat(a_M, 1, K), ca.repmat(b_M, 1, K), ca.repmat(pc_M, 1, K))
+    m_prev = M[:, K - 2] if K >= 2 else m0
+    f = ca.Function(f"frbcas_film_as_{tag}", [uM, m0], [Ps[:, K - 1], Ws[:, K - 1], M[:, K - 1], m_prev],
+                    ["u", "mask"], ["P", "W", "mask_last", "mask_prev"])
+    return compile_function(f)
 
 
 class FilmSolution:
