@@ -1,0 +1,554 @@
+"""Short-bearing (Ocvirk / DuBois) film with Gumbel cavitation: the analytic counterpart of
+:class:`frbcas.film.FilmModel`, with the same inputs (:data:`frbcas.reynolds.INPUTS`), outputs
+(:data:`frbcas.film.OUTPUTS`) and sign conventions, at a small fraction of the cost.
+
+Derivation (paper eq. (6)/(7), grid frame)
+------------------------------------------
+Eq. (6) reads (1/R^2) d/dtheta(h^3/(12 mu) dp/dtheta) + d/dz(h^3/(12 mu) dp/dz) = G with the
+source G(theta, t) = Omega_m dh/dtheta + dh/dt.  For a short film (L/D -> 0) the axial pressure
+gradient dominates and the circumferential Poiseuille term is dropped, so at every angle
+
+    d^2 p / dz^2 = 12 mu G / h^3,     h and G independent of z,
+
+an ordinary differential equation in z with the solution quadratic in z.  On an axial segment
+s in [0, l] with p(0) = 0 (a film side, ambient) and p(l) = p_e:
+
+    p(theta, s) = p_e s / l + (6 mu G / h^3) s (s - l).                                   (*)
+
+G is frame invariant: in a grid frame turning at omega_frame, Omega_m' = Omega_m - omega_frame and
+dh/dt|_grid = dh/dt|_fixed + omega_frame dh/dtheta, and reynolds.discretise's transformation of
+(x, y, xdot, ydot) is used verbatim.  With h = c - x cos(theta) - y sin(theta),
+G = (Omega_m' x' - y'dot) sin(theta) - (Omega_m' y' + x'dot) cos(theta).
+
+Feeds (boundary conditions of eq. (8)):
+
+* no feed: one segment of length L with p = 0 at both ends (p_e = 0); symmetric about the
+  mid-plane, so only its half is integrated.
+* circumferential groove (fraction position, width w): two lands, l0 = position L - w/2 and
+  l1 = (1 - position) L - w/2, each a segment (*) with p_e = p_feed at the groove edge; the groove
+  strip itself is at p_feed.  As in :class:`~frbcas.grid.FilmGrid`, the groove is fixed in the
+  normalised coordinate z/L (its width scales with the ``length`` input).
+* feed holes: short-bearing theory cannot represent a pressure prescribed on discrete spots (the
+  solution of (*) has no circumferential coupling).  ``hole_feed="line"`` (default) replaces the
+  holes by a circumferential groove of equal open area (width n pi d^2 / (8 pi R) = n d^2 / (8 R))
+  at the holes' axial position: p_feed then acts along the whole mid-line, which over-states the feed
+  pressure's contribution between the holes (a bound from above; in the FD model the feed pressure
+  decays around each hole).  ``hole_feed="ignore"`` drops the feed (a plain short bearing, the
+  bound from below; flow_supply is then 0 and all side leakage is booked as cavity in-flow).
+
+Quadrature and cavitation
+-------------------------
+The positive part of p - p_cav depends on theta and z jointly (with a feed, (*) can be negative in
+part of a land only), so the film integrals use Gauss-Legendre points in z on every segment
+(``n_z`` per land, on the half film without a feed) and the periodic trapezoidal rule on
+``n_theta`` equally spaced angles of the grid frame.  The pressure that acts is Gumbel's
+p_cav + pos(p - p_cav); :meth:`ShortBearingFilm.symbolic_outputs` uses the smooth positive part
+:func:`frbcas.cavitation.smooth_pos` with smoothing 1e-3 x (the RMS pressure at the quadrature points
++ |p_feed|), exactly the choice of FilmModel's Gumbel films, so the outputs are C-infinity in u;
+:meth:`ShortBearingFilm.solve` uses the exact max.  Without a feed and with p_cav = 0 the z rule is
+exact (the sign of (*) does not depend on z) and the error is that of the theta rule at the two
+cavitation boundaries, where the integrand has a kink: O(n_theta^-2).
+
+Outputs
+-------
+* forces: F = -R int int p_eff (cos, sin) dtheta dz, rotated to the fixed frame.
+* torques: Couette mu R^3 (Omega_b - Omega_a) int int dtheta dz / h (closed form
+  2 pi L / (c sqrt(1 - eps^2)) with ``shear="full"``, over the full length including a groove strip
+  at the film thickness, as FilmModel does; quadrature weighted by a smooth pressurized indicator
+  with ``shear="pressurized"``), plus the pressure-gradient shear -(R/2) int int h dp/dtheta
+  dtheta dz on each surface = (R/2) int int p_eff dh/dtheta (periodic integration by parts; p_eff is
+  continuous).  Since dh/dtheta = x' sin - y' cos this equals -(x F_y - y F_x)/2 identically, so the
+  film's moment balance T_a + T_b + (x F_y - y F_x) = 0 holds.
+* flows: the axial flow density at a land end is (h^3 / (12 mu)) dp/dn.  ``flow_supply`` is the
+  signed flow out of the groove edges into the lands (it can be negative locally where the
+  hydrodynamic pressure exceeds p_feed).  ``side_flow="outflow"`` (default): ``flow_side0/1`` count
+  only out-flow through the sides, pos(density) -- the linear (Gumbel) solution also draws oil in
+  through the sides where (*) is negative, which the cavitated film cannot do -- and that in-flow is
+  reported as ``flow_cavity`` (>= 0), Gumbel's lack of mass conservation, so that
+  flow_supply = flow_side0 + flow_side1 - flow_cavity, FilmModel's balance.  It holds because
+  int G dtheta = 0 (also on the discrete theta rule).  Without a feed the classic short-bearing
+  leakage eps c L U (U = 2 R Omega_m) results.  ``side_flow="signed"`` reports the linear solution's
+  signed leakage and flow_cavity = 0, the convention of FilmModel's Gumbel films.  The counting of
+  out-flow only is exact for p_cav = 0; with p_cav < 0 the film near the sides is full and the
+  signed value is the better one.
+* hmin = c - e, eccentricity e / c, pmax (max over the theta nodes of the closed-form maximum of
+  (*) in z), theta_pmax (fixed frame), pmean (acting pressure over the film area, groove included),
+  cavitation_fraction (area share of the Gauss points with p <= p_cav).
+
+Validity: short-bearing theory is asymptotically exact for L/D -> 0; it over-predicts the load of a
+finite film (tests: about 3% at L/D = 1/8, about 30% at L/D = 1/2, Gumbel, eps = 0.5).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from . import scaling
+from .cavitation import fb_delta, get_model, smooth_pos
+from .film import OUT, OUTPUTS, FilmGeometry, FilmSolveError, _check_inputs
+from .grid import Groove, Holes, NoFeed
+from .reynolds import IDX, INPUTS, N_INPUTS
+
+#: Relative smoothing of the positive part (as :class:`frbcas.cavitation.Gumbel`).
+SMOOTHING = 1e-3
+
+MIN_N_THETA = 16
+MAX_N_Z = 64
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """An axial segment s in [0, l] of the film: p(0) = 0 (a side), p(l) = p_e."""
+
+    frac: float          # l / L
+    fed: bool            # p_e = p_feed (True) or 0 (False, the plain film)
+    half: bool           # integrate s in [0, l/2] only, doubled (symmetric plain film)
+    side_end: int        # which film side s = 0 lies on (0: z = 0, 1: z = L)
+    mult: float          # multiplicity (two identical lands of a centred groove)
+
+
+class ShortBearingFilm:
+    """Analytic short-bearing film, Gumbel cavitation, same interface as FilmModel.
+
+    Parameters
+    ----------
+    geometry:
+        :class:`~frbcas.film.FilmGeometry` (nominal radius, length, clearance and the feed; the
+        functions take geometry as inputs, the feed is fixed in z/L).
+    n_theta:
+        Angles of the periodic trapezoidal rule (>= 16).
+    n_z:
+        Gauss-Legendre points per land (1..64); without a feed, on the half film.
+    cavitation:
+        ``"gumbel"`` (half-Sommerfeld), the only model short-bearing theory supports.
+    shear:
+        ``"full"`` or ``"pressurized"`` (Couette shear over the whole film or its pressurized part).
+    side_flow:
+        ``"outflow"`` or ``"signed"`` (see the module docstring).
+    hole_feed:
+        ``"line"`` or ``"ignore"``: approximation of a :class:`~frbcas.grid.Holes` feed.
+    omega_ref:
+        Reference speed of the pressure scale (rad/s), :mod:`frbcas.scaling`.
+    """
+
+    def __init__(self, geometry: FilmGeometry, *, n_theta: int = 72, n_z: int = 6, cavitation: str = "gumbel",
+                 shear: str = "full", side_flow: str = "outflow", hole_feed: str = "line",
+                 omega_ref: float = scaling.DEFAULT_OMEGA_REF):
+        if not isinstance(geometry, FilmGeometry):
+            raise TypeError("geometry must be a FilmGeometry")
+        if isinstance(n_theta, bool) or int(n_theta) != n_theta or n_theta < MIN_N_THETA:
+            raise ValueError(f"n_theta must be an integer >= {MIN_N_THETA}, got {n_theta!r}")
+        if isinstance(n_z, bool) or int(n_z) != n_z or not 1 <= n_z <= MAX_N_Z:
+            raise ValueError(f"n_z must be an integer in [1, {MAX_N_Z}] (Gauss points per land), got {n_z!r}")
+        cav = get_model(cavitation) if isinstance(cavitation, str) else cavitation
+        if getattr(cav, "name", None) != "gumbel":
+            raise ValueError(f"cavitation must be 'gumbel' (half-Sommerfeld) for a short-bearing film, got "
+                             f"{cavitation!r}; Swift-Stieber needs the circumferential flow (use FilmModel)")
+        if shear not in ("full", "pressurized"):
+            raise ValueError(f"shear must be 'full' or 'pressurized', got {shear!r}")
+        if side_flow not in ("outflow", "signed"):
+            raise ValueError(f"side_flow must be 'outflow' or 'signed', got {side_flow!r}")
+        if hole_feed not in ("line", "ignore"):
+            raise ValueError(f"hole_feed must be 'line' or 'ignore', got {hole_feed!r}")
+        if not (isinstance(omega_ref, (int, float)) and math.isfinite(omega_ref) and omega_ref > 0):
+            raise ValueError(f"omega_ref must be a finite number > 0 rad/s, got {omega_ref!r}")
+        self.geometry = geometry
+        self.n_theta, self.n_z = int(n_theta), int(n_z)
+        self.cavitation = cav
+        self.shear, self.side_flow, self.hole_feed = shear, side_flow, hole_feed
+        self.omega_ref = float(omega_ref)
+        self.segments, self.groove_frac = _segments(geometry, hole_feed)
+        u = ca.SX.sym("u", N_INPUTS)
+        out_s, _ = self._build(u, smooth=True)
+        out_e, extra = self._build(u, smooth=False)
+        self.f_outputs_smooth = ca.Function("short_outputs_smooth", [u], [out_s], ["u"], ["out"])
+        self.f_outputs = ca.Function("short_outputs", [u], [out_e], ["u"], ["out"])
+        self.f_force_jac = ca.Function("short_force_jac", [u], [out_e[0:2], ca.jacobian(out_e[0:2], u[0:2])],
+                                       ["u"], ["F", "J"])
+        th, z = ca.SX.sym("theta"), ca.SX.sym("z")
+        self.f_pressure = ca.Function("short_pressure", [u, th, z], list(self._pressure_at(u, th, z)),
+                                      ["u", "theta", "z"], ["p", "p_eff"])
+
+    # ---------------------------------------------------------------- symbolic model
+    def _kinematics(self, u):
+        x, y, xd, yd = u[0], u[1], u[2], u[3]
+        om_a, om_b, phi, om_f = u[4], u[5], u[6], u[7]
+        cph, sph = ca.cos(phi), ca.sin(phi)
+        xg = cph * x + sph * y
+        yg = -sph * x + cph * y
+        xgd = cph * xd + sph * yd + om_f * yg
+        ygd = -sph * xd + cph * yd - om_f * xg
+        omega_m = 0.5 * (om_a + om_b) - om_f
+        # G = Omega_m' dh/dtheta + dh/dt = ga sin(theta) - gb cos(theta)   (m/s)
+        ga = omega_m * xg - ygd
+        gb = omega_m * yg + xgd
+        return xg, yg, ga, gb, cph, sph
+
+    def _build(self, u, smooth: bool):
+        nt = self.n_theta
+        x, y = u[0], u[1]
+        om_a, om_b = u[IDX["omega_a"]], u[IDX["omega_b"]]
+        mu, p_feed, p_cav = u[IDX["mu"]], u[IDX["p_feed"]], u[IDX["p_cav"]]
+        R, L, c = u[IDX["radius"]], u[IDX["length"]], u[IDX["clearance"]]
+        xg, yg, ga, gb, cph, sph = self._kinematics(u)
+        cos_t, sin_t, dth = _theta_rule(nt, xg, yg, c)
+        H = 1.0 - (xg * cos_t + yg * sin_t) / c            # n_theta
+        G = ga * sin_t - gb * cos_t                          # m/s
+        H3 = H ** 3
+        p_ref = scaling.pressure_scale(mu, self.omega_ref, R, c)
+        P_feed, P_cav = p_feed / p_ref, p_cav / p_ref
+
+        # raw dimensionless pressure at the Gauss points of every segment: columns per segment
+        seg_data = []
+        rows = []
+        for seg in self.segments:
+            ell = seg.frac * L
+            K = (ell / R) ** 2 * (G / c) / (H3 * self.omega_ref)   # 6 mu G l^2 / (h^3 p_ref)
+            Pe = P_feed if seg.fed else 0.0
+            S, w = _gauss(self.n_z, 0.5 if seg.half else 1.0)
+            wfac = 2.0 if seg.half else 1.0
+            Pcols = [Pe * s + K * (s * (s - 1.0)) for s in S]
+            seg_data.append((seg, ell, K, Pe, S, w * wfac, Pcols))
+            rows.extend(Pcols)
+        allP = ca.vertcat(*rows)
+        n_pts = allP.numel()
+        level = ca.sqrt(ca.sumsqr(allP) / n_pts) + ca.fabs(P_feed) + 1e-12
+        delta = fb_delta(level, SMOOTHING)
+        tol_cav = 1e-9 * level
+
+        def pos(a):
+            return smooth_pos(a, delta) if smooth else ca.fmax(a, 0.0)
+
+        def step(a):  # indicator of a > 0
+            return 0.5 * (1.0 + a / ca.sqrt(a * a + delta * delta)) if smooth else ca.if_else(a > tol_cav, 1.0, 0.0)
+
+        # per-theta integrals over z (in m): int p_eff/p_ref dz, pressurized length, cavitated length
+        I0 = ca.SX.zeros(nt)
+        Lpress = ca.SX.zeros(nt)
+        Lcav = ca.SX.zeros(nt)
+        for seg, ell, K, Pe, S, w, Pcols in seg_data:
+            for Pg, wg in zip(Pcols, w):
+                a = Pg - P_cav
+                I0 += (seg.mult * wg) * ell * (P_cav + pos(a))
+                Lpress += (seg.mult * wg) * ell * step(a)
+                Lcav += (seg.mult * wg) * ell * (1.0 - step(a) if smooth else ca.if_else(a <= tol_cav, 1.0, 0.0))
+        wgroove = self.groove_frac * L
+        P_eff_feed = P_cav + pos(P_feed - P_cav)
+
+        Fxg = -R * p_ref * ca.dot(dth * I0, cos_t)
+        Fyg = -R * p_ref * ca.dot(dth * I0, sin_t)
+        Fx = cph * Fxg - sph * Fyg
+        Fy = sph * Fxg + cph * Fyg
+
+        # torques
+        e2 = x * x + y * y
+        if self.shear == "full":
+            couette = mu * R**3 * (om_b - om_a) * L * 2 * np.pi / (c * ca.sqrt(1.0 - e2 / c**2))
+        else:
+            filled = Lpress + wgroove * step(P_feed - P_cav)
+            couette = mu * R**3 * (om_b - om_a) / c * ca.dot(dth, filled / H)
+        T_p = -0.5 * (x * Fy - y * Fx)
+        T_a = T_p + couette
+        T_b = T_p - couette
+        power = -(T_a * om_a + T_b * om_b)
+
+        # flows (m^3/s): density (h^3/(12 mu)) dp/dn at the land ends, per unit R dtheta
+        h3_12mu = (c ** 3) * H3 / (12.0 * mu)
+        q_side = [0.0, 0.0]
+        q_cav = 0.0
+        q_sup = 0.0
+        for seg, ell, K, Pe, S, w, Pcols in seg_data:
+            # dp/ds at s = 0 (out through the side) and at s = l (out of the groove edge into the land)
+            dens_side = h3_12mu * p_ref * (Pe - K) / ell
+            if self.side_flow == "outflow":
+                if smooth:
+                    scale = ca.sqrt(ca.dot(dth, dens_side * dens_side) / (2 * np.pi)) + 1e-30
+                    d_out = smooth_pos(dens_side, fb_delta(scale, SMOOTHING))
+                else:
+                    d_out = ca.fmax(dens_side, 0.0)
+            else:
+                d_out = dens_side
+            q_out = R * ca.dot(dth, d_out)
+            q_in = R * ca.dot(dth, d_out - dens_side)
+            if seg.fed:
+                dens_sup = h3_12mu * p_ref * (Pe + K) / ell
+                q_sup = q_sup + seg.mult * R * ca.dot(dth, dens_sup)
+                if seg.mult == 2.0:   # a centred groove: one land on each side
+                    q_side = [q_side[0] + q_out, q_side[1] + q_out]
+                else:
+                    q_side[seg.side_end] = q_side[seg.side_end] + q_out
+                q_cav = q_cav + seg.mult * q_in
+            else:                      # plain film: its two ends are the two sides, equal by symmetry
+                q_side = [q_side[0] + q_out, q_side[1] + q_out]
+                q_cav = q_cav + 2.0 * q_in
+        q_side0, q_side1 = q_side
+
+        ecc = ca.sqrt(e2) / c
+        hmin = c - ca.sqrt(e2)
+
+        # pmax: closed-form maximum of (*) over every segment at every theta
+        pm = []
+        for seg, ell, K, Pe, S, w, Pcols in seg_data:
+            Ks = ca.if_else(K < 0, K, -1.0)
+            Sv = ca.fmin(ca.fmax(0.5 - Pe / (2.0 * Ks), 0.0), 1.0)
+            Pv = Pe * Sv + Ks * Sv * (Sv - 1.0)
+            pm.append(ca.if_else(K < 0, ca.fmax(Pv, ca.fmax(Pe, 0.0)), ca.fmax(Pe, 0.0)))
+        pm_theta = pm[0]
+        for v in pm[1:]:
+            pm_theta = ca.fmax(pm_theta, v)
+        pm_theta = ca.fmax(pm_theta, P_cav)
+        pmax_d = ca.mmax(pm_theta)
+        at_max = ca.if_else(pm_theta >= pmax_d - 1e-12 * ca.fabs(pmax_d), 1.0, 0.0)
+        cx, sx = ca.dot(at_max, cos_t), ca.dot(at_max, sin_t)
+        th_max = ca.atan2(sph * cx + cph * sx, cph * cx - sph * sx)
+        th_max = ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
+
+        area = 2 * np.pi * L  # per unit R
+        pmean = p_ref * (ca.dot(dth, I0) + 2 * np.pi * wgroove * P_eff_feed) / area
+        cav_frac = ca.dot(dth, Lcav) / area
+        out = ca.vertcat(Fx, Fy, T_a, T_b, power, q_sup, q_side0, q_side1, q_cav, hmin, ecc, p_ref * pmax_d,
+                         th_max, pmean, cav_frac)
+        return out, None
+
+    def _pressure_at(self, u, theta, z):
+        """Raw and acting pressure (Pa) at fixed-frame angle ``theta`` and axial position ``z`` (m)."""
+        xg, yg, ga, gb, cph, sph = self._kinematics(u)
+        mu, p_feed, p_cav = u[IDX["mu"]], u[IDX["p_feed"]], u[IDX["p_cav"]]
+        L, c = u[IDX["length"]], u[IDX["clearance"]]
+        tg = theta - u[IDX["phi"]]
+        h = c - xg * ca.cos(tg) - yg * ca.sin(tg)
+        G = ga * ca.sin(tg) - gb * ca.cos(tg)
+        k = 6.0 * mu * G / h**3
+        segs = self.segments
+        if not segs[0].fed:
+            p = k * z * (z - L)
+        else:
+            # lands [0, z_lo] (side 0) and [z_hi, L] (side 1); groove strip between at p_feed
+            z_lo, z_hi = self._groove_edges(L)
+            l0, l1 = z_lo, L - z_hi
+            s1 = L - z
+            p0 = p_feed * z / l0 + k * z * (z - l0)
+            p1 = p_feed * s1 / l1 + k * s1 * (s1 - l1)
+            p = ca.if_else(z <= z_lo, p0, ca.if_else(z >= z_hi, p1, p_feed))
+        return p, ca.fmax(p, p_cav)
+
+    def _groove_edges(self, L):
+        pos = self.groove_position
+        return (pos - 0.5 * self.groove_frac) * L, (pos + 0.5 * self.groove_frac) * L
+
+    @property
+    def groove_position(self) -> float:
+        f = self.geometry.feed
+        return float(getattr(f, "position", 0.5))
+
+    # ---------------------------------------------------------------- inputs
+    def inputs(self, **kw) -> np.ndarray:
+        """Pack keyword inputs (names of :data:`frbcas.reynolds.INPUTS`) into the vector ``u``.
+
+        Geometry defaults to :attr:`geometry`; speeds, velocities, frame and pressures to 0; ``mu``
+        must be given.
+        """
+        u = np.zeros(N_INPUTS)
+        u[IDX["radius"]] = self.geometry.radius_m
+        u[IDX["length"]] = self.geometry.length_m
+        u[IDX["clearance"]] = self.geometry.clearance_m
+        u[IDX["mu"]] = np.nan
+        for k, v in kw.items():
+            if k not in IDX:
+                raise ValueError(f"unknown film input {k!r}; allowed: {', '.join(INPUTS)}")
+            u[IDX[k]] = float(v)
+        _check_inputs(u)
+        return u
+
+    def _as_u(self, u, kw):
+        u = self.inputs(**kw) if u is None else np.asarray(u, float)
+        if u.shape != (N_INPUTS,):
+            raise ValueError(f"u must have {N_INPUTS} entries ({', '.join(INPUTS)})")
+        _check_inputs(u)
+        return u
+
+    # ---------------------------------------------------------------- interface
+    def symbolic_outputs(self, u):
+        """Smooth SX (or MX) outputs :data:`frbcas.film.OUTPUTS` for symbolic inputs ``u``."""
+        return self.f_outputs_smooth(u)
+
+    def solve(self, u: np.ndarray | None = None, *, exact: bool = True, **kw) -> "ShortBearingSolution":
+        """Film outputs for given kinematics (``u`` vector or keyword inputs).  ``exact=False``
+        evaluates the smoothed outputs of :meth:`symbolic_outputs`."""
+        u = self._as_u(u, kw)
+        return ShortBearingSolution(self, u, exact=exact)
+
+    def force_and_jacobian(self, u) -> tuple[np.ndarray, np.ndarray]:
+        """Film force (exact positive part) and its exact Jacobian with respect to (x, y)."""
+        F, J = self.f_force_jac(np.asarray(u, float))
+        return np.asarray(F).ravel(), np.asarray(J)
+
+    def solve_load(self, load_x: float, load_y: float, *, tol: float = 1e-9, max_iter: int = 60,
+                   **kw) -> "ShortBearingSolution":
+        """Journal position at which the film carries the external load: F_film(x, y) + load = 0.
+
+        Damped Newton iteration on (x, y) with the exact CasADi Jacobian, kept inside the
+        clearance; the other inputs as keywords (x, y are ignored).
+        """
+        W = np.array([load_x, load_y], float)
+        if not np.all(np.isfinite(W)) or np.hypot(*W) == 0:
+            raise ValueError("load must be a finite, non-zero vector (N)")
+        u = self.inputs(**kw)
+        c = u[IDX["clearance"]]
+        wedge = u[IDX["omega_a"]] + u[IDX["omega_b"]] - 2 * u[IDX["omega_frame"]]
+        ang = np.arctan2(W[1], W[0]) + np.sign(wedge or 1) * np.pi / 4
+        xy = 0.3 * c * np.array([np.cos(ang), np.sin(ang)])
+        scale = np.hypot(*W)
+        r = np.full(2, np.inf)
+        for _ in range(max_iter):
+            u[0], u[1] = xy
+            F, J = self.force_and_jacobian(u)
+            r = F + W
+            if np.linalg.norm(r) <= tol * scale:
+                return ShortBearingSolution(self, u.copy(), exact=True)
+            try:
+                step = -np.linalg.solve(J, r)
+            except np.linalg.LinAlgError:
+                raise FilmSolveError("load solve: singular film stiffness") from None
+            lam = 1.0
+            while True:
+                new = xy + lam * step
+                if np.hypot(*new) < c * (1 - 1e-6):
+                    u2 = u.copy()
+                    u2[0], u2[1] = new
+                    F2 = np.asarray(self.f_outputs(u2)).ravel()[0:2]
+                    if np.linalg.norm(F2 + W) < (1 - 1e-4 * lam) * np.linalg.norm(r) or lam < 1e-3:
+                        break
+                lam *= 0.5
+                if lam < 1e-8:
+                    raise FilmSolveError(
+                        f"load solve: no position inside the clearance carries the load {W} N "
+                        f"(eccentricity reached {np.hypot(*xy) / c:.4f}); the film breaks down")
+            xy = new
+        raise FilmSolveError(f"load solve did not converge in {max_iter} iterations (residual {np.linalg.norm(r):.3g} N)")
+
+    def describe(self) -> str:
+        f = self.geometry.feed
+        if isinstance(f, NoFeed):
+            feed = "no feed"
+        elif isinstance(f, Groove):
+            feed = f"groove {f.width_m:.4g} m at {f.position:g} L"
+        else:
+            feed = (f"{len(f.angles_deg)} holes d={f.diameter_m:.4g} m as "
+                    + ("a line source (equal-area groove)" if self.hole_feed == "line" else "no feed (ignored)"))
+        return (f"ShortBearingFilm(n_theta={self.n_theta}, n_z={self.n_z} Gauss points per land, {feed}, "
+                f"cavitation='gumbel', shear={self.shear!r}, side_flow={self.side_flow!r})")
+
+
+def _theta_rule(n: int, xg, yg, c):
+    """Angular quadrature clustered at the minimum film thickness: (cos, sin, weights) of n nodes.
+
+    The periodic trapezoidal rule in phi, mapped by the Moebius automorphism of the unit circle
+    e^{i theta} = (e^{i phi} + a) / (1 + conj(a) e^{i phi}) with a = (x' + i y') / (c (1 + sqrt(1 - eps^2))),
+    for which dtheta / (1 - eps cos(theta - psi)) = dphi / sqrt(1 - eps^2): the film-thickness factors
+    1/h^3 of the integrands become trigonometric polynomials in phi, so only the kinks at the
+    cavitation boundaries limit the accuracy.  a depends smoothly on (x', y') and vanishes at the
+    centre, where the rule is the uniform one (no angle of the line of centres is ever formed).
+    """
+    e2 = (xg * xg + yg * yg) / (c * c)
+    den_a = c * (1.0 + ca.sqrt(1.0 - e2))
+    ar, ai = xg / den_a, yg / den_a
+    phi = 2 * np.pi * np.arange(n) / n
+    cw, sw = ca.DM(np.cos(phi)), ca.DM(np.sin(phi))
+    nr, ni = cw + ar, sw + ai                       # e^{i phi} + a
+    dr, di = 1.0 + ar * cw + ai * sw, ar * sw - ai * cw   # 1 + conj(a) e^{i phi}
+    d2 = dr * dr + di * di
+    cos_t = (nr * dr + ni * di) / d2
+    sin_t = (ni * dr - nr * di) / d2
+    w = (2 * np.pi / n) * (1.0 - ar * ar - ai * ai) / d2
+    return cos_t, sin_t, w
+
+
+def _gauss(n: int, upper: float):
+    """Gauss-Legendre points and weights on [0, upper] as fractions of the segment length."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * upper * (x + 1.0), 0.5 * upper * w
+
+
+def _segments(geometry: FilmGeometry, hole_feed: str):
+    """Axial segments of the film and the groove's share of the length (fractions of L)."""
+    f = geometry.feed
+    L, R = geometry.length_m, geometry.radius_m
+    if isinstance(f, Holes):
+        f.validate(R, L)
+        if hole_feed == "ignore":
+            f = NoFeed()
+        else:
+            f = Groove(len(f.angles_deg) * f.diameter_m ** 2 / (8.0 * R), f.position)
+    if isinstance(f, NoFeed):
+        return (_Segment(1.0, False, True, 0, 1.0),), 0.0
+    if isinstance(f, Groove):
+        f.validate(R, L)
+        wf = f.width_m / L
+        lo, hi = f.position - 0.5 * wf, 1.0 - (f.position + 0.5 * wf)
+        if abs(lo - hi) < 1e-12:
+            return (_Segment(lo, True, False, 0, 2.0),), wf
+        return (_Segment(lo, True, False, 0, 1.0), _Segment(hi, True, False, 1, 1.0)), wf
+    raise ValueError(f"unknown feed {f!r}")
+
+
+class ShortBearingSolution:
+    """Short-bearing film outputs with the attribute names of :class:`frbcas.film.FilmSolution`."""
+
+    def __init__(self, model: ShortBearingFilm, u: np.ndarray, exact: bool = True):
+        self.model = model
+        self.u = np.asarray(u, float)
+        self.exact = exact
+        f = model.f_outputs if exact else model.f_outputs_smooth
+        self._out = np.asarray(f(self.u)).ravel()
+
+    def __getattr__(self, name):
+        if name in OUT:
+            return float(self._out[OUT[name]])
+        raise AttributeError(name)
+
+    @property
+    def outputs(self) -> dict:
+        return {n: float(v) for n, v in zip(OUTPUTS, self._out)}
+
+    @property
+    def force(self) -> np.ndarray:
+        return self._out[[OUT["force_x"], OUT["force_y"]]].copy()
+
+    @property
+    def load(self) -> float:
+        return float(np.hypot(*self.force))
+
+    @property
+    def attitude_deg(self) -> float:
+        """Angle from the load line (-force) to the line of centres (x, y), degrees."""
+        lx, ly = -self.force
+        a = np.degrees(np.arctan2(self.u[1], self.u[0]) - np.arctan2(ly, lx))
+        return float((a + 180.0) % 360.0 - 180.0)
+
+    def pressure_at(self, theta, z, effective: bool = True) -> np.ndarray:
+        """Pressure (Pa) at fixed-frame angles ``theta`` (rad) and axial positions ``z`` (m),
+        broadcast; ``effective=False`` gives the linear solution before the cavitation condition."""
+        th, zz = np.broadcast_arrays(np.asarray(theta, float), np.asarray(z, float))
+        p, pe = self.model.f_pressure.map(th.size)(self.u, th.ravel()[None, :], zz.ravel()[None, :])
+        return np.asarray(pe if effective else p).reshape(th.shape)
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """Acting pressure on n_theta angles (grid frame nodes) x 21 axial stations, Pa."""
+        m = self.model
+        th = 2 * np.pi * np.arange(m.n_theta) / m.n_theta + self.u[IDX["phi"]]
+        z = np.linspace(0.0, self.u[IDX["length"]], 21)
+        return self.pressure_at(th[:, None], z[None, :])
+
+    def circumferential_flow(self, theta: float) -> float:
+        """Circumferential volume flow (m^3/s) at fixed-frame angle ``theta``: pure Couette,
+        Omega_m' R h L / 2 relative to the grid frame, in short-bearing theory."""
+        u = self.u
+        om = 0.5 * (u[IDX["omega_a"]] + u[IDX["omega_b"]]) - u[IDX["omega_frame"]]
+        h = u[IDX["clearance"]] - u[0] * np.cos(theta) - u[1] * np.sin(theta)
+        return float(om * u[IDX["radius"]] * h * u[IDX["length"]] / 2.0)
