@@ -69,7 +69,8 @@ def _idas_function(model, n_out, dtau, rtol, atol, max_steps):
 def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
              rtol=1e-5, atol=1e-5, outputs_per_rev=24, chunk_revs=4, breakdown_fraction=0.05,
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
-             newmark_iteration="newton") -> TransientSolution:
+             newmark_iteration="newton", gravity=None, unbalance_scale=1.0,
+             supply_pressure=None) -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -84,6 +85,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         IDAS tolerances on the scaled states (displacements in units of the smallest clearance).
     breakdown_fraction:
         Stop when any film's minimum thickness falls below this fraction of its clearance.
+    gravity, unbalance_scale, supply_pressure:
+        Override the configured gravity (m/s^2) and supply pressure (Pa); scale the unbalances.
     x0:
         Scaled initial state; default: the static equilibrium at the start speed (consistent
         initial conditions), or, at zero speed, centred rings.
@@ -92,7 +95,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
 
     if not 0 < breakdown_fraction < 1:
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
-    p = model.default_parameters(speed_rpm, runup=runup)
+    p = model.default_parameters(speed_rpm, runup=runup, gravity=gravity, unbalance_scale=unbalance_scale,
+                                 supply_pressure=supply_pressure)
     omega_ref = model.scales.omega
     if duration is None:
         if revolutions is None:

@@ -84,6 +84,8 @@ class TransientSolution:
 
         Returns (frequency Hz, amplitude in the output's unit)."""
         m = self.final(fraction)
+        if m.sum() < 8:
+            return np.zeros(0), np.zeros(0)
         s = self[name][m]
         s = s - s.mean()
         t = self.t[m]

@@ -1,0 +1,152 @@
+"""The paper's integrator: Newmark-beta with an iteration on forces and displacements
+(eqs. (19)-(30)), on the same CasADi model functions as IDAS.
+
+Second-order coordinates Q (rotor coordinates and ring positions) follow eqs. (19)-(24):
+
+    V_{i+1} = mu Q_{i+1} + tau(A_i, V_i, Q_i),     mu = gamma / (beta dt)
+    A_{i+1} = xi Q_{i+1} + eta(A_i, V_i, Q_i),     xi = 1 / (beta dt^2)
+
+and the ring spins and angles (first order) the trapezoidal rule (Newmark with gamma = 1/2).
+Inserted into the equations of motion (eq. (25)), the step is solved for Q_{i+1} by
+
+* ``iteration="newton"``: Newton with the exact Jacobian of the film forces (CasADi), or
+* ``iteration="fixed-point"``: the effective matrix of eq. (26) evaluated once per step (film
+  stiffness and damping frozen at the start of the step), the film forces re-evaluated at every
+  iterate -- the force/displacement iteration of the paper.
+
+Either stops when the relative changes of the film forces (eq. (29)) and of the coordinates
+(eq. (30)) fall below ``eps_force`` and ``eps_q`` (eq. (28) on the applied forces is satisfied
+identically: they are explicit in time).  Default gamma = 1/2, beta = 1/4 (average acceleration,
+unconditionally stable, no numerical damping).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+EPS_FORCE = 1e-8
+EPS_Q = 1e-8
+
+
+def _layout(model):
+    nq = model.n_q
+    second, vel, first = list(range(nq)), list(range(nq, 2 * nq)), []
+    for k in range(model.n_bearings):
+        s = 2 * nq + 6 * k
+        second += [s, s + 1]
+        vel += [s + 2, s + 3]
+        first += [s + 4, s + 5]
+    return np.array(second), np.array(vel), np.array(first)
+
+
+def _functions(model):
+    if getattr(model, "_newmark_fns", None) is None:
+        xs, ts, p = model.x_sym, model.t_sym, model.p_sym
+        f = ca.Function("nm_rhs", [xs, ts, p], [model.rhs, ca.jacobian(model.rhs, xs)])
+        model._newmark_fns = f
+    return model._newmark_fns
+
+
+def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, iteration="newton",
+                out_dir=None, gamma=0.5, beta=0.25, eps_force=EPS_FORCE, eps_q=EPS_Q, max_iter=30):
+    from .integrate import TransientError, _check_breakdown
+
+    if iteration not in ("newton", "fixed-point"):
+        raise ValueError(f"newmark iteration must be 'newton' or 'fixed-point', got {iteration!r}")
+    if not (0 < beta <= 0.5 and gamma >= 0.5):
+        raise ValueError(f"Newmark needs 0 < beta <= 1/2 and gamma >= 1/2, got beta={beta!r}, gamma={gamma!r}")
+    f = _functions(model)
+    iq, iv, ie = _layout(model)
+    outputs_per_rev = int(round(2 * np.pi / dtau))
+    sub = max(1, int(round(steps_per_rev / outputs_per_rev)))
+    h = dtau / sub
+    x = np.asarray(x0, float).copy()
+    r, _ = f(x, 0.0, p)
+    r = np.asarray(r).ravel()
+    A = r[iv].copy()           # d(V)/dtau
+    Edot = r[ie].copy()        # d(first-order extras)/dtau
+    xi, mu = 1.0 / (beta * h * h), gamma / (beta * h)
+    nQ = iq.size
+    omega_ref = model.scales.omega
+    tau = 0.0
+    rows_t, rows_x = [], []
+    chunk = 4 * outputs_per_rev
+    for n_out in range(1, n_total + 1):
+        for _ in range(sub):
+            Q, V, E = x[iq], x[iv], x[ie]
+            tau1 = tau + h
+            tq = -mu * Q - (gamma / beta - 1) * V - h * (gamma / (2 * beta) - 1) * A   # eq. (21)
+            eq_ = -xi * Q - V / (beta * h) - (1 / (2 * beta) - 1) * A                  # eq. (23)
+            # predictor: constant acceleration
+            Q1 = Q + h * V + 0.5 * h * h * A
+            E1 = E + h * Edot
+            Jfix = None
+            F_old = None
+            for it in range(max_iter):
+                V1 = mu * Q1 + tq
+                A1 = xi * Q1 + eq_
+                x1 = x.copy()
+                x1[iq], x1[iv], x1[ie] = Q1, V1, E1
+                r1, J1 = f(x1, tau1, p)
+                r1 = np.asarray(r1).ravel()
+                # residuals: accelerations, and the trapezoidal rule for the extras
+                Racc = A1 - r1[iv]
+                Rext = E1 - E - 0.5 * h * (Edot + r1[ie])
+                Rext[1::2] = E1[1::2] - E[1::2] - 0.5 * h * (E[0::2] + E1[0::2])  # phi: trapezoid of Omega
+                R = np.r_[Racc, Rext]
+                if iteration == "newton" or Jfix is None:
+                    J1 = np.asarray(J1)
+                    Jq = xi * np.eye(nQ) - (J1[np.ix_(iv, iq)] + mu * J1[np.ix_(iv, iv)])
+                    Je = -J1[np.ix_(iv, ie)]
+                    Kq = -0.5 * h * (J1[np.ix_(ie, iq)] + mu * J1[np.ix_(ie, iv)])
+                    Ke = np.eye(ie.size) - 0.5 * h * J1[np.ix_(ie, ie)]
+                    Kq[1::2, :] = 0.0
+                    Ke[1::2, :] = 0.0
+                    Ke[1::2, 1::2] = np.eye(ie.size // 2)
+                    Ke[1::2, 0::2] = -0.5 * h * np.eye(ie.size // 2)
+                    Jfix = np.block([[Jq, Je], [Kq, Ke]])
+                try:
+                    d = -np.linalg.solve(Jfix, R)
+                except np.linalg.LinAlgError:
+                    raise TransientError(f"Newmark: singular effective matrix at t = {tau1 / omega_ref * 1e3:.4f} ms",
+                                         reason="solver_failure") from None
+                Q1 = Q1 + d[:nQ]
+                E1 = E1 + d[nQ:]
+                F_new = r1[iv]
+                dq = np.sum(np.abs(d[:nQ])) / max(np.sum(np.maximum(np.abs(Q1), np.abs(Q1 - d[:nQ]))), 1e-300)  # eq. (30)
+                dF = (np.sum(np.abs(F_new - F_old)) / max(np.sum(np.maximum(np.abs(F_new), np.abs(F_old))), 1e-300)
+                      if F_old is not None else np.inf)                                                     # eq. (29)
+                F_old = F_new
+                if not np.all(np.isfinite(Q1)):
+                    break
+                if dq < eps_q and (dF < eps_force or np.linalg.norm(d) < 1e-13):
+                    break
+            else:
+                raise TransientError(f"Newmark iteration did not converge at t = {tau1 / omega_ref * 1e3:.4f} ms "
+                                     f"(eq. (30) change {dq:.3g}); reduce the step (steps per revolution)",
+                                     reason="solver_failure")
+            if not np.all(np.isfinite(Q1)):
+                raise TransientError(f"Newmark: non-finite state at t = {tau1 / omega_ref * 1e3:.4f} ms",
+                                     reason="solver_failure")
+            V1 = mu * Q1 + tq
+            A1 = xi * Q1 + eq_
+            x[iq], x[iv], x[ie] = Q1, V1, E1
+            r1 = np.asarray(f(x, tau1, p)[0]).ravel()
+            A, Edot = A1, r1[ie]
+            tau = tau1
+            sol.solver_steps += 1
+        rows_t.append(tau / omega_ref)
+        rows_x.append(x.copy())
+        if len(rows_t) == chunk or n_out == n_total:
+            T, X = np.array(rows_t), np.array(rows_x)
+            Y = sol.evaluate_outputs(X, T)
+            try:
+                _check_breakdown(model, sol, Y, T, fraction)
+            except TransientError:
+                sol.append(T, X, Y)
+                raise
+            sol.append(T, X, Y)
+            if bar is not None:
+                bar.update(len(rows_t) * dtau / omega_ref * 1e3)
+            rows_t, rows_x = [], []

@@ -1,0 +1,81 @@
+#!/usr/bin/env python
+"""Transient of a turbocharger on floating ring bearings (default: the Table 1 turbocharger at
+110,000 rpm).  Writes timeseries.csv, summary.json and the figures (orbits = the paper's Figure 4,
+histories, spectrum with labelled synchronous/sub-synchronous peaks, waterfall for a run-up)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+
+def parse_grid(s):
+    try:
+        a, b = s.lower().split("x")
+        return int(a), int(b)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--grid must look like 32x9 (n_theta x n_z), got {s!r}") from None
+
+
+def parse_runup(s):
+    try:
+        a, b, c = (float(v) for v in s.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--runup must be START:END:SECONDS (rpm, rpm, s), got {s!r}") from None
+    return a, b, c
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--config", help="turbocharger TOML (default: the Table 1 preset)")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--speed", type=float, help="constant speed, rpm (default: the config's)")
+    g.add_argument("--runup", type=parse_runup, help="START:END:SECONDS, rpm, rpm, s")
+    ap.add_argument("--duration", type=float, default=None, help="simulated time, s (default 0.08, or the run-up time)")
+    ap.add_argument("--grid", type=parse_grid, default=None, help="FD film grid NTHETAxNZ (default 32x9)")
+    ap.add_argument("--film", choices=("fd", "short"), default="fd")
+    ap.add_argument("--integrator", choices=("idas", "newmark"), default="idas")
+    ap.add_argument("--rtol", type=float, default=1e-5)
+    ap.add_argument("--out", default="results/transient")
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+
+    from frbcas.config import Turbocharger, load_preset
+    from frbcas.integrate import TransientError, simulate
+    from frbcas.plots import transient_figures
+    from frbcas.system import TurbochargerModel
+
+    tc = Turbocharger.from_toml(args.config) if args.config else load_preset("table1")
+    t0 = time.perf_counter()
+    model = TurbochargerModel(tc, film=args.film, grid=args.grid)
+    build_s = time.perf_counter() - t0
+    print(model.describe(), f"(built in {build_s:.1f} s)")
+    duration = args.duration if args.duration is not None else (args.runup[2] if args.runup else 0.08)
+    try:
+        sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
+                       integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
+                       progress=not args.no_progress, out_dir=args.out)
+        code = 0
+    except TransientError as err:
+        print(f"stopped: {err}", file=sys.stderr)
+        sol = err.solution
+        code = 2
+    transient_figures(sol, args.out, runup=args.runup is not None)
+    s = sol.summary()
+    s["build_s"] = build_s
+    with open(os.path.join(args.out, "summary.json"), "w") as fh:
+        json.dump(s, fh, indent=2, default=str)
+    print(f"{sol.revolutions:.0f} revolutions in {sol.wall_time:.1f} s wall "
+          f"({s['revs_per_wall_s'] or 0:.1f} rev/s, {sol.solver_steps} steps); results in {args.out}/")
+    for b, e in s["bearings"].items():
+        doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"])
+        print(f"  {b}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, eps_inner max {e['eps_inner_max']:.3f}, "
+              f"eps_outer max {e['eps_outer_max']:.3f}, journal peaks {doms}")
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,155 @@
+"""Coupled rotor-ring-film model: equilibrium, linearisation, IDAS and Newmark transients."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from frbcas.config import load_preset
+from frbcas.integrate import FilmBreakdownError, simulate
+from frbcas.steady import equilibrium, linearise
+from frbcas.system import TurbochargerModel
+
+GRID = (24, 7)  # coarse grid: these tests check the coupling, not grid convergence
+
+
+@pytest.fixture(scope="module")
+def tc():
+    return load_preset("table1")
+
+
+@pytest.fixture(scope="module")
+def model(tc):
+    return TurbochargerModel(tc, grid=GRID)
+
+
+def test_concentric_ring_speed_ratio_matches_torque_balance(tc):
+    # no gravity, no unbalance: rings and journals concentric; the ring speed ratio is then set by
+    # the Couette torques alone: 1 / (1 + (mu_o/mu_i)(L_o/L_i)(R_o/R_i)^3 (C_i/C_o)), R_i the
+    # journal radius used by the inner film.  1% as the issue asks (the discrete Couette integral
+    # is exact, so the agreement is far better).
+    iso = tc.updated({"oil.outer_film_temperature_C": 120.0})  # isoviscous
+    m = TurbochargerModel(iso, grid=GRID)
+    p = m.default_parameters(gravity=0.0, unbalance_scale=0.0)
+    eq = equilibrium(m, p)
+    o = eq.outputs
+    for b in m.bearings:
+        expected = b.concentric_speed_ratio()
+        assert abs(b.mu_inner - b.mu_outer) < 1e-15
+        assert o[f"{b.name}_ring_speed_ratio"] == pytest.approx(expected, rel=1e-2)
+        assert o[f"{b.name}_eps_inner"] < 1e-6 and o[f"{b.name}_eps_outer"] < 1e-6
+
+
+def test_equilibrium_carries_gravity(model, tc):
+    eq = equilibrium(model)
+    o = eq.outputs
+    # vertical force balance of the whole rotor: outer film forces carry rotor + rings
+    Fy = sum(o[f"{b}_force_y_outer_N"] for b in model.bearing_names)
+    weight = (model.rotor.total_mass + sum(b.ring_mass for b in model.bearings)) * tc.operation.gravity_mps2
+    assert Fy == pytest.approx(weight, rel=1e-6)
+    assert eq.residual < 1e-9
+
+
+def test_zero_unbalance_no_gravity_stays_centred(model):
+    sol = simulate(model, revolutions=6, gravity=0.0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6)
+    assert np.max(np.abs(sol.x[:, :2 * model.n_q])) < 1e-9
+    for b in model.bearing_names:
+        assert np.max(sol[f"{b}_eps_outer"]) < 1e-9
+        assert np.max(sol[f"{b}_eps_inner"]) < 1e-9
+
+
+@pytest.fixture(scope="module")
+def damped(tc):
+    # strong mass-proportional (external) rotor damping: the FRB whirl of the Table 1 rotor is
+    # linearly unstable at every speed from 5,000 to 110,000 rpm, as FRB turbochargers are; with
+    # alpha = 5000 1/s the equilibrium at 30,000 rpm is stable (largest real part about -3 1/s).
+    return TurbochargerModel(tc.updated({"rotor.damping.alpha_1s": 5000.0}), grid=GRID)
+
+
+@pytest.mark.parametrize("case", ["unstable", "stable"])
+def test_linearisation_predicts_growth_and_decay(model, damped, case):
+    m, rpm = (model, 110000.0) if case == "unstable" else (damped, 30000.0)
+    eq = equilibrium(m, m.default_parameters(rpm, unbalance_scale=0.0))
+    lin = linearise(m, eq)
+    assert (lin.max_real > 0) == (case == "unstable"), lin.max_real
+    x0 = eq.x.copy()
+    x0[m.n_q] += 0.02  # small velocity kick on the first rotor coordinate (scaled)
+    revs = 12 if case == "unstable" else 40
+    sol = simulate(m, speed_rpm=rpm, revolutions=revs, x0=x0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6)
+    dev = np.linalg.norm(sol.x[:, :m.n_q] - eq.x[:m.n_q], axis=1)
+    n = len(dev)
+    early, late = dev[2:n // 4].max(), dev[-n // 8:].max()
+    if case == "unstable":
+        assert late > 2 * early
+    else:
+        # predicted decay over the run: exp(max_real * t); require at least half of it in log terms
+        assert late < early * np.exp(0.5 * lin.max_real * (sol.t[-1] - sol.t[n // 4]))
+
+
+def test_transient_settles_to_equilibrium(damped):
+    m = damped
+    p = m.default_parameters(30000.0, unbalance_scale=0.0)
+    eq = equilibrium(m, p)
+    x0 = eq.x.copy()
+    x0[:m.n_q] *= 0.7  # displaced start
+    # 1.2 s: the slowest mode (about -2.9 1/s, the overdamped rigid-body whirl) decays to ~3%
+    sol = simulate(m, speed_rpm=30000.0, duration=1.2, x0=x0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6,
+                   outputs_per_rev=8)
+    err0 = np.max(np.abs(x0[:m.n_q] - eq.x[:m.n_q]))
+    err = np.max(np.abs(sol.x[-1, :m.n_q] - eq.x[:m.n_q]))
+    assert err < 0.1 * err0
+    for b in m.bearing_names:
+        assert sol[f"{b}_ring_speed_ratio"][-1] == pytest.approx(eq.outputs[f"{b}_ring_speed_ratio"], rel=1e-2)
+
+
+def test_idas_and_newmark_agree(model):
+    # same model functions, two integrators; 8 revolutions of the growing whirl at 110,000 rpm.
+    # Orbit difference within 2% of the orbit size (IDAS rtol 1e-7, Newmark 128 steps/rev).
+    a = simulate(model, revolutions=8, rtol=1e-7, atol=1e-7)
+    b = simulate(model, revolutions=8, integrator="newmark", newmark_steps_per_rev=128)
+    for name in ("turbine_journal_x_m", "compressor_ring_y_m"):
+        size = np.max(np.abs(a[name]))
+        assert np.max(np.abs(a[name] - b[name])) < 0.02 * size
+
+
+def test_film_breakdown_stops_cleanly_and_saves(model, tmp_path):
+    # a breakdown limit above the equilibrium film thickness of the turbine outer film stops at once
+    with pytest.raises(FilmBreakdownError) as err:
+        simulate(model, revolutions=4, breakdown_fraction=0.9, out_dir=str(tmp_path))
+    assert "film breakdown" in str(err.value) and "saved" in str(err.value)
+    sol = err.value.solution
+    assert sol.status == "film_breakdown"
+    assert os.path.exists(tmp_path / "timeseries.csv")
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == "film_breakdown"
+
+
+def test_timeseries_columns_and_summary(model, tmp_path):
+    sol = simulate(model, revolutions=3, out_dir=str(tmp_path))
+    header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
+    for b in ("compressor", "turbine"):
+        for c in ("journal_x_m", "journal_y_m", "ring_x_m", "ring_y_m", "ring_speed_ratio", "eps_inner",
+                  "eps_outer", "hmin_inner_m", "hmin_outer_m", "power_inner_W", "power_outer_W"):
+            assert f"{b}_{c}" in header
+    assert header[:2] == ["t_s", "speed_rpm"]
+    assert sol.summary()["status"] == "ok"
+
+
+def test_runup_speed_schedule(model):
+    sol = simulate(model, runup=(60000.0, 70000.0, 0.004), duration=0.004)
+    rpm = sol["speed_rpm"]
+    assert rpm[0] == pytest.approx(60000.0)
+    assert rpm[-1] == pytest.approx(70000.0, rel=1e-3)
+    assert np.all(np.diff(rpm) >= -1e-9)
+
+
+def test_bad_inputs(model):
+    with pytest.raises(ValueError, match="breakdown_fraction"):
+        simulate(model, revolutions=1, breakdown_fraction=1.5)
+    with pytest.raises(ValueError, match="duration"):
+        simulate(model, duration=-1.0)
+    with pytest.raises(ValueError, match="run-up"):
+        simulate(model, runup=(1000.0, 2000.0, 0.0), duration=0.01)
+    with pytest.raises(ValueError, match="integrator"):
+        simulate(model, revolutions=1, integrator="euler")
