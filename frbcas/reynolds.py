@@ -9,7 +9,7 @@ dimensionless by :mod:`frbcas.scaling`.  For the free node k = (i, j) the discre
 with face conductances kappa = H^3 (face length) / (distance), H^3 taken at the face (exact film
 thickness at theta_{i+1/2} on circumferential faces; H does not vary axially), and the source
 
-    S_k = (2 / omega_ref) [ Omega_m (H_{i+1/2} - H_{i-1/2}) w_j dzeta + dH_i/dt dtheta w_j dzeta ],
+    S_k = (2 / omega_ref) [ Omega_m (H_{i+1/2} - H_{i-1/2}) + int_{theta_{i-1/2}}^{theta_{i+1/2}} dH/dt dtheta ] w_j dzeta,
 
 the net Couette outflow plus the rate of change of the control volume (w_j dzeta is the axial size
 of the control volume).  W = A P - b with A symmetric positive definite (an M-matrix), because the
@@ -169,8 +169,12 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> 
     Sel_i = _sel(np.arange(n_all), i_all, n_all, nt)
     Sel_im1 = _sel(np.arange(n_all), (i_all - 1) % nt, n_all, nt)
     w_all = ca.DM(grid.wz[j_all])
+    # volume change: the exact integral of dH/dt over the control volume's angular extent (not the
+    # midpoint value times dtheta), consistent with the exact face values in the Couette fluxes, so
+    # that the discrete equations are exactly invariant to a rotation of the grid frame
+    Hdot_cv = -(xgd * (Sel_i @ sin_f - Sel_im1 @ sin_f) - ygd * (Sel_i @ cos_f - Sel_im1 @ cos_f)) / c
     source_all = (2.0 / omega_ref) * w_all * dzeta * (
-        omega_m * (Sel_i @ H_face - Sel_im1 @ H_face) + (Sel_i @ Hdot) * dth
+        omega_m * (Sel_i @ H_face - Sel_im1 @ H_face) + Hdot_cv
     )
 
     # fixed pressures and the free-node scatter
