@@ -159,16 +159,17 @@ def _check_breakdown(model, sol, y_rows, t_rows, fraction):
     """Raise FilmBreakdownError at the first output row where a film is too thin."""
     names = model.output_names
     for b in model.bearings:
-        for tag, film in (("inner", b.inner), ("outer", b.outer)):
+        for tag in ("inner", "outer"):
             k = names.index(f"{b.name}_hmin_{tag}_m")
-            limit = fraction * film.geometry.clearance_m
-            bad = np.nonzero(y_rows[:, k] < limit)[0]
+            ke = names.index(f"{b.name}_eps_{tag}")
+            bad = np.nonzero(1.0 - y_rows[:, ke] < fraction)[0]   # hmin / c = 1 - eps
             if bad.size:
                 i = bad[0]
+                c = y_rows[i, k] / (1.0 - y_rows[i, ke])
                 raise FilmBreakdownError(
                     f"film breakdown at t = {t_rows[i] * 1e3:.4f} ms: {b.name} {tag} film minimum "
                     f"thickness {y_rows[i, k] * 1e6:.3f} um < {fraction:g} x clearance "
-                    f"({limit * 1e6:.3f} um); results saved up to this time", reason="film_breakdown")
+                    f"({fraction * c * 1e6:.3f} um); results saved up to this time", reason="film_breakdown")
 
 
 def _run_idas(model, sol, x0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir):
@@ -203,9 +204,8 @@ def _run_idas(model, sol, x0, p, n_total, dtau, rtol, atol, chunk, max_steps, fr
             names = model.output_names
             good = np.ones(len(t_rows), bool)
             for b in model.bearings:
-                for tag, film in (("inner", b.inner), ("outer", b.outer)):
-                    kk = names.index(f"{b.name}_hmin_{tag}_m")
-                    good &= Y[:, kk] >= fraction * film.geometry.clearance_m
+                for tag in ("inner", "outer"):
+                    good &= 1.0 - Y[:, names.index(f"{b.name}_eps_{tag}")] >= fraction
             first_bad = int(np.argmin(good)) if not good.all() else len(good)
             sol.append(t_rows[:first_bad], X[:first_bad], Y[:first_bad])
             raise

@@ -38,6 +38,13 @@ from .grid import feed_from_spec
 #: width (Pa) of the smooth max() that keeps the inner feed pressure at or above p_cav
 FEED_SMOOTHING_PA = 500.0
 
+#: Per-bearing design parameters of the symbolic model (SI), in order.  They are parameters of
+#: the CasADi functions, so one built model serves a whole parameter study or optimisation.
+BEARING_PARAMS = ("inner_radius", "inner_length", "inner_clearance", "inner_mu",
+                  "outer_radius", "outer_length", "outer_clearance", "outer_mu",
+                  "ring_mass", "ring_inertia", "feed_density")
+BIDX = {n: k for k, n in enumerate(BEARING_PARAMS)}
+
 
 def film_geometry(bearing: BearingConfig, which: str) -> FilmGeometry:
     """Film geometry of the inner (journal radius, eq. (6)) or outer (ring outer radius, eq. (7)) film."""
@@ -123,33 +130,57 @@ class FloatingRingBearing:
     def r_bore(self) -> float:
         return 0.5 * self.config.ring.inner_diameter_m
 
-    def film_inputs(self, journal, ring, omega_j, omega_r, phi_r, p_supply, mu_i=None, mu_o=None,
-                    smooth=True):
+    def parameter_values(self, bearing: BearingConfig | None = None, oil: OilConfig | None = None) -> np.ndarray:
+        """Values of :data:`BEARING_PARAMS` for ``bearing`` (default: this bearing's configuration).
+
+        A variant of the configuration (another clearance, length or diameter) only changes these
+        numbers; the film grids (feed positions as fractions of the film) stay those of the build.
+        """
+        b = self.config if bearing is None else bearing
+        oil = self.oil if oil is None else oil
+        v = np.zeros(len(BEARING_PARAMS))
+        v[BIDX["inner_radius"]] = 0.5 * b.journal_diameter_m
+        v[BIDX["inner_length"]] = b.inner_film.length_m
+        v[BIDX["inner_clearance"]] = b.inner_film.clearance_m
+        v[BIDX["inner_mu"]] = oil.inner_viscosity(b.inner_film)
+        v[BIDX["outer_radius"]] = 0.5 * b.ring.outer_diameter_m
+        v[BIDX["outer_length"]] = b.outer_film.length_m
+        v[BIDX["outer_clearance"]] = b.outer_film.clearance_m
+        v[BIDX["outer_mu"]] = oil.outer_viscosity(b.outer_film)
+        v[BIDX["ring_mass"]] = b.ring_mass_kg
+        v[BIDX["ring_inertia"]] = b.ring_polar_inertia_kgm2
+        v[BIDX["feed_density"]] = float(oil.density_kgm3(oil.supply_temperature_C))
+        return v
+
+    def film_inputs(self, journal, ring, omega_j, omega_r, phi_r, p_supply, geo=None, smooth=True):
         """Input vectors (u) of the inner and outer film.
 
-        ``journal`` and ``ring`` are (X, Y, Xdot, Ydot) in the fixed frame (SX or floats).
+        ``journal`` and ``ring`` are (X, Y, Xdot, Ydot) in the fixed frame; ``geo`` the values of
+        :data:`BEARING_PARAMS` (SX or floats; default: this bearing's configuration).
         """
         Xj, Yj, Vxj, Vyj = journal
         Xr, Yr, Vxr, Vyr = ring
-        mu_i = self.mu_inner if mu_i is None else mu_i
-        mu_o = self.mu_outer if mu_o is None else mu_o
+        g = self.parameter_values() if geo is None else geo
+        Ri, Li, ci, mu_i = (g[BIDX[k]] for k in ("inner_radius", "inner_length", "inner_clearance", "inner_mu"))
+        Ro, Lo, co, mu_o = (g[BIDX[k]] for k in ("outer_radius", "outer_length", "outer_clearance", "outer_mu"))
         p_cav = self.oil.cavitation_pressure_Pa
-        p_in = inner_feed_pressure(p_supply, p_cav, self.rho_feed, omega_r, self.r_outer, self.r_bore, smooth)
+        # ring bore radius = journal radius + inner clearance
+        p_in = inner_feed_pressure(p_supply, p_cav, g[BIDX["feed_density"]], omega_r, Ro, Ri + ci, smooth)
         holes = self.config.ring.feed_holes > 0
-        gi, go = self.inner.geometry, self.outer.geometry
         u_in = [Xj - Xr, Yj - Yr, Vxj - Vxr, Vyj - Vyr,          # eqs. (14)-(15)
                 omega_j, omega_r,                                 # wedge (Omega_j + Omega_r)/2, eq. (6)
                 phi_r if holes else 0.0, omega_r if holes else 0.0,
-                mu_i, p_in, p_cav, gi.radius_m, gi.length_m, gi.clearance_m]
+                mu_i, p_in, p_cav, Ri, Li, ci]
         u_out = [Xr, Yr, Vxr, Vyr, omega_r, 0.0, 0.0, 0.0,       # wedge Omega_r / 2, eq. (7)
-                 mu_o, p_supply, p_cav, go.radius_m, go.length_m, go.clearance_m]
-        if isinstance(Xj, (ca.SX, ca.MX)) or isinstance(Xr, (ca.SX, ca.MX)) or isinstance(omega_r, (ca.SX, ca.MX)):
+                 mu_o, p_supply, p_cav, Ro, Lo, co]
+        if any(isinstance(v, (ca.SX, ca.MX)) for v in u_in + u_out):
             return ca.vertcat(*u_in), ca.vertcat(*u_out)
         return np.array(u_in, float), np.array(u_out, float)
 
-    def concentric_speed_ratio(self) -> float:
+    def concentric_speed_ratio(self, geo=None) -> float:
         """Ring speed ratio of the unloaded concentric ring from the Petroff torque balance,
-        1 / (1 + (mu_o/mu_i)(L_o/L_i)(R_o/R_i)^3 (C_i/C_o))."""
-        gi, go = self.inner.geometry, self.outer.geometry
-        return 1.0 / (1.0 + (self.mu_outer / self.mu_inner) * (go.length_m / gi.length_m)
-                      * (go.radius_m / gi.radius_m) ** 3 * (gi.clearance_m / go.clearance_m))
+        1 / (1 + (mu_o/mu_i)(L_o/L_i)(R_o/R_i)^3 (C_i/C_o)), R_i the journal radius."""
+        g = self.parameter_values() if geo is None else geo
+        return 1.0 / (1.0 + (g[BIDX["outer_mu"]] / g[BIDX["inner_mu"]]) * (g[BIDX["outer_length"]] / g[BIDX["inner_length"]])
+                      * (g[BIDX["outer_radius"]] / g[BIDX["inner_radius"]]) ** 3
+                      * (g[BIDX["inner_clearance"]] / g[BIDX["outer_clearance"]]))

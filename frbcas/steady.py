@@ -75,10 +75,14 @@ def _functions(model):
 
 def initial_guess(model, p) -> np.ndarray:
     """Rings centred and spinning at the concentric torque balance, rotor undeflected."""
+    from .ring import BEARING_PARAMS
+    from .system import N_GLOBAL
     x = np.zeros(model.n_x)
     wj = p[0]
+    nb = len(BEARING_PARAMS)
     for k, b in enumerate(model.bearings):
-        x[2 * model.n_q + 6 * k + 4] = b.concentric_speed_ratio() * wj / model.scales.omega
+        geo = p[N_GLOBAL + nb * k: N_GLOBAL + nb * (k + 1)]
+        x[2 * model.n_q + 6 * k + 4] = b.concentric_speed_ratio(geo) * wj / model.scales.omega
     return x
 
 
@@ -123,7 +127,7 @@ def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> E
             w_new = w + lam * step
             x_try = x.copy()
             x_try[ui] = w_new
-            if _inside(model, x_try, margin=0.02):
+            if _inside(model, x_try, p, margin=0.02):
                 r_new = np.asarray(f(w_new, x, p)[0]).ravel() / rscale
                 if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new, np.inf) < (1 - 1e-4 * lam) * res_norm:
                     break
@@ -135,8 +139,10 @@ def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> E
     raise EquilibriumError(f"equilibrium did not converge in {max_iter} iterations (residual {res_norm:.3g})")
 
 
-def _inside(model, x, margin=0.0) -> bool:
+def _inside(model, x, p, margin=0.0) -> bool:
     """True when every film's eccentricity ratio is below 1 - margin."""
+    from .ring import BEARING_PARAMS, BIDX
+    from .system import N_GLOBAL
     nq = model.n_q
     pos = model.journal_positions(x)
     L = model.scales.length
@@ -144,8 +150,9 @@ def _inside(model, x, margin=0.0) -> bool:
         s = 2 * nq + 6 * k
         Xr, Yr = x[s] * L, x[s + 1] * L
         Xj, Yj = pos[b.name]
-        ei = np.hypot(Xj - Xr, Yj - Yr) / b.inner.geometry.clearance_m
-        eo = np.hypot(Xr, Yr) / b.outer.geometry.clearance_m
+        s0 = N_GLOBAL + len(BEARING_PARAMS) * k
+        ei = np.hypot(Xj - Xr, Yj - Yr) / p[s0 + BIDX["inner_clearance"]]
+        eo = np.hypot(Xr, Yr) / p[s0 + BIDX["outer_clearance"]]
         if not (ei < 1 - margin and eo < 1 - margin):
             return False
     return True

@@ -39,13 +39,15 @@ import scipy.linalg as sla
 from . import scaling
 from .config import Turbocharger
 from .film import OUT, OUTPUTS
-from .ring import FloatingRingBearing
+from .ring import BEARING_PARAMS, BIDX, FloatingRingBearing
 from .rotor import RotorModel, build_rotor
 
-#: Parameter vector of the model functions (SI).
+#: Global entries of the parameter vector of the model functions (SI); then, per bearing, the
+#: design parameters :data:`frbcas.ring.BEARING_PARAMS`.
 PARAMS = ("speed_start", "speed_end", "ramp_start", "ramp_duration", "supply_pressure",
           "unbalance_scale", "gravity")
 PIDX = {n: k for k, n in enumerate(PARAMS)}
+N_GLOBAL = len(PARAMS)
 
 
 @dataclass(frozen=True)
@@ -197,9 +199,23 @@ class TurbochargerModel:
     def n_x(self) -> int:
         return 2 * self.n_q + 6 * self.n_bearings
 
+    @property
+    def n_p(self) -> int:
+        return N_GLOBAL + len(BEARING_PARAMS) * self.n_bearings
+
+    def parameter_names(self) -> list[str]:
+        return list(PARAMS) + [f"{b.name}_{n}" for b in self.bearings for n in BEARING_PARAMS]
+
+    def bearing_parameter_index(self, bearing: str, name: str) -> int:
+        """Index in p of the design parameter ``name`` (:data:`BEARING_PARAMS`) of ``bearing``."""
+        k = self.bearing_names.index(bearing)
+        return N_GLOBAL + len(BEARING_PARAMS) * k + BIDX[name]
+
     def default_parameters(self, speed_rpm=None, *, runup=None, supply_pressure=None, unbalance_scale=1.0,
-                           gravity=None) -> np.ndarray:
-        """Parameter vector (:data:`PARAMS`): constant speed, or ``runup=(rpm0, rpm1, seconds)``."""
+                           gravity=None, tc: Turbocharger | None = None) -> np.ndarray:
+        """Parameter vector: constant speed, or ``runup=(rpm0, rpm1, seconds)``; the bearing design
+        parameters of ``tc`` (a variant of the built configuration with the same bearings; default:
+        the built one)."""
         if runup is not None:
             r0, r1, T = runup
             if not (r0 >= 0 and r1 >= 0):
@@ -213,7 +229,14 @@ class TurbochargerModel:
                 raise ValueError(f"speed must be >= 0 rpm, got {rpm!r}")
             w0 = w1 = scaling.rpm_to_rad_s(rpm)
             dur = 1.0
-        p = np.zeros(len(PARAMS))
+        p = np.zeros(self.n_p)
+        tcv = self.tc if tc is None else tc
+        if [b.name for b in tcv.bearings] != self.bearing_names:
+            raise ValueError(f"configuration variant must have the bearings {self.bearing_names}, "
+                             f"got {[b.name for b in tcv.bearings]}")
+        for k, (brg, bc) in enumerate(zip(self.bearings, tcv.bearings)):
+            s0 = N_GLOBAL + len(BEARING_PARAMS) * k
+            p[s0:s0 + len(BEARING_PARAMS)] = brg.parameter_values(bc, tcv.oil)
         p[PIDX["speed_start"]], p[PIDX["speed_end"]] = w0, w1
         p[PIDX["ramp_start"]], p[PIDX["ramp_duration"]] = 0.0, dur
         p[PIDX["supply_pressure"]] = self.tc.oil.supply_pressure_Pa if supply_pressure is None else supply_pressure
@@ -227,7 +250,7 @@ class TurbochargerModel:
         nq = self.n_q
         xs = ca.SX.sym("x", self.n_x)      # scaled state
         ts = ca.SX.sym("tau")              # scaled time omega_ref t
-        p = ca.SX.sym("p", len(PARAMS))
+        p = ca.SX.sym("p", self.n_p)
         t = ts / sc.omega
         q = xs[0:nq] * sc.length
         v = xs[nq:2 * nq] * sc.velocity
@@ -256,8 +279,10 @@ class TurbochargerModel:
             Xr, Yr = rs[0] * sc.length, rs[1] * sc.length
             Vxr, Vyr = rs[2] * sc.velocity, rs[3] * sc.velocity
             Om_r, phi_r = rs[4] * sc.omega, rs[5]
+            s0 = N_GLOBAL + len(BEARING_PARAMS) * k
+            geo = p[s0:s0 + len(BEARING_PARAMS)]
             u_in, u_out = brg.film_inputs((Xj, Yj, Vxj, Vyj), (Xr, Yr, Vxr, Vyr), omega, Om_r, phi_r,
-                                          p[PIDX["supply_pressure"]])
+                                          p[PIDX["supply_pressure"]], geo=geo)
             if self.formulation == "eliminated":
                 o_in = brg.inner.symbolic_outputs(u_in)
                 o_out = brg.outer.symbolic_outputs(u_out)
@@ -271,7 +296,7 @@ class TurbochargerModel:
             Fi = ca.vertcat(o_in[OUT["force_x"]], o_in[OUT["force_y"]])
             Fo = ca.vertcat(o_out[OUT["force_x"]], o_out[OUT["force_y"]])
             F += ca.DM(T[ixj, :]) * Fi[0] + ca.DM(T[iyj, :]) * Fi[1]
-            m_r, I_r = brg.ring_mass, brg.ring_inertia
+            m_r, I_r = geo[BIDX["ring_mass"]], geo[BIDX["ring_inertia"]]
             ax = (Fo[0] - Fi[0]) / m_r
             ay = (Fo[1] - Fi[1]) / m_r - g
             dOm = (o_in[OUT["torque_b"]] + o_out[OUT["torque_a"]]) / I_r

@@ -39,7 +39,10 @@ def main(argv=None):
     ap.add_argument("--film", choices=("fd", "short"), default="fd")
     ap.add_argument("--integrator", choices=("idas", "newmark"), default="idas")
     ap.add_argument("--rtol", type=float, default=1e-5)
-    ap.add_argument("--out", default="results/transient")
+    ap.add_argument("--out", default="output/transient",
+                    help="data folder: timeseries.csv, summary.json, figures (default output/transient, git-ignored)")
+    ap.add_argument("--figures", default="results/transient",
+                    help="folder for the figures and summary.json kept in the repository (default results/transient)")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
 
@@ -63,11 +66,12 @@ def main(argv=None):
         print(f"stopped: {err}", file=sys.stderr)
         sol = err.solution
         code = 2
-    transient_figures(sol, args.out, runup=args.runup is not None)
     s = sol.summary()
     s["build_s"] = build_s
-    with open(os.path.join(args.out, "summary.json"), "w") as fh:
-        json.dump(s, fh, indent=2, default=str)
+    for folder in dict.fromkeys([args.out, args.figures]):
+        transient_figures(sol, folder, runup=args.runup is not None)
+        with open(os.path.join(folder, "summary.json"), "w") as fh:
+            json.dump(s, fh, indent=2, default=str)
     print(f"{sol.revolutions:.0f} revolutions in {sol.wall_time:.1f} s wall "
           f"({s['revs_per_wall_s'] or 0:.1f} rev/s, {sol.solver_steps} steps); results in {args.out}/")
     for b, e in s["bearings"].items():
