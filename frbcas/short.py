@@ -216,28 +216,33 @@ class ShortBearingFilm:
             rows.extend(Pcols)
         allP = ca.vertcat(*rows)
         n_pts = allP.numel()
-        level = ca.sqrt(ca.sumsqr(allP) / n_pts) + ca.fabs(P_feed) + 1e-12
+        # pressure level of the smoothing; the floor inside the root keeps derivatives finite at rest
+        level = ca.sqrt(ca.sumsqr(allP) / n_pts + 1e-24) + ca.fabs(P_feed)
         delta = fb_delta(level, SMOOTHING)
         tol_cav = 1e-9 * level
 
-        def pos(a):
-            return smooth_pos(a, delta) if smooth else ca.fmax(a, 0.0)
+        def pos_step(a):
+            """Positive part of a and the indicator of a > 0 (smooth: one shared square root)."""
+            if smooth:
+                r = ca.sqrt(a * a + delta * delta)
+                return 0.5 * (a + r), 0.5 * (1.0 + a / r)
+            # a node on a cavitation boundary (a = 0, e.g. on the line of centres) counts half
+            return ca.fmax(a, 0.0), ca.if_else(a > tol_cav, 1.0, ca.if_else(a < -tol_cav, 0.0, 0.5))
 
-        def step(a):  # indicator of a > 0
-            return 0.5 * (1.0 + a / ca.sqrt(a * a + delta * delta)) if smooth else ca.if_else(a > tol_cav, 1.0, 0.0)
-
-        # per-theta integrals over z (in m): int p_eff/p_ref dz, pressurized length, cavitated length
-        I0 = ca.SX.zeros(nt)
-        Lpress = ca.SX.zeros(nt)
-        Lcav = ca.SX.zeros(nt)
+        # per-theta integrals over z (in m): int p_eff/p_ref dz and the pressurized length
+        I0 = 0.0
+        Lpress = 0.0
+        Ltot = 0.0
         for seg, ell, K, Pe, S, w, Pcols in seg_data:
             for Pg, wg in zip(Pcols, w):
-                a = Pg - P_cav
-                I0 += (seg.mult * wg) * ell * (P_cav + pos(a))
-                Lpress += (seg.mult * wg) * ell * step(a)
-                Lcav += (seg.mult * wg) * ell * (1.0 - step(a) if smooth else ca.if_else(a <= tol_cav, 1.0, 0.0))
+                pp, st = pos_step(Pg - P_cav)
+                I0 = I0 + (seg.mult * wg) * ell * (P_cav + pp)
+                Lpress = Lpress + (seg.mult * wg) * ell * st
+                Ltot = Ltot + (seg.mult * wg) * ell
+        Lcav = Ltot - Lpress
         wgroove = self.groove_frac * L
-        P_eff_feed = P_cav + pos(P_feed - P_cav)
+        pf, sf = pos_step(P_feed - P_cav)
+        P_eff_feed = P_cav + pf
 
         Fxg = -R * p_ref * ca.dot(dth * I0, cos_t)
         Fyg = -R * p_ref * ca.dot(dth * I0, sin_t)
@@ -249,7 +254,7 @@ class ShortBearingFilm:
         if self.shear == "full":
             couette = mu * R**3 * (om_b - om_a) * L * 2 * np.pi / (c * ca.sqrt(1.0 - e2 / c**2))
         else:
-            filled = Lpress + wgroove * step(P_feed - P_cav)
+            filled = Lpress + wgroove * sf
             couette = mu * R**3 * (om_b - om_a) / c * ca.dot(dth, filled / H)
         T_p = -0.5 * (x * Fy - y * Fx)
         T_a = T_p + couette
@@ -258,6 +263,7 @@ class ShortBearingFilm:
 
         # flows (m^3/s): density (h^3/(12 mu)) dp/dn at the land ends, per unit R dtheta
         h3_12mu = (c ** 3) * H3 / (12.0 * mu)
+        q_ref = scaling.flow_scale(self.omega_ref, R, c)
         q_side = [0.0, 0.0]
         q_cav = 0.0
         q_sup = 0.0
@@ -266,7 +272,7 @@ class ShortBearingFilm:
             dens_side = h3_12mu * p_ref * (Pe - K) / ell
             if self.side_flow == "outflow":
                 if smooth:
-                    scale = ca.sqrt(ca.dot(dth, dens_side * dens_side) / (2 * np.pi)) + 1e-30
+                    scale = ca.sqrt(ca.dot(dth, dens_side * dens_side) / (2 * np.pi) + (1e-12 * q_ref) ** 2)
                     d_out = smooth_pos(dens_side, fb_delta(scale, SMOOTHING))
                 else:
                     d_out = ca.fmax(dens_side, 0.0)
@@ -287,8 +293,11 @@ class ShortBearingFilm:
                 q_cav = q_cav + 2.0 * q_in
         q_side0, q_side1 = q_side
 
-        ecc = ca.sqrt(e2) / c
-        hmin = c - ca.sqrt(e2)
+        # |e| regularised by 1e-9 c (2e-14 m for c = 20 um) so that its derivative at the centre is 0,
+        # not NaN
+        e_abs = ca.sqrt(e2 + (1e-9 * c) ** 2)
+        ecc = e_abs / c
+        hmin = c - e_abs
 
         # pmax: closed-form maximum of (*) over every segment at every theta
         pm = []
