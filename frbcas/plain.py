@@ -85,9 +85,9 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
     n_theta, n_z:
         Grid (circumferential nodes, axial nodes over the full length).  Default
         :func:`frbcas.film.default_grid`: 48 x 12 for L/D <= 1, chosen by ``scripts/grid_study.py``.
-        With Reynolds cavitation its error against the Richardson-extrapolated values is below
-        about 1% in S, 0.5 degree in attitude and 0.5% in (R/c) f for 1/4 <= L/D <= 1 and
-        eps <= 0.8 (see ``results/grid_study.csv``); at eps = 0.9 it grows to about 2% in S.
+        With Reynolds cavitation its error against the Richardson-extrapolated values is at most
+        1.4% in S (S systematically high), 0.25 degree in attitude and 1.2% in (R/c) f for
+        1/4 <= L/D <= 1 and eps <= 0.8 (``results/grid_study.csv``); at eps = 0.9 up to 2.1% in S.
     cavitation:
         ``"reynolds"`` (Swift-Stieber, as Raimondi & Boyd) or ``"gumbel"`` (half-Sommerfeld).
     friction_convention:

@@ -1,0 +1,102 @@
+"""Grid-convergence study of the plain-bearing film with Reynolds (Swift-Stieber) cavitation.
+
+For L/D = 1/4, 1/2, 1 and eps = 0.6, 0.8, 0.9 the Sommerfeld number (load), attitude angle and
+friction variable are computed on four grids refined by 2 in both directions (24 x 7, 48 x 13,
+96 x 25, 192 x 49 nodes: 6 to 48 axial intervals) and on the default grid (48 x 12).  From the
+three finest grids: the observed order p = log2((f1 - f2) / (f2 - f3)) and the Richardson estimate
+f* = f3 + (f3 - f2) / (2^p_used - 1) (f3 the finest), with p_used = 2 (the formal order; the free cavitation
+boundary makes the observed order noisy, see the CSV) -- the error of every grid is given against f*.
+
+Writes results/grid_study.csv and results/grid_study.png.  Runtime about two minutes.
+"""
+
+from __future__ import annotations
+
+import csv
+import pathlib
+import time
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from frbcas.film import default_grid  # noqa: E402
+from frbcas.plain import plain_bearing_characteristics  # noqa: E402
+
+OUT = pathlib.Path(__file__).resolve().parents[1] / "results"
+LDS = (0.25, 0.5, 1.0)
+EPS = np.array([0.6, 0.8, 0.9])
+SERIES = [(24, 7), (48, 13), (96, 25), (192, 49)]
+QUANTS = ("sommerfeld", "attitude_deg", "friction_variable")
+
+
+def main():
+    OUT.mkdir(exist_ok=True)
+    rows = []
+    t0 = time.time()
+    results = {}
+    for ld in LDS:
+        grids = SERIES + [default_grid(ld)]
+        for g in grids:
+            r = plain_bearing_characteristics(ld, EPS, n_theta=g[0], n_z=g[1])
+            results[(ld, g)] = r
+        print(f"L/D={ld}: done ({time.time() - t0:.1f} s)")
+    for ld in LDS:
+        dg = default_grid(ld)
+        for k, e in enumerate(EPS):
+            for q in QUANTS:
+                f = np.array([getattr(results[(ld, g)], q)[k] for g in SERIES[-3:]])
+                d1, d2 = f[0] - f[1], f[1] - f[2]
+                p_obs = np.log2(d1 / d2) if d1 * d2 > 0 else np.nan
+                rich = f[2] + (f[2] - f[1]) / 3.0
+                for g in SERIES + [dg]:
+                    v = getattr(results[(ld, g)], q)[k]
+                    err = v - rich
+                    rows.append(dict(l_over_d=ld, eccentricity=float(e), quantity=q, n_theta=g[0], n_z=g[1],
+                                     is_default=g == dg, value=float(v), richardson=float(rich),
+                                     observed_order=float(p_obs),
+                                     error=float(err), rel_error=float(err / rich) if q != "attitude_deg" else float("nan")))
+    with open(OUT / "grid_study.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in rows and r.items()})
+    # summary of the default grid
+    print("default grid errors against the Richardson estimate:")
+    for ld in LDS:
+        for e in EPS:
+            sel = [r for r in rows if r["l_over_d"] == ld and r["eccentricity"] == e and r["is_default"]]
+            txt = ", ".join(f"{r['quantity']}: " + (f"{r['error']:+.2f} deg" if r["quantity"] == "attitude_deg"
+                                                     else f"{100 * r['rel_error']:+.2f}%") +
+                            f" (p_obs {r['observed_order']:.2f})" for r in sel)
+            print(f"  L/D={ld:<5} eps={e:.1f}  {txt}")
+    # figure: error vs grid spacing for each quantity
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4))
+    h = np.array([1.0 / (g[1] - 1) for g in SERIES])
+    for ax, q in zip(axs, QUANTS):
+        for ld in LDS:
+            for e, mk in zip(EPS, "o^s"):
+                sel = [r for r in rows if r["l_over_d"] == ld and r["eccentricity"] == e and r["quantity"] == q
+                       and not r["is_default"]]
+                err = np.array([abs(r["rel_error"] * 100 if q != "attitude_deg" else r["error"]) for r in sel])
+                ax.loglog(h[:-1], err[:-1], marker=mk, label=f"L/D={ld}, eps={e}")
+                d = [r for r in rows if r["l_over_d"] == ld and r["eccentricity"] == e and r["quantity"] == q
+                     and r["is_default"]][0]
+                ax.plot(1.0 / (d["n_z"] - 1), abs(d["rel_error"] * 100 if q != "attitude_deg" else d["error"]),
+                        marker=mk, color="k", ls="none", mfc="none")
+        ax.loglog(h[:-1], 0.5 * (h[:-1] / h[1]) ** 2, "k--", lw=0.8, label="slope 2")
+        ax.set_xlabel("axial spacing dz / L (n_theta = 4 L / dz)")
+        ax.set_ylabel("|error| vs Richardson " + ("(deg)" if q == "attitude_deg" else "(%)"))
+        ax.set_title(q)
+        ax.grid(True, which="both", alpha=0.3)
+    axs[0].legend(fontsize=6)
+    fig.suptitle("Grid convergence, Reynolds cavitation (open black: default grid)")
+    fig.tight_layout()
+    fig.savefig(OUT / "grid_study.png", dpi=90)
+    print(f"wrote {OUT / 'grid_study.csv'} and {OUT / 'grid_study.png'} ({time.time() - t0:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()
