@@ -13,6 +13,12 @@ classic dimensionless design variables
 * side-flow ratio        Q_s / Q, Q_s the leakage through both sides
 * pressure ratio         P / p_max
 
+With no feed, the exact (complementarity) Swift-Stieber solution reforms the film where the
+complementarity puts it, not at the maximum film thickness where Raimondi & Boyd fixed p = 0 (their
+oil inlet).  At L/D <= 1 the side leakage keeps the two close (S, (R/c) f, P/p_max within 2.5% of
+their L/D = 1 table) but the attitude is 0.4-4 degrees higher (most at small eps), and for long
+films (L/D > 2) the difference grows (see ``scripts/design_chart.py``).
+
 Every one of them is independent of the (arbitrary) R, c, mu and N used to evaluate it; the
 keyword arguments ``radius_m``, ``clearance_m``, ``viscosity_pa_s`` and ``speed_rev_s`` exist only
 so that this can be checked.
@@ -168,7 +174,9 @@ def long_bearing_gumbel(eps):
     Returns a dict of arrays: ``w_radial`` and ``w_tangential`` (load per unit length along and
     perpendicular to the line of centres, in units of 6 mu omega R^3 / c^2, i.e. the integrals of
     :func:`sommerfeld_pressure` times -cos / sin over its positive half 0 < theta < pi),
-    ``attitude_deg`` and ``sommerfeld`` (S = (R/c)^2 mu N / P, P = w / 2R):
+    ``attitude_deg``, ``sommerfeld`` (S = (R/c)^2 mu N / P, P = w / 2R) and
+    ``friction_variable`` (R/c) f = 2 pi^2 S / sqrt(1 - eps^2) + (eps / 2) sin(phi) (journal
+    friction with the Couette shear of the full 360 degree film, as ``friction_convention="full"``):
 
         w_r = 2 eps^2 / ((2 + eps^2)(1 - eps^2)),   w_t = pi eps / ((2 + eps^2) sqrt(1 - eps^2)),
         tan(phi) = pi sqrt(1 - eps^2) / (2 eps),
@@ -179,8 +187,10 @@ def long_bearing_gumbel(eps):
     wt = np.pi * e / ((2 + e**2) * np.sqrt(1 - e**2))
     w = np.hypot(wr, wt)
     # S = (R/c)^2 mu (omega / 2 pi) 2 R / (6 mu omega R^3 / c^2 * w) = 1 / (6 pi w)
-    return {"w_radial": wr, "w_tangential": wt, "attitude_deg": np.degrees(np.arctan2(wt, wr)),
-            "sommerfeld": 1.0 / (6 * np.pi * w)}
+    S = 1.0 / (6 * np.pi * w)
+    phi = np.arctan2(wt, wr)
+    return {"w_radial": wr, "w_tangential": wt, "attitude_deg": np.degrees(phi), "sommerfeld": S,
+            "friction_variable": 2 * np.pi**2 * S / np.sqrt(1 - e**2) + 0.5 * e * np.sin(phi)}
 
 
 def short_bearing_ocvirk(eps, l_over_d):
