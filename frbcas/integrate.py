@@ -70,7 +70,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
              rtol=1e-5, atol=1e-5, outputs_per_rev=24, chunk_revs=4, breakdown_fraction=0.05,
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="newton", gravity=None, unbalance_scale=1.0,
-             supply_pressure=None) -> TransientSolution:
+             supply_pressure=None, tc=None) -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -87,6 +87,9 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         Stop when any film's minimum thickness falls below this fraction of its clearance.
     gravity, unbalance_scale, supply_pressure:
         Override the configured gravity (m/s^2) and supply pressure (Pa); scale the unbalances.
+    tc:
+        A variant of the built configuration (same bearings) whose bearing design parameters
+        (:data:`frbcas.ring.BEARING_PARAMS`) are used; default: the built configuration.
     x0:
         Scaled initial state; default: the static equilibrium at the start speed (consistent
         initial conditions), or, at zero speed, centred rings.
@@ -96,7 +99,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     if not 0 < breakdown_fraction < 1:
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
     p = model.default_parameters(speed_rpm, runup=runup, gravity=gravity, unbalance_scale=unbalance_scale,
-                                 supply_pressure=supply_pressure)
+                                 supply_pressure=supply_pressure, tc=tc)
     omega_ref = model.scales.omega
     if duration is None:
         if revolutions is None:
