@@ -202,43 +202,52 @@ class ShortBearingFilm:
         p_ref = scaling.pressure_scale(mu, self.omega_ref, R, c)
         P_feed, P_cav = p_feed / p_ref, p_cav / p_ref
 
-        # raw dimensionless pressure at the Gauss points of every segment: columns per segment
+        # raw dimensionless pressure (*) at the Gauss points of every segment:
+        # P = Pe S + K S (S - 1), K = 6 mu G l^2 / (h^3 p_ref)
         seg_data = []
-        rows = []
         for seg in self.segments:
             ell = seg.frac * L
-            K = (ell / R) ** 2 * (G / c) / (H3 * self.omega_ref)   # 6 mu G l^2 / (h^3 p_ref)
+            K = (ell / R) ** 2 * (G / c) / (H3 * self.omega_ref)
             Pe = P_feed if seg.fed else 0.0
             S, w = _gauss(self.n_z, 0.5 if seg.half else 1.0)
-            wfac = 2.0 if seg.half else 1.0
-            Pcols = [Pe * s + K * (s * (s - 1.0)) for s in S]
-            seg_data.append((seg, ell, K, Pe, S, w * wfac, Pcols))
-            rows.extend(Pcols)
-        allP = ca.vertcat(*rows)
-        n_pts = allP.numel()
-        # pressure level of the smoothing; the floor inside the root keeps derivatives finite at rest
-        level = ca.sqrt(ca.sumsqr(allP) / n_pts + 1e-24) + ca.fabs(P_feed)
+            w = w * (2.0 if seg.half else 1.0) * seg.mult
+            seg_data.append((seg, ell, K, Pe, S, w))
+        # pressure level of the smoothing: RMS of the hydrodynamic peak |K|/4 over theta and segments,
+        # plus |p_feed|; the floor inside the root keeps derivatives finite at rest
+        ksq = sum(ca.dot(dth, d[2] * d[2]) for d in seg_data) / (2 * np.pi * 16.0 * len(seg_data))
+        level = ca.sqrt(ksq + 1e-24) + ca.fabs(P_feed)
         delta = fb_delta(level, SMOOTHING)
+        d2 = delta * delta
         tol_cav = 1e-9 * level
 
         def pos_step(a):
             """Positive part of a and the indicator of a > 0 (smooth: one shared square root)."""
             if smooth:
-                r = ca.sqrt(a * a + delta * delta)
+                r = ca.sqrt(a * a + d2)
                 return 0.5 * (a + r), 0.5 * (1.0 + a / r)
             # a node on a cavitation boundary (a = 0, e.g. on the line of centres) counts half
             return ca.fmax(a, 0.0), ca.if_else(a > tol_cav, 1.0, ca.if_else(a < -tol_cav, 0.0, 0.5))
 
-        # per-theta integrals over z (in m): int p_eff/p_ref dz and the pressurized length
+        # per-theta integrals over z (m): int p_eff/p_ref dz (I0) and the pressurized length
         I0 = 0.0
         Lpress = 0.0
         Ltot = 0.0
-        for seg, ell, K, Pe, S, w, Pcols in seg_data:
-            for Pg, wg in zip(Pcols, w):
-                pp, st = pos_step(Pg - P_cav)
-                I0 = I0 + (seg.mult * wg) * ell * (P_cav + pp)
-                Lpress = Lpress + (seg.mult * wg) * ell * st
-                Ltot = Ltot + (seg.mult * wg) * ell
+        for seg, ell, K, Pe, S, w in seg_data:
+            acc_p, acc_s = 0.0, 0.0
+            for s_g, w_g in zip(S, w):
+                a = K * (s_g * (s_g - 1.0)) + (Pe * s_g - P_cav)
+                if smooth:  # written out: ~11 operations per point
+                    r = ca.sqrt(a * a + d2)
+                    apr = a + r
+                    acc_p = acc_p + w_g * apr
+                    acc_s = acc_s + w_g * (apr / r)
+                else:
+                    pp, st = pos_step(a)
+                    acc_p = acc_p + (2.0 * w_g) * pp
+                    acc_s = acc_s + (2.0 * w_g) * st
+            I0 = I0 + ell * (P_cav * float(np.sum(w)) + 0.5 * acc_p)
+            Lpress = Lpress + ell * (0.5 * acc_s)
+            Ltot = Ltot + ell * float(np.sum(w))
         Lcav = Ltot - Lpress
         wgroove = self.groove_frac * L
         pf, sf = pos_step(P_feed - P_cav)
@@ -267,7 +276,7 @@ class ShortBearingFilm:
         q_side = [0.0, 0.0]
         q_cav = 0.0
         q_sup = 0.0
-        for seg, ell, K, Pe, S, w, Pcols in seg_data:
+        for seg, ell, K, Pe, S, w in seg_data:
             # dp/ds at s = 0 (out through the side) and at s = l (out of the groove edge into the land)
             dens_side = h3_12mu * p_ref * (Pe - K) / ell
             if self.side_flow == "outflow":
@@ -301,7 +310,7 @@ class ShortBearingFilm:
 
         # pmax: closed-form maximum of (*) over every segment at every theta
         pm = []
-        for seg, ell, K, Pe, S, w, Pcols in seg_data:
+        for seg, ell, K, Pe, S, w in seg_data:
             Ks = ca.if_else(K < 0, K, -1.0)
             Sv = ca.fmin(ca.fmax(0.5 - Pe / (2.0 * Ks), 0.0), 1.0)
             Pv = Pe * Sv + Ks * Sv * (Sv - 1.0)
