@@ -29,12 +29,13 @@ Feeds (boundary conditions of eq. (8)):
   strip itself is at p_feed.  As in :class:`~frbcas.grid.FilmGrid`, the groove is fixed in the
   normalised coordinate z/L (its width scales with the ``length`` input).
 * feed holes: short-bearing theory cannot represent a pressure prescribed on discrete spots (the
-  solution of (*) has no circumferential coupling).  ``hole_feed="line"`` (default) replaces the
-  holes by a circumferential groove of equal open area (width n pi d^2 / (8 pi R) = n d^2 / (8 R))
-  at the holes' axial position: p_feed then acts along the whole mid-line, which over-states the feed
-  pressure's contribution between the holes (a bound from above; in the FD model the feed pressure
-  decays around each hole).  ``hole_feed="ignore"`` drops the feed (a plain short bearing, the
-  bound from below; flow_supply is then 0 and all side leakage is booked as cavity in-flow).
+  solution of (*) has no circumferential coupling).  ``hole_feed="ignore"`` (default) drops the feed
+  (a plain short bearing; flow_supply is then 0).  ``hole_feed="line"`` replaces the holes by a
+  circumferential groove of equal open area (width n d^2 / (8 R)) at the holes' axial position, so
+  p_feed acts along the whole mid-line.  Measured against the FD Gumbel film (6 holes of 0.8 mm,
+  L/D = 1/8, eps = 0.5, p_feed = 3 bar): "ignore" +8% load, -5 degrees attitude; "line" -60% load,
+  +31 degrees and 5.4 x the supply -- the line source lifts the diverging zone far more than
+  discrete holes do.  Neither gives the supply flow of holes; use FilmModel where it matters.
 
 Quadrature and cavitation
 -------------------------
@@ -76,7 +77,8 @@ Outputs
   cavitation_fraction (area share of the Gauss points with p <= p_cav).
 
 Validity: short-bearing theory is asymptotically exact for L/D -> 0; it over-predicts the load of a
-finite film (tests: about 3% at L/D = 1/8, about 30% at L/D = 1/2, Gumbel, eps = 0.5).
+finite film (against converged FD Gumbel films at eps = 0.3 / 0.5 / 0.7: +1.2 / +2.2 / +4.4% at
+L/D = 1/8, +15 / +27 / +54% at L/D = 1/2).
 """
 
 from __future__ import annotations
@@ -130,13 +132,13 @@ class ShortBearingFilm:
     side_flow:
         ``"outflow"`` or ``"signed"`` (see the module docstring).
     hole_feed:
-        ``"line"`` or ``"ignore"``: approximation of a :class:`~frbcas.grid.Holes` feed.
+        ``"ignore"`` or ``"line"``: approximation of a :class:`~frbcas.grid.Holes` feed.
     omega_ref:
         Reference speed of the pressure scale (rad/s), :mod:`frbcas.scaling`.
     """
 
     def __init__(self, geometry: FilmGeometry, *, n_theta: int = 72, n_z: int = 6, cavitation: str = "gumbel",
-                 shear: str = "full", side_flow: str = "outflow", hole_feed: str = "line",
+                 shear: str = "full", side_flow: str = "outflow", hole_feed: str = "ignore",
                  omega_ref: float = scaling.DEFAULT_OMEGA_REF):
         if not isinstance(geometry, FilmGeometry):
             raise TypeError("geometry must be a FilmGeometry")
@@ -163,8 +165,8 @@ class ShortBearingFilm:
         self.omega_ref = float(omega_ref)
         self.segments, self.groove_frac = _segments(geometry, hole_feed)
         u = ca.SX.sym("u", N_INPUTS)
-        out_s, _ = self._build(u, smooth=True)
-        out_e, extra = self._build(u, smooth=False)
+        out_s = self._build(u, smooth=True)
+        out_e = self._build(u, smooth=False)
         self.f_outputs_smooth = ca.Function("short_outputs_smooth", [u], [out_s], ["u"], ["out"])
         self.f_outputs = ca.Function("short_outputs", [u], [out_e], ["u"], ["out"])
         self.f_force_jac = ca.Function("short_force_jac", [u], [out_e[0:2], ca.jacobian(out_e[0:2], u[0:2])],
@@ -330,7 +332,7 @@ class ShortBearingFilm:
         cav_frac = ca.dot(dth, Lcav) / area
         out = ca.vertcat(Fx, Fy, T_a, T_b, power, q_sup, q_side0, q_side1, q_cav, hmin, ecc, p_ref * pmax_d,
                          th_max, pmean, cav_frac)
-        return out, None
+        return out
 
     def _pressure_at(self, u, theta, z):
         """Raw and acting pressure (Pa) at fixed-frame angle ``theta`` and axial position ``z`` (m)."""

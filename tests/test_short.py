@@ -147,6 +147,17 @@ def test_agrees_with_fd_at_small_l_over_d(fd_pair, eps):
     assert a.load > b.load
 
 
+def test_groove_fed_film_agrees_with_fd():
+    """L/D = 1/8 with a 0.5 mm groove at 3 bar: load within 3% (measured +0.6%); the supply and side
+    flows are exact in both models (linear ramp in z, h^3 a trigonometric polynomial in theta)."""
+    g = FilmGeometry(R, 0.0025, C, Groove(0.0005))
+    kw = dict(x=0.5 * C, y=0.1 * C, omega_a=OMEGA, mu=MU, p_feed=3e5)
+    a, b = ShortBearingFilm(g, side_flow="signed").solve(**kw), FilmModel(g, (72, 21), cavitation="gumbel").solve(**kw)
+    assert a.load == pytest.approx(b.load, rel=0.03)
+    assert a.flow_supply == pytest.approx(b.flow_supply, rel=1e-9)
+    assert a.flow_side0 == pytest.approx(b.flow_side0, rel=1e-9)
+
+
 def test_short_bearing_limit_at_l_over_d_half(fd_pair):
     """The known limit: at L/D = 1/2, eps = 0.5 short-bearing theory over-predicts the load by
     about 27% (measured against FD 96x25 and 144x49: +26.8 to +27.0%) and the attitude by ~4.6 deg."""
@@ -225,9 +236,9 @@ def test_groove_flows_balance_and_closed_form(grooved):
 
 def test_hole_feed_approximations():
     holes = Holes.equally_spaced(4, 0.001)
-    line = ShortBearingFilm(FilmGeometry(R, L, C, holes))
+    line = ShortBearingFilm(FilmGeometry(R, L, C, holes), hole_feed="line")
     eq = ShortBearingFilm(FilmGeometry(R, L, C, Groove(4 * 0.001**2 / (8 * R))))
-    ign = ShortBearingFilm(FilmGeometry(R, L, C, holes), hole_feed="ignore")
+    ign = ShortBearingFilm(FilmGeometry(R, L, C, holes))  # default: ignore
     kw = dict(x=0.5 * C, y=0.1 * C, omega_a=OMEGA, mu=MU, p_feed=2e5)
     np.testing.assert_allclose(line.solve(**kw)._out, eq.solve(**kw)._out, rtol=1e-12, atol=1e-30)
     np.testing.assert_allclose(ign.solve(**kw).force, ShortBearingFilm(FilmGeometry(R, L, C)).solve(**kw).force,
