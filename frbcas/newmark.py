@@ -9,10 +9,12 @@ Second-order coordinates Q (rotor coordinates and ring positions) follow eqs. (1
 and the ring spins and angles (first order) the trapezoidal rule (Newmark with gamma = 1/2).
 Inserted into the equations of motion (eq. (25)), the step is solved for Q_{i+1} by
 
-* ``iteration="newton"``: Newton with the exact Jacobian of the film forces (CasADi), or
-* ``iteration="fixed-point"``: the effective matrix of eq. (26) evaluated once per step (film
-  stiffness and damping frozen at the start of the step), the film forces re-evaluated at every
-  iterate -- the force/displacement iteration of the paper.
+* ``iteration="fixed-point"`` (default): the effective matrix of eq. (26), with the film stiffness
+  and damping from CasADi's exact Jacobian at the predictor, is evaluated once per step; the film
+  forces are re-evaluated at every iterate -- the force/displacement iteration of the paper,
+  accelerated by the film Jacobian (a plain K-bar without film terms diverges at turbocharger
+  speeds: the film stiffness is orders of magnitude above the shaft's), or
+* ``iteration="newton"``: full Newton, the Jacobian re-evaluated at every iterate.
 
 Either stops when the relative changes of the film forces (eq. (29)) and of the coordinates
 (eq. (30)) fall below ``eps_force`` and ``eps_q`` (eq. (28) on the applied forces is satisfied
@@ -43,12 +45,13 @@ def _layout(model):
 def _functions(model):
     if getattr(model, "_newmark_fns", None) is None:
         xs, ts, p = model.x_sym, model.t_sym, model.p_sym
-        f = ca.Function("nm_rhs", [xs, ts, p], [model.rhs, ca.jacobian(model.rhs, xs)])
-        model._newmark_fns = f
+        f = ca.Function("nm_rhs", [xs, ts, p], [model.rhs])
+        fj = ca.Function("nm_jac", [xs, ts, p], [ca.jacobian(model.rhs, xs)])
+        model._newmark_fns = (f, fj)
     return model._newmark_fns
 
 
-def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, iteration="newton",
+def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, iteration="fixed-point",
                 out_dir=None, gamma=0.5, beta=0.25, eps_force=EPS_FORCE, eps_q=EPS_Q, max_iter=30):
     from .integrate import TransientError, _check_breakdown
 
@@ -56,14 +59,13 @@ def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, 
         raise ValueError(f"newmark iteration must be 'newton' or 'fixed-point', got {iteration!r}")
     if not (0 < beta <= 0.5 and gamma >= 0.5):
         raise ValueError(f"Newmark needs 0 < beta <= 1/2 and gamma >= 1/2, got beta={beta!r}, gamma={gamma!r}")
-    f = _functions(model)
+    f, fj = _functions(model)
     iq, iv, ie = _layout(model)
     outputs_per_rev = int(round(2 * np.pi / dtau))
     sub = max(1, int(round(steps_per_rev / outputs_per_rev)))
     h = dtau / sub
     x = np.asarray(x0, float).copy()
-    r, _ = f(x, 0.0, p)
-    r = np.asarray(r).ravel()
+    r = np.asarray(f(x, 0.0, p)).ravel()
     A = r[iv].copy()           # d(V)/dtau
     Edot = r[ie].copy()        # d(first-order extras)/dtau
     xi, mu = 1.0 / (beta * h * h), gamma / (beta * h)
@@ -88,15 +90,14 @@ def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, 
                 A1 = xi * Q1 + eq_
                 x1 = x.copy()
                 x1[iq], x1[iv], x1[ie] = Q1, V1, E1
-                r1, J1 = f(x1, tau1, p)
-                r1 = np.asarray(r1).ravel()
+                r1 = np.asarray(f(x1, tau1, p)).ravel()
                 # residuals: accelerations, and the trapezoidal rule for the extras
                 Racc = A1 - r1[iv]
                 Rext = E1 - E - 0.5 * h * (Edot + r1[ie])
                 Rext[1::2] = E1[1::2] - E[1::2] - 0.5 * h * (E[0::2] + E1[0::2])  # phi: trapezoid of Omega
                 R = np.r_[Racc, Rext]
                 if iteration == "newton" or Jfix is None:
-                    J1 = np.asarray(J1)
+                    J1 = np.asarray(fj(x1, tau1, p))
                     Jq = xi * np.eye(nQ) - (J1[np.ix_(iv, iq)] + mu * J1[np.ix_(iv, iv)])
                     Je = -J1[np.ix_(iv, ie)]
                     Kq = -0.5 * h * (J1[np.ix_(ie, iq)] + mu * J1[np.ix_(ie, iv)])
@@ -132,7 +133,7 @@ def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, 
             V1 = mu * Q1 + tq
             A1 = xi * Q1 + eq_
             x[iq], x[iv], x[ie] = Q1, V1, E1
-            r1 = np.asarray(f(x, tau1, p)[0]).ravel()
+            r1 = np.asarray(f(x, tau1, p)).ravel()
             A, Edot = A1, r1[ie]
             tau = tau1
             sol.solver_steps += 1

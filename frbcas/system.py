@@ -271,6 +271,7 @@ class TurbochargerModel:
         zsyms = []
         outs = []
         ring_rates = []
+        film_u, film_y, film_val = [], [], []  # film inputs, placeholder outputs, actual outputs
         for k, brg in enumerate(self.bearings):
             ixj, iyj = rotor.bearing_dofs[brg.name]
             Xj, Yj = ca.dot(ca.DM(T[ixj, :]), q), ca.dot(ca.DM(T[iyj, :]), q)
@@ -284,15 +285,22 @@ class TurbochargerModel:
             u_in, u_out = brg.film_inputs((Xj, Yj, Vxj, Vyj), (Xr, Yr, Vxr, Vyr), omega, Om_r, phi_r,
                                           p[PIDX["supply_pressure"]], geo=geo)
             if self.formulation == "eliminated":
-                o_in = brg.inner.symbolic_outputs(u_in)
-                o_out = brg.outer.symbolic_outputs(u_out)
+                v_in = brg.inner.symbolic_outputs(u_in)
+                v_out = brg.outer.symbolic_outputs(u_out)
             else:
                 Pi = ca.SX.sym(f"P_{brg.name}_inner", brg.inner.grid.n_free)
                 Po = ca.SX.sym(f"P_{brg.name}_outer", brg.outer.grid.n_free)
                 zsyms += [Pi, Po]
                 alg += [brg.inner.symbolic_residual(Pi, u_in), brg.outer.symbolic_residual(Po, u_out)]
-                o_in = brg.inner.f_outputs_smooth(Pi, u_in)
-                o_out = brg.outer.f_outputs_smooth(Po, u_out)
+                v_in = brg.inner.f_outputs_smooth(Pi, u_in)
+                v_out = brg.outer.f_outputs_smooth(Po, u_out)
+            # the mechanics is written with placeholder film outputs, substituted at the end, so
+            # that the model also exists as "mechanics given film outputs" (film_inputs / rhs_given_films)
+            o_in = ca.SX.sym(f"y_{brg.name}_inner", len(OUTPUTS))
+            o_out = ca.SX.sym(f"y_{brg.name}_outer", len(OUTPUTS))
+            film_u += [u_in, u_out]
+            film_y += [o_in, o_out]
+            film_val += [v_in, v_out]
             Fi = ca.vertcat(o_in[OUT["force_x"]], o_in[OUT["force_y"]])
             Fo = ca.vertcat(o_out[OUT["force_x"]], o_out[OUT["force_y"]])
             F += ca.DM(T[ixj, :]) * Fi[0] + ca.DM(T[iyj, :]) * Fi[1]
@@ -333,6 +341,15 @@ class TurbochargerModel:
         for name, ix, iy, U, ph in rotor.unbalances:
             onames += [f"{name}_disc_x_m", f"{name}_disc_y_m"]
             ovals += [ca.dot(ca.DM(T[ix, :]), q), ca.dot(ca.DM(T[iy, :]), q)]
+        Y = ca.vertcat(*film_y)
+        Yval = ca.vertcat(*film_val)
+        U = ca.horzcat(*film_u)
+        self.f_film_inputs = ca.Function("frb_film_inputs", [xs, ts, p], [U], ["x", "t", "p"], ["u"])
+        self.f_rhs_given_films = ca.Function("frb_rhs_given_films", [xs, ts, p, Y], [rhs], ["x", "t", "p", "y_films"],
+                                             ["ode"])
+        self.films = [f for b in self.bearings for f in (b.inner, b.outer)]
+        rhs = ca.substitute(rhs, Y, Yval)
+        ovals = [ca.substitute(v, Y, Yval) for v in ovals]
         self.output_names = onames
         self.x_sym, self.t_sym, self.p_sym, self.z_sym = xs, ts, p, z
         self.rhs, self.alg = rhs, algv

@@ -1,0 +1,146 @@
+#!/usr/bin/env python
+"""Benchmark of the transient: shaft revolutions per wall second at equal accuracy.
+
+In one process, for the default turbocharger (four FD films, default grid) at 110,000 rpm, from
+the static equilibrium over ``--revs`` revolutions of the growing whirl:
+
+* IDAS on the symbolic model (pressures eliminated inside the SX graph, exact Jacobian),
+* the paper's Newmark-beta on the same model functions,
+* a reference that does what typical codes do: scipy ``solve_ivp`` (LSODA, finite-difference
+  Jacobian) calling, in every right-hand-side evaluation, a sparse linear Reynolds solve
+  (``scipy.sparse.linalg.splu``) for each of the four films on the same discretisation,
+
+each compared with a tight-tolerance IDAS run (orbit error = largest journal-position difference
+over the run, in units of the smallest clearance).  Then the IDAS cost per revolution at 24x6,
+48x10 and 96x16 nodes and its growth exponent in the number of film nodes.  Ends with one JSON
+line: revs_per_s, reference_revs_per_s, newmark_revs_per_s, speedup, orbit_error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.integrate import solve_ivp
+
+
+def journal_track(model, sol):
+    cols = [f"{b}_journal_{a}_m" for b in model.bearing_names for a in ("x", "y")]
+    return np.column_stack([sol[c] for c in cols])
+
+
+def reference_run(model, x0, p, revs, outputs_per_rev, rtol):
+    """solve_ivp + sparse Reynolds solve per right-hand-side call (the 'typical code')."""
+    import casadi as ca
+    films = model.films
+    f_u, f_r = model.f_film_inputs, model.f_rhs_given_films
+    pd = ca.DM(p)
+    n_calls = [0]
+
+    def rhs(tau, x):
+        n_calls[0] += 1
+        U = np.asarray(f_u(x, tau, pd))
+        Y = []
+        for k, film in enumerate(films):
+            u = U[:, k]
+            A, b = film.f_assemble(u)
+            A = sp.csc_matrix(A)  # casadi DM -> scipy sparse
+            P = spla.splu(A).solve(np.asarray(b).ravel())
+            Y.append(np.asarray(film.f_outputs_smooth(P, u)).ravel())
+        return np.asarray(f_r(x, tau, pd, np.concatenate(Y))).ravel()
+
+    dtau = 2 * np.pi / outputs_per_rev
+    t_eval = dtau * np.arange(1, int(revs * outputs_per_rev) + 1)
+    t0 = time.perf_counter()
+    r = solve_ivp(rhs, (0.0, t_eval[-1]), x0, method="LSODA", t_eval=t_eval, rtol=rtol, atol=rtol)
+    wall = time.perf_counter() - t0
+    if not r.success:
+        raise RuntimeError(f"reference solve_ivp failed: {r.message}")
+    t = r.t / model.scales.omega
+    from frbcas.solution import TransientSolution
+    sol = TransientSolution(model, p, {"integrator": "solve_ivp LSODA + splu"})
+    sol.append(t, r.y.T)
+    return sol, wall, n_calls[0]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--revs", type=float, default=10.0)
+    ap.add_argument("--rtol", type=float, default=1e-5)
+    ap.add_argument("--reference-rtol", type=float, default=1e-5)
+    ap.add_argument("--newmark-steps", type=int, default=64)
+    ap.add_argument("--grids", default="24x6,48x10,96x16")
+    ap.add_argument("--skip-scaling", action="store_true")
+    args = ap.parse_args(argv)
+
+    from frbcas.config import load_preset
+    from frbcas.integrate import simulate
+    from frbcas.steady import equilibrium
+    from frbcas.system import TurbochargerModel
+
+    tc = load_preset("table1")
+    opr = 24
+    model = TurbochargerModel(tc)
+    p = model.default_parameters()
+    x0 = equilibrium(model, p).x
+    c = model.scales.length
+    print(model.describe())
+    # warm-up: integrator construction is not part of the per-revolution cost
+    simulate(model, revolutions=1, x0=x0, rtol=args.rtol, atol=args.rtol)
+    simulate(model, revolutions=1, x0=x0, rtol=1e-9, atol=1e-9)
+
+    truth = simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr)
+    ref_track = journal_track(model, truth)
+
+    def err(sol):
+        tr = journal_track(model, sol)
+        n = min(len(tr), len(ref_track))
+        return float(np.max(np.abs(tr[:n] - ref_track[:n])) / c)
+
+    res = {}
+    s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr)
+    res["idas"] = (args.revs / s.wall_time, err(s), s.solver_steps)
+    s = simulate(model, revolutions=args.revs, x0=x0, integrator="newmark", outputs_per_rev=opr,
+                 newmark_steps_per_rev=args.newmark_steps)
+    res["newmark"] = (args.revs / s.wall_time, err(s), s.solver_steps)
+    s, wall, calls = reference_run(model, x0, p, args.revs, opr, args.reference_rtol)
+    res["reference"] = (args.revs / wall, err(s), calls)
+    print(f"{'method':<34}{'rev/s':>10}{'orbit error / c':>18}{'steps|calls':>14}")
+    for k, lab in (("idas", f"IDAS rtol {args.rtol:g}"), ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
+                   ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu")):
+        r = res[k]
+        print(f"{lab:<34}{r[0]:>10.2f}{r[1]:>18.2e}{r[2]:>14d}")
+    speedup = res["idas"][0] / res["reference"][0]
+    print(f"IDAS / reference speed ratio: {speedup:.1f}x (orbit errors {res['idas'][1]:.1e} vs {res['reference'][1]:.1e})")
+    print(f"Newmark / reference speed ratio: {res['newmark'][0] / res['reference'][0]:.1f}x")
+
+    if not args.skip_scaling:
+        rows = []
+        for g in args.grids.split(","):
+            nt, nz = (int(v) for v in g.lower().split("x"))
+            t0 = time.perf_counter()
+            m = TurbochargerModel(tc, grid=(nt, nz))
+            build = time.perf_counter() - t0
+            xe = equilibrium(m).x
+            simulate(m, revolutions=1, x0=xe, rtol=args.rtol, atol=args.rtol)
+            s = simulate(m, revolutions=5, x0=xe, rtol=args.rtol, atol=args.rtol)
+            nodes = sum(f.grid.n_free for f in m.films)
+            rows.append((g, nodes, s.wall_time / 5 * 1e3, s.solver_steps / 5, build))
+        print(f"{'grid':<8}{'free nodes (4 films)':>22}{'ms/rev':>10}{'steps/rev':>11}{'build s':>9}")
+        for g, n, ms, st, b in rows:
+            print(f"{g:<8}{n:>22d}{ms:>10.1f}{st:>11.0f}{b:>9.1f}")
+        n = np.log([r[1] for r in rows])
+        cst = np.log([r[2] for r in rows])
+        slope = float(np.polyfit(n, cst, 1)[0])
+        print(f"cost grows as N^{slope:.2f} in the number of film nodes (target about N^1.2)")
+    print(json.dumps({"revs_per_s": res["idas"][0], "reference_revs_per_s": res["reference"][0],
+                      "newmark_revs_per_s": res["newmark"][0], "speedup": speedup,
+                      "orbit_error": res["idas"][1]}))
+
+
+if __name__ == "__main__":
+    main()
