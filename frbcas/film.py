@@ -392,7 +392,8 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     nf = grid.n_free
     P = ca.SX.sym("P", nf)
     W = d.A @ P - d.b
-    level = ca.sqrt(ca.sumsqr(P) / nf) + ca.fabs(d.P_feed) + 1e-12
+    # pressure level of the smoothing: smooth everywhere (also at P = 0, a DAE start from rest)
+    level = ca.sqrt(ca.sumsqr(P) / nf + 1e-24) + ca.sqrt(d.P_feed * d.P_feed + 1e-24)
     R_smooth = cav.residual(P, W, d.P_cav, level)
     R_exact = cav.residual_exact(P, W, d.P_cav)
 
@@ -437,7 +438,8 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
         q_cav = q_ref * sym * ca.dot(ca.DM(d.is_free), N)
         q0, q1 = d.side_leakage(P_all)
         q0, q1 = q_ref * q0, q_ref * q1
-        ecc2 = u[0] ** 2 + u[1] ** 2
+        # |e| regularised by 1e-12 c so that derivatives stay finite at the centre
+        ecc2 = u[0] ** 2 + u[1] ** 2 + (1e-12 * c) ** 2
         hmin = c - ca.sqrt(ecc2)
         ecc = ca.sqrt(ecc2) / c
         pmax_d = ca.mmax(P_eff)

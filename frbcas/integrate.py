@@ -124,6 +124,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         else:
             x0 = initial_guess(model, p_eq)
     x0 = np.asarray(x0, float)
+    z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
     dtau = 2 * math.pi / outputs_per_rev
     n_total = int(math.ceil(duration * omega_ref / dtau))
     sol = TransientSolution(model, p, settings)
@@ -132,7 +133,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     t_wall = _time.perf_counter()
     try:
         if integrator == "idas":
-            _run_idas(model, sol, x0, p, n_total, dtau, rtol, atol, chunk_revs * outputs_per_rev, max_steps,
+            _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk_revs * outputs_per_rev, max_steps,
                       breakdown_fraction, bar, out_dir)
         elif integrator == "newmark":
             from .newmark import run_newmark
@@ -175,11 +176,23 @@ def _check_breakdown(model, sol, y_rows, t_rows, fraction):
                     f"({fraction * c * 1e6:.3f} um); results saved up to this time", reason="film_breakdown")
 
 
-def _run_idas(model, sol, x0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir):
+def consistent_pressures(model, x, p, tau=0.0):
+    """Film pressures (the algebraic states) consistent with the mechanical state ``x``: each film's
+    steady solve at its current kinematics (exact for Gumbel; for Swift-Stieber the smoothed
+    system's solution, which IDAS's initial-condition calculation then refines)."""
+    U = np.asarray(model.f_film_inputs(x, tau, p))
+    parts = []
+    for k, film in enumerate(model.films):
+        parts.append(film.solve_pressure(U[:, k], exact=False) if not film.cavitation.linear
+                     else film.solve_pressure(U[:, k]))
+    return np.concatenate(parts)
+
+
+def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir):
     omega_ref = model.scales.omega
     F = _idas_function(model, chunk, dtau, rtol, atol, max_steps)
     x = x0.copy()
-    z = np.zeros(model.n_z)
+    z = np.asarray(z0, float).copy()
     done = 0
     while done < n_total:
         tau0 = done * dtau

@@ -153,3 +153,16 @@ def test_bad_inputs(model):
         simulate(model, runup=(1000.0, 2000.0, 0.0), duration=0.01)
     with pytest.raises(ValueError, match="integrator"):
         simulate(model, revolutions=1, integrator="euler")
+
+
+def test_algebraic_formulation_matches_eliminated(tc, model):
+    # the same film equations with the pressures as IDAS algebraic states (consistent initial
+    # pressures from the film solves): orbits agree to the integration tolerance.  1e-3 clearances
+    # over 2 revolutions at rtol 1e-6 (the two DAEs are error-controlled on different variables).
+    alg = TurbochargerModel(tc, grid=GRID, formulation="algebraic")
+    x0 = equilibrium(model).x
+    a = simulate(model, revolutions=2, x0=x0, rtol=1e-6, atol=1e-6)
+    b = simulate(alg, revolutions=2, x0=x0, rtol=1e-6, atol=1e-6)
+    c = model.scales.length
+    for name in ("turbine_journal_x_m", "compressor_ring_y_m"):
+        assert np.max(np.abs(a[name] - b[name])) < 1e-3 * c
