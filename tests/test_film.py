@@ -83,7 +83,7 @@ def test_pure_squeeze_at_centre_matches_finite_length_closed_form():
 def test_flow_balance_full_film_with_groove():
     """A high feed pressure keeps the whole film pressurised: what the groove supplies leaves
     through the sides.  The discrete balance is exact by construction; 0.1% as asked (measured
-    ~1e-13)."""
+    4e-16)."""
     fm = FilmModel(FilmGeometry(R, R, C, Groove(2e-3)), (36, 15))
     s = fm.solve(x=0.3 * C, omega_a=OMEGA, mu=MU, p_feed=5e6)
     assert s.cavitation_fraction == 0.0
@@ -94,7 +94,7 @@ def test_flow_balance_full_film_with_groove():
 
 def test_flow_balance_swift_stieber_to_round_off():
     """With a cavitated zone the Swift-Stieber model takes in flow at cavitated nodes; the discrete
-    balance flow_supply = side0 + side1 - cavity holds to round-off (1e-10 relative)."""
+    balance flow_supply = side0 + side1 - cavity holds to round-off (1e-10 relative; measured 9e-16)."""
     fm = FilmModel(FilmGeometry(R, R, C, Groove(2e-3)), (36, 15))
     s = fm.solve(x=0.7 * C, omega_a=OMEGA, mu=MU, p_feed=2e4)
     assert s.cavitation_fraction > 0.1 and s.flow_cavity > 0
@@ -193,13 +193,15 @@ def test_mirrored_squeeze_gives_mirrored_force():
 # --------------------------------------------------------------------------- smoothed vs exact
 @pytest.mark.parametrize("eps", [0.08, 0.9])
 def test_fischer_burmeister_close_to_exact_complementarity(eps):
-    """The smoothed FB solution (delta = 1e-4 of the pressure level) differs from the exact
-    Swift-Stieber solution by O(delta) in pressure near the cavitation boundary; forces agree to
-    0.5% at light and heavy load (measured < 0.05%)."""
+    """The smoothed FB solution (delta = 1e-4 of the pressure level) against the exact
+    Swift-Stieber solution at light and heavy load.  FB = 0 means a w = delta^2 node by node, so
+    the pressure perturbation at cavitated nodes is O(delta^2 / W), about 1e-8 of the level: forces
+    measured 2e-10 (eps = 0.08) and 1e-8 (eps = 0.9) apart.  Asked: 0.5%; tested at 1e-6, which
+    still leaves two orders of margin and would catch an O(delta) error."""
     fm = _plain(0.5, (36, 10))
     u = fm.inputs(x=eps * C, omega_a=OMEGA, mu=MU)
     ex, sm = fm.solve(u), fm.solve(u, exact=False)
-    assert np.linalg.norm(sm.force - ex.force) < 5e-3 * ex.load
+    assert np.linalg.norm(sm.force - ex.force) < 1e-6 * ex.load
 
 
 # --------------------------------------------------------------------------- rotating frame, holes
@@ -252,8 +254,9 @@ def test_compiled_solver_agrees_with_uncompiled(tmp_path, monkeypatch):
         u = fm.inputs(x=eps * C, y=0.1 * C, omega_a=OMEGA, mu=MU, p_feed=1e4)
         a, b = fm.solve(u), fc.solve(u)
         assert np.max(np.abs(a.P - b.P)) < 1e-12 * np.max(np.abs(a.P))
-        assert np.max(np.abs(a._out - b._out) / (np.abs(a._out) + 1e-300)) < 1e-12 or \
-            np.allclose(a._out, b._out, rtol=1e-12, atol=0)
+        # every output relative to itself (1e-20 absolute only guards exact zeros)
+        assert np.all(np.abs(a._out - b._out) <= 1e-12 * np.abs(a._out) + 1e-20)
+        assert np.array_equal(a.mask, b.mask)
     assert list(tmp_path.glob("*.so")), "the compiled library is cached on disk"
 
 
