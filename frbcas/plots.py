@@ -61,19 +61,31 @@ def histories(sol, path):
 
 
 def spectrum(sol, path, fraction=0.5):
+    """Amplitude spectra of the journal X motion (log scale) with the synchronous (1x) peak and the
+    largest sub-synchronous peaks labelled."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 3.2 * len(names)), squeeze=False)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 3.4 * len(names)), squeeze=False)
     shaft_hz = np.mean(sol["speed_rpm"][sol.final(fraction)]) / 60.0
     for ax, b in zip(axes[:, 0], names):
         f, A = sol.spectrum(f"{b}_journal_x_m", fraction)
-        ax.plot(f, A * 1e6, lw=0.8)
-        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=4, fraction=fraction):
-            kind = "synchronous" if abs(ratio - 1) < 0.03 else ("sub-synchronous" if ratio < 1 else "super-synchronous")
-            ax.annotate(f"{fi:.0f} Hz\n{ratio:.3f}x ({kind})", (fi, a * 1e6), fontsize=7,
-                        xytext=(5, 5), textcoords="offset points")
+        if f.size == 0:
+            continue
+        ax.semilogy(f, np.maximum(A * 1e6, 1e-6), lw=0.8)
+        labels = []
+        k1 = int(np.argmin(np.abs(f - shaft_hz)))
+        lo, hi = max(k1 - 2, 0), min(k1 + 3, len(A))
+        k1 = lo + int(np.argmax(A[lo:hi]))
+        labels.append((f[k1], A[k1], f"{f[k1]:.0f} Hz = 1x (synchronous, unbalance)"))
+        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction):
+            if ratio < 0.97 and len(labels) < 4:
+                labels.append((fi, a, f"{fi:.0f} Hz = {ratio:.3f}x (sub-synchronous)"))
+        for n, (fi, a, text) in enumerate(labels):
+            ax.annotate(text, (fi, a * 1e6), fontsize=7, xytext=(30, -12 * n + 10), textcoords="offset points",
+                        arrowprops=dict(arrowstyle="-", lw=0.5))
         ax.axvline(shaft_hz, color="k", ls=":", lw=0.7)
         ax.set_xlim(0, 2.2 * shaft_hz if shaft_hz > 0 else None)
-        ax.set_title(f"{b} journal X spectrum (final {fraction:.0%})")
+        ax.set_ylim(bottom=max(1e-5, 1e-4 * A.max() * 1e6))
+        ax.set_title(f"{b} journal X spectrum (final {fraction:.0%} of the run)")
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel("amplitude (um)")
     fig.tight_layout()
@@ -99,12 +111,16 @@ def waterfall(sol, path, name=None, window_revs=16):
     f = np.fft.rfftfreq(n, dt)
     fig, ax = plt.subplots(figsize=(8, 5))
     R = np.array(rows) * 1e6
-    ax.pcolormesh(f, np.array(speeds), R, shading="auto", cmap="viridis")
-    ax.plot(np.array(speeds) / 60, speeds, "w--", lw=0.8, label="1x")
-    ax.set_xlim(0, f.max())
+    R = np.log10(np.maximum(R, 1e-4 * R.max()))
+    mesh = ax.pcolormesh(f, np.array(speeds), R, shading="auto", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="log10 amplitude (um)")
+    sp = np.array(speeds)
+    ax.plot(sp / 60, sp, "w--", lw=0.8, label="1x")
+    ax.plot(0.5 * sp / 60, sp, "w:", lw=0.8, label="0.5x")
+    ax.set_xlim(0, 1.3 * sp.max() / 60)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("speed (rpm)")
-    ax.set_title(f"waterfall of {name} (amplitude um)")
+    ax.set_title(f"waterfall of {name}")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=90)
