@@ -687,10 +687,10 @@ class ClearanceOptimisation:
         """Solve the NLP from ``start`` (dict or vector of design values; default: the
         configuration's design).
 
-        When the start design violates a limit, a feasibility phase (minimum sum of scaled
-        violations, equilibria kept) runs first: if it cannot reach zero violation,
-        :class:`InfeasibleLimits` is raised with the report; otherwise the optimisation starts from
-        its feasible point.  ``solve_s`` and ``iterations`` of the result include both phases.
+        Ipopt may start from a design that violates the limits.  When it reports the problem
+        infeasible (or stalls), the feasibility phase (:meth:`_feasibility_phase`) runs from the
+        same start and :class:`InfeasibleLimits` names every limit that cannot be met and by how
+        much; :class:`OptimisationError` is raised for any other failure.
         """
         t0 = time.perf_counter()
         x0, _ = self.initial_point(start)
