@@ -68,6 +68,17 @@ def main(argv=None):
         code = 2
     s = sol.summary()
     s["build_s"] = build_s
+    if args.runup is None:
+        # linear stability of the static equilibrium at this speed (exact Jacobian, pressures eliminated)
+        from frbcas.steady import EquilibriumError, equilibrium, linearise
+        try:
+            lin = linearise(model, equilibrium(model, model.default_parameters(args.speed)))
+            s["linearised_modes"] = [{"whirl_ratio": w, "damping_ratio": z, "real_1s": re, "imag_rad_s": im}
+                                     for w, z, re, im in lin.table()[:8]]
+            print("linearised at the equilibrium (least stable first): "
+                  + ", ".join(f"{w:.3f}x (zeta {z:+.3f})" for w, z, _, _ in lin.table()[:4]))
+        except EquilibriumError as err:
+            s["linearised_modes"] = f"no equilibrium: {err}"
     for folder in dict.fromkeys([args.out, args.figures]):
         transient_figures(sol, folder, runup=args.runup is not None)
         with open(os.path.join(folder, "summary.json"), "w") as fh:
