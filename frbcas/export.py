@@ -71,9 +71,10 @@ __all__ = ["ExportError", "CompileError", "ExportResult", "build_functions", "ex
 
 #: Base name of the generated C source/header and of the shared library (lib<base>.so).
 LIBRARY_BASENAME = "frbcas_model"
-#: Optimisation and code flags for the shared library (see the README section for the measured
-#: compile times; ``-O1`` is the fallback for very large grids).
-DEFAULT_CFLAGS = ("-O2",)
+#: Optimisation flag of the shared library.  -O1, not -O2: gcc spends 2-3x longer at -O2 on the
+#: large straight-line functions CasADi writes (measured: 1.7 MB of C, 45 s at -O1, 125 s at
+#: -O2), and the results are the same IEEE operations at every level (no -ffast-math).
+DEFAULT_CFLAGS = ("-O1",)
 #: Names of the exported functions, in export order.
 FUNCTION_NAMES = ("frb_dae_residual", "frb_dae_jacobian", "frb_dae_iteration_matrix",
                   "frb_steady_residual", "frb_steady_jacobian", "frb_outputs")

@@ -8,8 +8,12 @@ residual and Jacobians there with the generated code only.  See :mod:`frbcas.exp
 ``docs/export_readme_section.md``.
 
     python scripts/export_jacobian.py [--config table1|FILE.toml] --out DIR [--grid 32x9]
-        [--film fd|short] [--formulation eliminated|algebraic] [--speed-rpm RPM]
+        [--film fd|short] [--formulation algebraic|eliminated] [--speed-rpm RPM]
         [--opt-level 2] [--cc CC] [--no-compile]
+
+The default formulation is ``algebraic``: its Jacobian is sparse and its C code 5x smaller than
+that of the eliminated formulation, whose exact Jacobian differentiates the symbolic LDL^T solve
+of every film.  ``--film short`` implies ``--formulation eliminated`` (no pressure unknowns).
 
 Exit status: 0 success, 2 bad configuration or option, 3 C compiler missing or failing (every
 other file is written), 4 no static equilibrium at the chosen speed.
@@ -61,8 +65,10 @@ def main(argv=None) -> int:
     ap.add_argument("--grid", type=parse_grid, default=TurbochargerModel.DEFAULT_GRID,
                     help="FD film grid NTHETAxNZ (default 32x9; ignored for --film short)")
     ap.add_argument("--film", choices=("fd", "short"), default="fd", help="film model (default fd)")
-    ap.add_argument("--formulation", choices=("eliminated", "algebraic"), default="eliminated",
-                    help="pressures eliminated (default) or algebraic variables z")
+    ap.add_argument("--formulation", choices=("eliminated", "algebraic"), default=None,
+                    help="film pressures as algebraic variables z (default: sparse Jacobian, 5.7 MB of C "
+                         "at 32x9) or eliminated by the symbolic LDL solve (dense film Jacobians, 31 MB of C "
+                         "at 32x9: use a coarse grid)")
     ap.add_argument("--speed-rpm", type=float, default=None,
                     help="shaft speed of the exported point (default: operation.speed_rpm of the configuration)")
     ap.add_argument("--opt-level", default=DEFAULT_CFLAGS[0][2:], choices=("0", "1", "2", "3", "s"),
@@ -78,7 +84,8 @@ def main(argv=None) -> int:
         return 2
     try:
         t0 = time.perf_counter()
-        model = TurbochargerModel(tc, film=args.film, grid=args.grid, formulation=args.formulation)
+        formulation = args.formulation or ("eliminated" if args.film == "short" else "algebraic")
+        model = TurbochargerModel(tc, film=args.film, grid=args.grid, formulation=formulation)
         t_build = time.perf_counter() - t0
         p = model.default_parameters(args.speed_rpm)
     except (ConfigError, ValueError) as err:
