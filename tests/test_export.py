@@ -322,3 +322,18 @@ def test_missing_compiler_is_reported(tmp_path, capsys, monkeypatch, elim):
     monkeypatch.delenv("CC")
     with pytest.raises(CompileError, match="no C compiler found"):
         E.find_compiler()
+
+
+def test_short_film_export_functions():
+    """Short-bearing films (eliminated, no z): steady residual ~0 at the exported equilibrium and
+    dF/dx against central differences (h = 1e-5, tolerance 1e-6 as above)."""
+    model = TurbochargerModel(load_preset("table1"), film="short")
+    fns, pt0 = E.build_functions(model), E.initial_point(model)
+    sc = model.scales
+    r = np.asarray(fns["frb_steady_residual"](pt0.w, pt0.phi, pt0.p, 0.0))
+    assert np.max(np.abs(r)) < 1e-10 * 9.81 / (sc.velocity * sc.omega)
+    pt = _perturbed(pt0, seed=5)
+    F = fns["frb_dae_residual"]
+    dx = np.asarray(fns["frb_dae_jacobian"](pt.xdot_consistent, pt.x, pt.z, pt.p, pt.t)[1].full())
+    Jfd = _central_jacobian(lambda v: np.asarray(F(pt.xdot_consistent, v, pt.z, pt.p, pt.t)).ravel(), pt.x, 1e-5)
+    assert _rel_err(dx, Jfd) < 1e-6
