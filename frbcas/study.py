@@ -772,6 +772,7 @@ def plot_speed_curves(rows, base, path, bearing="compressor", mode="steady"):
     ax[5].set_ylabel("largest real part (1/s)")
     ax[5].set_title("(f) stability margin (> 0: whirl)")
     for a in ax:
+        a.ticklabel_format(axis="y", useOffset=False)
         a.set_xlabel("shaft speed (1000 rpm)")
         a.grid(alpha=0.3)
         if a.get_legend_handles_labels()[0]:
