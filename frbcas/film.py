@@ -392,8 +392,14 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     nf = grid.n_free
     P = ca.SX.sym("P", nf)
     W = d.A @ P - d.b
-    # pressure level of the smoothing: smooth everywhere (also at P = 0, a DAE start from rest)
-    level = ca.sqrt(ca.sumsqr(P) / nf + 1e-24) + ca.sqrt(d.P_feed * d.P_feed + 1e-24)
+    # Pressure level of the smoothing, from the drive of the film and not from P, so that the
+    # smoothed residual keeps the sparsity of the Reynolds stencil (a P-dependent level couples
+    # every node to every other).  A uniform source b on a film of length L with ambient sides
+    # reaches b L^2 / 8 (1-D Poisson), hence the scale; the smoothing error is O(delta^2), so the
+    # estimate only needs the right order of magnitude.  Smooth everywhere (also at rest).
+    L_over_R = d.dzeta * (grid.n_z - 1)
+    level = (ca.sqrt(ca.sumsqr(d.b) / nf + 1e-24) * L_over_R**2 / 8.0
+             + ca.sqrt(d.P_feed * d.P_feed + 1e-24))
     R_smooth = cav.residual(P, W, d.P_cav, level)
     R_exact = cav.residual_exact(P, W, d.P_cav)
 
