@@ -95,6 +95,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         initial conditions), or, at zero speed, centred rings.
     """
     from .steady import EquilibriumError, equilibrium, initial_guess
+    from .system import PIDX
 
     if not 0 < breakdown_fraction < 1:
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
@@ -116,6 +117,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     if x0 is None:
         p_eq = p.copy()
         p_eq[1] = p_eq[0]
+        p_eq[PIDX["unbalance_scale"]] = 0.0  # the static equilibrium carries gravity only
         if p[0] > 0:
             try:
                 x0 = equilibrium(model, p_eq).x

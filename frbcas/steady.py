@@ -70,28 +70,41 @@ def _functions(model):
         rhs = ca.substitute(rhs, model.t_sym, ca.SX(0.0))
         r = rhs[ri.tolist()]
         model._steady_fns = ca.Function("steady", [w, xfix, p], [r, ca.jacobian(r, w)])
+        model._steady_res = ca.Function("steady_res", [w, xfix, p], [r])
     return model._steady_fns
 
 
 def initial_guess(model, p) -> np.ndarray:
-    """Rings centred and spinning at the concentric torque balance, rotor undeflected."""
-    from .ring import BEARING_PARAMS
+    """Rings and journals 5% of the outer clearance below the centre (the concentric position is
+    where the film force is least informative), rings spinning at the concentric torque balance,
+    rotor undeflected."""
+    from .ring import BEARING_PARAMS, BIDX
     from .system import N_GLOBAL
     x = np.zeros(model.n_x)
     wj = p[0]
     nb = len(BEARING_PARAMS)
     for k, b in enumerate(model.bearings):
         geo = p[N_GLOBAL + nb * k: N_GLOBAL + nb * (k + 1)]
-        x[2 * model.n_q + 6 * k + 4] = b.concentric_speed_ratio(geo) * wj / model.scales.omega
+        s = 2 * model.n_q + 6 * k
+        x[s + 4] = b.concentric_speed_ratio(geo) * wj / model.scales.omega
+        x[s + 1] = -0.05 * geo[BIDX["outer_clearance"]] / model.scales.length
+    # journals follow the rings (bearing-station coordinates of the reduced rotor)
+    for k, b in enumerate(model.bearings):
+        iy = model.rotor.bearing_dofs[b.name][1]
+        col = np.nonzero(np.abs(model.T[iy]) == 1.0)[0]
+        if col.size == 1 and np.count_nonzero(model.T[iy]) == 1:
+            x[col[0]] = x[2 * model.n_q + 6 * k + 1]
     return x
 
 
 def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> Equilibrium:
-    """Static equilibrium at constant speed ``p`` (default: the configured operating point)."""
-    p = model.default_parameters() if p is None else np.asarray(p, float)
+    """Static equilibrium at constant speed ``p`` (default: the configured operating point without
+    unbalance; a ``p`` with a non-zero unbalance scale freezes the unbalance force at t = 0)."""
+    p = model.default_parameters(unbalance_scale=0.0) if p is None else np.asarray(p, float)
     if model.n_z:
         raise ValueError("equilibrium() works on the eliminated formulation (formulation='eliminated')")
     f = _functions(model)
+    f_res = model._steady_res
     x = initial_guess(model, p) if x0 is None else np.array(x0, float)
     nq = model.n_q
     x[nq:2 * nq] = 0.0
@@ -128,7 +141,7 @@ def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> E
             x_try = x.copy()
             x_try[ui] = w_new
             if _inside(model, x_try, p, margin=0.02):
-                r_new = np.asarray(f(w_new, x, p)[0]).ravel() / rscale
+                r_new = np.asarray(f_res(w_new, x, p)).ravel() / rscale
                 if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new, np.inf) < (1 - 1e-4 * lam) * res_norm:
                     break
             lam *= 0.5
