@@ -67,7 +67,7 @@ def _idas_function(model, n_out, dtau, rtol, atol, max_steps):
 
 
 def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
-             rtol=1e-5, atol=1e-5, outputs_per_rev=24, chunk_revs=4, breakdown_fraction=0.05,
+             rtol=1e-5, atol=1e-5, outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05,
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
              supply_pressure=None, tc=None) -> TransientSolution:
