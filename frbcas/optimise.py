@@ -105,8 +105,8 @@ class Limits:
     * ``hmin_abs_m = 5 um`` for every inner and outer film: the film must stay clear of the
       surface roughness and particles of a filtered oil (a typical automotive design value for
       bearings of this size; the Table 1 films run at 17-18 um inner and 20-50 um outer);
-    * ``hmin_outer_frac = 0.5``: the outer film's minimum thickness at least half its clearance,
-      i.e. outer-film eccentricity ratio <= 0.5.  A larger outer clearance lets the ring float
+    * ``hmin_outer_frac = 0.6``: the outer film's minimum thickness at least 0.6 of its clearance,
+      i.e. outer-film eccentricity ratio <= 0.4.  A larger outer clearance lets the ring float
       further out: the outer film loses stiffness (the paper's "loss of stiffness coefficient")
       and the ring's excursion grows.  This is the limit that becomes active;
     * ``hmin_inner_frac = None``;
@@ -119,7 +119,7 @@ class Limits:
 
     hmin_abs_m: float | None = 5e-6
     hmin_inner_frac: float | None = None
-    hmin_outer_frac: float | None = 0.5
+    hmin_outer_frac: float | None = 0.6
     flow_max_m3s: float | None = 3.0 * L_PER_MIN
     flow_min_m3s: float | None = 0.2 * L_PER_MIN
     ring_speed_ratio_min: float | None = None
@@ -198,8 +198,9 @@ class OptimisationResult:
     status: str
     iterations: int
     solve_s: float
-    build_s: float
-    init_s: float
+    build_s: float               # symbolic model and NLP graph
+    derivatives_s: float         # exact Jacobian / Hessian graphs and the Ipopt instance (first solve)
+    init_s: float                # plain-solver start point
     n_variables: int
     n_equality: int
     n_inequality: int
@@ -215,7 +216,7 @@ class OptimisationResult:
 
     def summary(self) -> str:
         lines = [f"Ipopt: {self.status}, {self.iterations} iterations, {self.solve_s:.2f} s "
-                 f"(build {self.build_s:.2f} s, initialisation {self.init_s:.2f} s); "
+                 f"(build {self.build_s:.2f} s, derivatives {self.derivatives_s:.2f} s, initialisation {self.init_s:.2f} s); "
                  f"{self.n_variables} variables, {self.n_equality} equalities, {self.n_inequality} inequalities"]
         lines.append("optimum: " + ", ".join(f"{k} = {_fmt(k, v)}" for k, v in self.design.items())
                      + f"; weighted friction {self.objective_W:.2f} W")
@@ -359,7 +360,7 @@ class ClearanceOptimisation:
     def parameters(self, design, speed_rpm) -> np.ndarray:
         """Numeric model parameters (SI) of ``design`` (dict or vector) at ``speed_rpm``."""
         dv = self._design_vector(design)
-        p0 = self.model_alg.default_parameters(speed_rpm)
+        p0 = self.model_alg.default_parameters(speed_rpm, unbalance_scale=0.0)
         return np.asarray(self.f_params(dv, p0)).ravel()
 
     def _design_vector(self, design):
@@ -471,7 +472,7 @@ class ClearanceOptimisation:
             wk = ca.MX.sym(f"w{s}", nw)
             zk = ca.MX.sym(f"z{s}", nz)
             xs += [wk, zk]
-            e, g, v, lim, Pk, Qk = self.f_nlp_point(dM, wk, zk, ca.DM(m.default_parameters(rpm)))
+            e, g, v, lim, Pk, Qk = self.f_nlp_point(dM, wk, zk, ca.DM(self.model_alg.default_parameters(rpm, unbalance_scale=0.0)))
             eqs.append(e)
             gin.append(g)
             gval.append(v)
@@ -494,6 +495,8 @@ class ClearanceOptimisation:
         self._solver = None
         self._feas_solver = None
         self._obj_scale = None
+        self._deriv_cached = False
+        self.derivatives_s = 0.0
 
     def _ipopt_opts(self, extra=None):
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
@@ -548,7 +551,7 @@ class ClearanceOptimisation:
         Hdd, Hdx, Hxx = 0, [], []
         for s, rpm in enumerate(self.speeds_rpm):
             w, z = self._split(x, s)
-            p0 = ca.DM(m.default_parameters(rpm))
+            p0 = ca.DM(self.model_alg.default_parameters(rpm, unbalance_scale=0.0))
             c, Jd, Jx, P, gPd, gPx = fj(d, w, z, p0)
             eqs.append(c[:ne_pt])
             gins.append(c[ne_pt:])
@@ -654,7 +657,7 @@ class ClearanceOptimisation:
         for rpm in self.speeds_rpm:
             p = self.parameters(dv, rpm)
             try:
-                eq = equilibrium(self.model_elim, p)
+                eq = self._equilibrium(dv, rpm)
             except EquilibriumError as err:
                 raise OptimisationError(f"no steady equilibrium at the start design {self._describe(dv)} "
                                         f"at {rpm:.0f} rpm: {err}") from err
@@ -663,6 +666,21 @@ class ClearanceOptimisation:
             parts += [w, z]
             eqs.append(eq)
         return np.concatenate(parts), eqs
+
+    def _equilibrium(self, dv, rpm, x0=None):
+        """Plain steady equilibrium (gravity, no unbalance) of design ``dv`` at ``rpm``: Newton from
+        ``x0`` (default: the start of :func:`frbcas.steady.equilibrium`); when that fails (it does
+        at some large outer clearances), by continuation from the configuration's design in 8
+        steps."""
+        try:
+            return equilibrium(self.model_elim, self.parameters(dv, rpm), x0=x0)
+        except EquilibriumError:
+            base = self._design_vector(None)
+            x = None
+            for t in np.linspace(0.0, 1.0, 9):
+                eq = equilibrium(self.model_elim, self.parameters(base + t * (dv - base), rpm), x0=x)
+                x = eq.x
+            return eq
 
     def _pressures(self, w, p, max_iter=30):
         z = np.zeros(self.n_z)
@@ -697,9 +715,13 @@ class ClearanceOptimisation:
         d0 = x0[:self.n_d].copy()
         obj0 = float(self.f_objective(x0))
         init_s = time.perf_counter() - t0
-        # fixed objective scale for a given problem: the start-design friction rounded to 2 digits
-        obj_scale = float(f"{abs(obj0) if obj0 != 0 else 1.0:.2g}")
+        # objective scale: the first start's friction rounded to 2 digits, then kept for the
+        # problem (one Ipopt instance serves every start; prices are unscaled anyway)
+        obj_scale = self._obj_scale or float(f"{abs(obj0) if obj0 != 0 else 1.0:.2g}")
+        td = time.perf_counter()
         solver = self._main_solver(obj_scale)
+        self.derivatives_s = getattr(self, "derivatives_s", 0.0) if self._deriv_cached else time.perf_counter() - td
+        self._deriv_cached = True
         lbx, ubx = self._lbx, self._ubx
         x0[:self.n_d] = np.clip(x0[:self.n_d], lbx[:self.n_d], ubx[:self.n_d])
         if np.any(x0 < lbx) or np.any(x0 > ubx):
@@ -749,11 +771,14 @@ class ClearanceOptimisation:
             pt["friction_total_W"] = float(P)
             pt["flow_total_m3s"] = float(Q)
             pt["equilibrium_residual"] = float(max(np.max(np.abs(np.asarray(res))), np.max(np.abs(np.asarray(a)))))
+            xs = np.zeros(self.model_alg.n_x)
+            xs[self._ui] = w
+            pt["state_scaled"] = xs.tolist()   # model state (velocities 0): a start for equilibrium()
             points.append(pt)
         return OptimisationResult(
             design=dict(zip(self.design_names, map(float, xopt[:self.n_d]))),
             objective_W=float(self.f_objective(xopt)), constraints=cons, points=points, status=status,
-            iterations=int(iters), solve_s=solve_s, build_s=self.build_s, init_s=init_s,
+            iterations=int(iters), solve_s=solve_s, build_s=self.build_s, derivatives_s=self.derivatives_s, init_s=init_s,
             n_variables=self.n_var, n_equality=self.n_eq, n_inequality=self.n_ineq,
             start=dict(zip(self.design_names, map(float, d0))), bound_multipliers=bound_prices)
 
@@ -800,18 +825,23 @@ class ClearanceOptimisation:
         raise InfeasibleLimits("\n".join(lines), viol, dict(zip(self.design_names, map(float, dv))))
 
     # ------------------------------------------------------------------ plain evaluation and sweep
-    def evaluate(self, design, x0s=None):
+    def evaluate(self, design, x0s=None, result=None):
         """Objective and constraint values of ``design`` from the plain steady solver
         (:func:`frbcas.steady.equilibrium`, pressures eliminated), independent of the NLP.
 
+        ``x0s``: a start state per speed (default: the centred start of ``equilibrium``, which
+        does not converge for every design at large outer clearances); ``result``: an
+        :class:`OptimisationResult` to re-solve, Newton started from its states.
         Returns ``(objective_W, constraints, equilibria)``: constraints as dicts
         (name, value, limit, margin (SI, >= 0 when met)).
         """
+        if result is not None:   # re-solve an NLP result, Newton started from its states
+            design = result.design
+            x0s = [np.asarray(pt["state_scaled"]) for pt in result.points]
         dv = self._design_vector(design)
         eqs = []
         for s, rpm in enumerate(self.speeds_rpm):
-            p = self.parameters(dv, rpm)
-            eqs.append(equilibrium(self.model_elim, p, x0=None if x0s is None else x0s[s]))
+            eqs.append(self._equilibrium(dv, rpm, None if x0s is None else x0s[s]))
         return self._evaluate_eqs(dv, eqs) + (eqs,)
 
     def _evaluate_eqs(self, dv, eqs):

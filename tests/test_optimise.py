@@ -40,10 +40,11 @@ def test_start_point_is_the_plain_equilibrium(problem):
 def test_derivatives_match_central_differences():
     # exact Jacobian and Lagrangian Hessian (assembled from per-point SX derivatives) against
     # central differences along a random direction, main and feasibility-phase NLP.  The smoothed
-    # cavitation terms have large third derivatives, so the central-difference error is visible:
-    # it must fall as step^2 (factor ~100 from step 1e-7 to 1e-8; > 30 asserted) and be below
-    # 1e-5 (Jacobian) / 1e-4 (Hessian) of the largest entry at step 1e-8, where round-off is
-    # ~1e-16 / 1e-8 = 1e-8.  A wrong derivative entry would leave an error that does not fall.
+    # cavitation and feed terms have large higher derivatives, so the central-difference error is
+    # visible down to steps of ~1e-9: it must fall as step^2 (factor ~100 from step 1e-9 to 1e-10;
+    # > 30 asserted for the Hessian) and be below 1e-4 of the largest entry at step 1e-9
+    # (Jacobian) / 1e-10 (Hessian), where round-off is ~1e-16 / step <= 1e-6.  A wrong derivative
+    # entry would leave an error that does not fall with the step.
     import casadi as ca
     opt = ClearanceOptimisation(grid=(12, 5), speeds_rpm=(60e3, 110e3))
     x0, _ = opt.initial_point({"clearance_ratio": 2.6})
@@ -67,20 +68,21 @@ def test_derivatives_match_central_differences():
         Hu = ca.DM(h(xx, [], sig, lam))
         Hv = np.asarray((Hu + Hu.T - ca.diag(ca.diag(Hu))) @ ca.DM(v)).ravel()
         errs = {}
-        for e in (1e-7, 1e-8):
+        for e in (1e-9, 1e-10):
             Jfd = (G(xx + e * v) - G(xx - e * v)) / (2 * e)
             Hfd = (grad_L(xx + e * v) - grad_L(xx - e * v)) / (2 * e)
             errs[e] = (np.abs(Jv - Jfd).max() / np.abs(Jfd).max(), np.abs(Hv - Hfd).max() / np.abs(Hfd).max())
-        assert errs[1e-8][0] < 1e-5 and errs[1e-8][1] < 1e-4
-        assert errs[1e-7][0] > 30 * errs[1e-8][0] and errs[1e-7][1] > 30 * errs[1e-8][1]
+        assert errs[1e-9][0] < 1e-4 and errs[1e-10][0] < 1e-5
+        assert errs[1e-10][1] < 1e-4 and errs[1e-9][1] > 30 * errs[1e-10][1]
 
 
 def test_optimum_is_meaningful(optimum):
-    # default limits: the outer-film thickness limit h_min >= 0.5 C_o of the turbine bearing at
-    # 110,000 rpm is the active one; the optimum is interior to the design bounds
+    # default limits: the outer-film thickness limit h_min >= 0.6 C_o of the turbine bearing at
+    # 50,000 rpm (lowest speed: least hydrodynamic lift, most eccentric ring) is the active one;
+    # the optimum is interior to the design bounds
     assert optimum.status == "Solve_Succeeded"
     active = [c["name"] for c in optimum.active]
-    assert active == ["turbine_hmin_outer>=0.5C@110000rpm"]
+    assert active == ["turbine_hmin_outer>=0.6C@50000rpm"]
     r = optimum.design["clearance_ratio"]
     assert 1.2 + 0.1 < r < 4.0 - 0.1
     assert all(v == 0.0 for v in optimum.bound_multipliers.values())
@@ -133,15 +135,15 @@ def test_several_starts_reach_the_same_optimum(problem, optimum, start):
 
 def test_price_is_the_sensitivity_of_the_optimum(optimum):
     # price = friction increase per um of tightening the active h_min limit.  The limit is
-    # 0.5 C_o, so moving the fraction by df tightens it by df * C_o: dJ*/df = price * C_o / 1 um.
+    # 0.6 C_o, so moving the fraction by df tightens it by df * C_o: dJ*/df = price * C_o / 1 um.
     # Central difference over df = +-0.005 (limit moves +-0.17 um): the error is O(df^2) of the
     # curvature; 2% covers it.
     J = {}
-    for f in (0.495, 0.505):
+    for f in (0.595, 0.605):
         J[f] = ClearanceOptimisation(grid=GRID, limits=Limits(hmin_outer_frac=f)).solve().objective_W
-    dJ_df = (J[0.505] - J[0.495]) / 0.01
+    dJ_df = (J[0.605] - J[0.595]) / 0.01
     c = optimum.active[0]
-    C_o = c["limit"] / 0.5
+    C_o = c["limit"] / 0.6
     assert dJ_df == pytest.approx(c["price"] * C_o / 1e-6, rel=2e-2)
 
 
