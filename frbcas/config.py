@@ -44,7 +44,7 @@ else:  # pragma: no cover
 
 import tomli_w
 
-from .oil import KELVIN_OFFSET, WaltherFit, walther_fit
+from .oil import WaltherFit, walther_fit
 
 __all__ = [
     "ConfigError",

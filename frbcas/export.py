@@ -61,7 +61,6 @@ import numpy as np
 from . import __version__ as FRBCAS_VERSION
 from . import scaling
 from .compile import CompileError
-from .film import OUT
 from .ring import BEARING_PARAMS, BIDX
 from .system import N_GLOBAL, PARAMS, TurbochargerModel
 

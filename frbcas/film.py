@@ -25,8 +25,7 @@ degree film, as the classic design charts (Raimondi & Boyd) and most rotordynami
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field, replace
-from typing import Sequence
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -166,17 +165,7 @@ class FilmModel:
 
         Geometry defaults to :attr:`geometry`; speeds, velocities, frame and pressures to 0.
         """
-        u = np.zeros(N_INPUTS)
-        u[IDX["radius"]] = self.geometry.radius_m
-        u[IDX["length"]] = self.geometry.length_m
-        u[IDX["clearance"]] = self.geometry.clearance_m
-        u[IDX["mu"]] = np.nan
-        for k, v in kw.items():
-            if k not in IDX:
-                raise ValueError(f"unknown film input {k!r}; allowed: {', '.join(INPUTS)}")
-            u[IDX[k]] = float(v)
-        _check_inputs(u)
-        return u
+        return pack_inputs(self.geometry, **kw)
 
     # ---------------------------------------------------------------- solves
     def solve(self, u: np.ndarray | None = None, *, exact: bool = True, guess=None, **kw) -> "FilmSolution":
@@ -267,43 +256,19 @@ class FilmModel:
         if not np.all(np.isfinite(W)) or np.hypot(*W) == 0:
             raise ValueError("load must be a finite, non-zero vector (N)")
         u = self.inputs(**kw)
-        c = u[IDX["clearance"]]
-        # start 0.3 c along the load, turned 45 degrees with the rotation
-        ang = np.arctan2(W[1], W[0]) + np.sign(u[IDX["omega_a"]] + u[IDX["omega_b"]] - 2 * u[IDX["omega_frame"]] or 1) * np.pi / 4
-        xy = 0.3 * c * np.array([np.cos(ang), np.sin(ang)])
-        scale = np.hypot(*W)
-        P = None
-        for it in range(max_iter):
-            u[0], u[1] = xy
-            P, mask = self._solve(u, exact=exact, guess=P)
+        state = {"P": None}
+
+        def evaluate(u):
+            P, mask = self._solve(u, exact=exact, guess=state["P"])
+            state["P"], state["mask"] = P, mask
             F, J = self.force_and_jacobian(u, P, mask)
-            r = F + W
-            if np.linalg.norm(r) <= tol * scale:
-                return FilmSolution(self, u.copy(), P, exact=exact, mask=mask)
-            try:
-                step = -np.linalg.solve(J, r)
-            except np.linalg.LinAlgError:
-                raise FilmSolveError("load solve: singular film stiffness") from None
-            lam = 1.0
-            while True:
-                new = xy + lam * step
-                if np.hypot(*new) < c * (1 - 1e-4):
-                    u2 = u.copy()
-                    u2[0], u2[1] = new
-                    try:
-                        P2 = self.solve_pressure(u2, exact=exact, guess=P)
-                        F2 = self.force(u2, P2, smooth=not exact)
-                        if np.linalg.norm(F2 + W) < (1 - 1e-4 * lam) * np.linalg.norm(r) or lam < 1e-3:
-                            break
-                    except FilmSolveError:
-                        pass
-                lam *= 0.5
-                if lam < 1e-6:
-                    raise FilmSolveError(
-                        f"load solve: no position inside the clearance carries the load {W} N "
-                        f"(eccentricity reached {np.hypot(*xy) / c:.4f}); the film breaks down")
-            xy = new
-        raise FilmSolveError(f"load solve did not converge in {max_iter} iterations (residual {np.linalg.norm(r):.3g} N)")
+            return F, J
+
+        def trial_force(u2):
+            return self.force(u2, self.solve_pressure(u2, exact=exact, guess=state["P"]), smooth=not exact)
+
+        u = newton_load(W, u, evaluate, trial_force, tol=tol, max_iter=max_iter)
+        return FilmSolution(self, u, state["P"], exact=exact, mask=state["mask"])
 
     def force(self, u, P, smooth=False) -> np.ndarray:
         out = np.asarray((self.f_outputs_smooth if smooth else self.f_outputs)(P, u)).ravel()
@@ -366,6 +331,69 @@ class FilmModel:
 
     def describe(self) -> str:
         return f"FilmModel({self.grid.describe()}, cavitation={self.cavitation.name!r}, shear={self.shear!r})"
+
+
+def newton_load(W, u, evaluate, trial_force, *, tol=1e-9, max_iter=60, margin=1e-4) -> np.ndarray:
+    """Damped Newton on the journal position for F(x, y) + W = 0, kept inside the clearance.
+
+    ``evaluate(u)`` returns the film force and its Jacobian wrt (x, y); ``trial_force(u)`` the force
+    at a trial position (may raise :class:`FilmSolveError`).  Starts 0.3 c along the load turned
+    45 degrees with the rotation; returns the input vector at the solution.
+    """
+    u = np.array(u, float)
+    c = u[IDX["clearance"]]
+    wedge = u[IDX["omega_a"]] + u[IDX["omega_b"]] - 2 * u[IDX["omega_frame"]]
+    ang = np.arctan2(W[1], W[0]) + np.sign(wedge or 1) * np.pi / 4
+    xy = 0.3 * c * np.array([np.cos(ang), np.sin(ang)])
+    scale = np.hypot(*W)
+    r = np.full(2, np.inf)
+    for _ in range(max_iter):
+        u[0], u[1] = xy
+        F, J = evaluate(u)
+        r = F + W
+        if np.linalg.norm(r) <= tol * scale:
+            return u
+        try:
+            step = -np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            raise FilmSolveError("load solve: singular film stiffness") from None
+        lam = 1.0
+        while True:
+            new = xy + lam * step
+            if np.hypot(*new) < c * (1 - margin):
+                u2 = u.copy()
+                u2[0], u2[1] = new
+                try:
+                    if np.linalg.norm(trial_force(u2) + W) < (1 - 1e-4 * lam) * np.linalg.norm(r) or lam < 1e-3:
+                        break
+                except FilmSolveError:
+                    pass
+            lam *= 0.5
+            if lam < 1e-8:
+                raise FilmSolveError(
+                    f"load solve: no position inside the clearance carries the load {W} N "
+                    f"(eccentricity reached {np.hypot(*xy) / c:.4f}); the film breaks down")
+        xy = new
+    raise FilmSolveError(f"load solve did not converge in {max_iter} iterations (residual {np.linalg.norm(r):.3g} N)")
+
+
+def pack_inputs(geometry: FilmGeometry, **kw) -> np.ndarray:
+    """Input vector u of a film from keywords (:data:`frbcas.reynolds.INPUTS`), validated.
+
+    Geometry defaults to ``geometry``; speeds, velocities, frame and pressures to 0; ``mu`` must be
+    given.
+    """
+    u = np.zeros(N_INPUTS)
+    u[IDX["radius"]] = geometry.radius_m
+    u[IDX["length"]] = geometry.length_m
+    u[IDX["clearance"]] = geometry.clearance_m
+    u[IDX["mu"]] = np.nan
+    for k, v in kw.items():
+        if k not in IDX:
+            raise ValueError(f"unknown film input {k!r}; allowed: {', '.join(INPUTS)}")
+        u[IDX[k]] = float(v)
+    _check_inputs(u)
+    return u
 
 
 def _check_inputs(u):
@@ -577,16 +605,11 @@ def _compiled_solver(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     return compile_function(f)
 
 
-class FilmSolution:
-    """Steady film solution with named outputs (SI)."""
+class FilmOutputs:
+    """Named access to a film output vector (:data:`OUTPUTS`), shared by every film type."""
 
-    def __init__(self, model: FilmModel, u: np.ndarray, P: np.ndarray, exact: bool = True, mask=None):
-        self.model = model
-        self.mask = mask
-        self.u = np.asarray(u, float)
-        self.P = np.asarray(P, float)
-        f = model.f_outputs if exact else model.f_outputs_smooth
-        self._out = np.asarray(f(self.P, self.u)).ravel()
+    u: np.ndarray
+    _out: np.ndarray
 
     def __getattr__(self, name):
         if name in OUT:
@@ -612,6 +635,18 @@ class FilmSolution:
         lx, ly = -self.force
         a = np.degrees(np.arctan2(self.u[1], self.u[0]) - np.arctan2(ly, lx))
         return float((a + 180.0) % 360.0 - 180.0)
+
+
+class FilmSolution(FilmOutputs):
+    """Steady film solution with named outputs (SI)."""
+
+    def __init__(self, model: FilmModel, u: np.ndarray, P: np.ndarray, exact: bool = True, mask=None):
+        self.model = model
+        self.mask = mask
+        self.u = np.asarray(u, float)
+        self.P = np.asarray(P, float)
+        f = model.f_outputs if exact else model.f_outputs_smooth
+        self._out = np.asarray(f(self.P, self.u)).ravel()
 
     @property
     def pressure(self) -> np.ndarray:

@@ -84,7 +84,6 @@ class Discretisation:
 
     def nodal_balance(self, P_all):
         """Net outflow of every control volume (dimensionless, before division by dtheta dzeta)."""
-        g = self.grid
         kt, kz = self._kappa_theta, self._kappa_z
         dP_t = self._Dt @ P_all  # P(i+1,j) - P(i,j) for every theta face
         dP_z = self._Dz @ P_all
@@ -106,6 +105,23 @@ class Discretisation:
         return q0, q1
 
 
+def grid_frame_kinematics(u):
+    """Position, velocity and mean surface speed in the grid frame from the fixed-frame inputs.
+
+    x' = R(-phi) x, x'dot = R(-phi) xdot + omega_frame (y', -x'), Omega_m' = (Omega_a + Omega_b)/2 -
+    omega_frame.  Returns (xg, yg, xgd, ygd, omega_m, cos phi, sin phi).
+    """
+    x, y, xd, yd = u[0], u[1], u[2], u[3]
+    om_a, om_b, phi, om_f = u[4], u[5], u[6], u[7]
+    cph, sph = ca.cos(phi), ca.sin(phi)
+    xg = cph * x + sph * y
+    yg = -sph * x + cph * y
+    xgd = cph * xd + sph * yd + om_f * yg
+    ygd = -sph * xd + cph * yd - om_f * xg
+    omega_m = 0.5 * (om_a + om_b) - om_f
+    return xg, yg, xgd, ygd, omega_m, cph, sph
+
+
 def _sel(rows, cols, n_rows, n_cols, vals=None):
     vals = np.ones(len(rows)) if vals is None else np.asarray(vals, float)
     if not len(rows):
@@ -116,20 +132,13 @@ def _sel(rows, cols, n_rows, n_cols, vals=None):
 def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> Discretisation:
     """Build the symbolic discrete Reynolds equation for ``grid`` (done once per grid)."""
     u = ca.SX.sym("u", N_INPUTS)
-    x, y, xd, yd = u[0], u[1], u[2], u[3]
-    om_a, om_b, phi, om_f = u[4], u[5], u[6], u[7]
     mu, p_feed, p_cav, R, L, c = u[8], u[9], u[10], u[11], u[12], u[13]
 
     nt, nr = grid.n_theta, grid.n_rows
     th = grid.theta
     dth = grid.dtheta
     th_f = th + 0.5 * dth
-    cph, sph = ca.cos(phi), ca.sin(phi)
-    xg = cph * x + sph * y
-    yg = -sph * x + cph * y
-    xgd = cph * xd + sph * yd + om_f * yg
-    ygd = -sph * xd + cph * yd - om_f * xg
-    omega_m = 0.5 * (om_a + om_b) - om_f
+    xg, yg, xgd, ygd, omega_m, cph, sph = grid_frame_kinematics(u)
 
     cos_n, sin_n = ca.DM(np.cos(th)), ca.DM(np.sin(th))
     cos_f, sin_f = ca.DM(np.cos(th_f)), ca.DM(np.sin(th_f))

@@ -91,9 +91,9 @@ import numpy as np
 
 from . import scaling
 from .cavitation import fb_delta, get_model, smooth_pos
-from .film import OUT, OUTPUTS, FilmGeometry, FilmSolveError, _check_inputs
+from .film import FilmGeometry, FilmOutputs, _check_inputs, newton_load, pack_inputs
 from .grid import Groove, Holes, NoFeed
-from .reynolds import IDX, INPUTS, N_INPUTS
+from .reynolds import grid_frame_kinematics, IDX, INPUTS, N_INPUTS
 
 #: Relative smoothing of the positive part (as :class:`frbcas.cavitation.Gumbel`).
 SMOOTHING = 1e-3
@@ -177,14 +177,7 @@ class ShortBearingFilm:
 
     # ---------------------------------------------------------------- symbolic model
     def _kinematics(self, u):
-        x, y, xd, yd = u[0], u[1], u[2], u[3]
-        om_a, om_b, phi, om_f = u[4], u[5], u[6], u[7]
-        cph, sph = ca.cos(phi), ca.sin(phi)
-        xg = cph * x + sph * y
-        yg = -sph * x + cph * y
-        xgd = cph * xd + sph * yd + om_f * yg
-        ygd = -sph * xd + cph * yd - om_f * xg
-        omega_m = 0.5 * (om_a + om_b) - om_f
+        xg, yg, xgd, ygd, omega_m, cph, sph = grid_frame_kinematics(u)
         # G = Omega_m' dh/dtheta + dh/dt = ga sin(theta) - gb cos(theta)   (m/s)
         ga = omega_m * xg - ygd
         gb = omega_m * yg + xgd
@@ -372,17 +365,7 @@ class ShortBearingFilm:
         Geometry defaults to :attr:`geometry`; speeds, velocities, frame and pressures to 0; ``mu``
         must be given.
         """
-        u = np.zeros(N_INPUTS)
-        u[IDX["radius"]] = self.geometry.radius_m
-        u[IDX["length"]] = self.geometry.length_m
-        u[IDX["clearance"]] = self.geometry.clearance_m
-        u[IDX["mu"]] = np.nan
-        for k, v in kw.items():
-            if k not in IDX:
-                raise ValueError(f"unknown film input {k!r}; allowed: {', '.join(INPUTS)}")
-            u[IDX[k]] = float(v)
-        _check_inputs(u)
-        return u
+        return pack_inputs(self.geometry, **kw)
 
     def _as_u(self, u, kw):
         u = self.inputs(**kw) if u is None else np.asarray(u, float)
@@ -418,38 +401,9 @@ class ShortBearingFilm:
         if not np.all(np.isfinite(W)) or np.hypot(*W) == 0:
             raise ValueError("load must be a finite, non-zero vector (N)")
         u = self.inputs(**kw)
-        c = u[IDX["clearance"]]
-        wedge = u[IDX["omega_a"]] + u[IDX["omega_b"]] - 2 * u[IDX["omega_frame"]]
-        ang = np.arctan2(W[1], W[0]) + np.sign(wedge or 1) * np.pi / 4
-        xy = 0.3 * c * np.array([np.cos(ang), np.sin(ang)])
-        scale = np.hypot(*W)
-        r = np.full(2, np.inf)
-        for _ in range(max_iter):
-            u[0], u[1] = xy
-            F, J = self.force_and_jacobian(u)
-            r = F + W
-            if np.linalg.norm(r) <= tol * scale:
-                return ShortBearingSolution(self, u.copy(), exact=True)
-            try:
-                step = -np.linalg.solve(J, r)
-            except np.linalg.LinAlgError:
-                raise FilmSolveError("load solve: singular film stiffness") from None
-            lam = 1.0
-            while True:
-                new = xy + lam * step
-                if np.hypot(*new) < c * (1 - 1e-6):
-                    u2 = u.copy()
-                    u2[0], u2[1] = new
-                    F2 = np.asarray(self.f_outputs(u2)).ravel()[0:2]
-                    if np.linalg.norm(F2 + W) < (1 - 1e-4 * lam) * np.linalg.norm(r) or lam < 1e-3:
-                        break
-                lam *= 0.5
-                if lam < 1e-8:
-                    raise FilmSolveError(
-                        f"load solve: no position inside the clearance carries the load {W} N "
-                        f"(eccentricity reached {np.hypot(*xy) / c:.4f}); the film breaks down")
-            xy = new
-        raise FilmSolveError(f"load solve did not converge in {max_iter} iterations (residual {np.linalg.norm(r):.3g} N)")
+        u = newton_load(W, u, self.force_and_jacobian, lambda u2: np.asarray(self.f_outputs(u2)).ravel()[0:2],
+                        tol=tol, max_iter=max_iter, margin=1e-6)
+        return ShortBearingSolution(self, u, exact=True)
 
     def describe(self) -> str:
         f = self.geometry.feed
@@ -516,7 +470,7 @@ def _segments(geometry: FilmGeometry, hole_feed: str):
     raise ValueError(f"unknown feed {f!r}")
 
 
-class ShortBearingSolution:
+class ShortBearingSolution(FilmOutputs):
     """Short-bearing film outputs with the attribute names of :class:`frbcas.film.FilmSolution`."""
 
     def __init__(self, model: ShortBearingFilm, u: np.ndarray, exact: bool = True):
@@ -525,30 +479,6 @@ class ShortBearingSolution:
         self.exact = exact
         f = model.f_outputs if exact else model.f_outputs_smooth
         self._out = np.asarray(f(self.u)).ravel()
-
-    def __getattr__(self, name):
-        if name in OUT:
-            return float(self._out[OUT[name]])
-        raise AttributeError(name)
-
-    @property
-    def outputs(self) -> dict:
-        return {n: float(v) for n, v in zip(OUTPUTS, self._out)}
-
-    @property
-    def force(self) -> np.ndarray:
-        return self._out[[OUT["force_x"], OUT["force_y"]]].copy()
-
-    @property
-    def load(self) -> float:
-        return float(np.hypot(*self.force))
-
-    @property
-    def attitude_deg(self) -> float:
-        """Angle from the load line (-force) to the line of centres (x, y), degrees."""
-        lx, ly = -self.force
-        a = np.degrees(np.arctan2(self.u[1], self.u[0]) - np.arctan2(ly, lx))
-        return float((a + 180.0) % 360.0 - 180.0)
 
     def pressure_at(self, theta, z, effective: bool = True) -> np.ndarray:
         """Pressure (Pa) at fixed-frame angles ``theta`` (rad) and axial positions ``z`` (m),

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .film import FilmSolveError
 
 
 class EquilibriumError(RuntimeError):

@@ -33,7 +33,7 @@ unbalance and gravity, so that one built model serves constant speed, run-up and
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -269,7 +269,6 @@ class TurbochargerModel:
             fx = U * (omega**2 * ca.cos(ang) - alpha * ca.sin(ang))
             fy = U * (omega**2 * ca.sin(ang) + alpha * ca.cos(ang))
             F += p[PIDX["unbalance_scale"]] * (ca.DM(T[ix, :]) * fx + ca.DM(T[iy, :]) * fy)
-        dx = [None] * self.n_x
         alg = []
         zsyms = []
         outs = []

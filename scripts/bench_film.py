@@ -32,7 +32,7 @@ import scipy.sparse.linalg as spla
 from frbcas import scaling
 from frbcas.compile import compile_function
 from frbcas.film import FilmGeometry, FilmModel
-from frbcas.grid import FEED, FREE, Groove, NoFeed
+from frbcas.grid import FEED, Groove, NoFeed
 from frbcas.reynolds import IDX
 
 R, L, C = 7.23e-3, 8.5e-3, 18.5e-6

@@ -11,7 +11,6 @@ operations in the same order, so the agreement tested here holds for -O1/-O2 too
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 

@@ -5,7 +5,7 @@ import casadi as ca
 import pytest
 
 from frbcas.film import FilmGeometry, FilmModel, OUTPUTS
-from frbcas.grid import Groove, Holes, NoFeed
+from frbcas.grid import Groove, Holes
 from frbcas.plain import long_bearing_gumbel, sommerfeld_pressure
 
 R, C, MU, OMEGA = 0.025, 25e-6, 0.01, 100.0

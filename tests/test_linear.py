@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from frbcas.config import DiscConfig, FERotorConfig, MaterialConfig, SectionConfig, load_preset
+from frbcas.config import FERotorConfig, MaterialConfig, SectionConfig, load_preset
 from frbcas.linear import BACKWARD, FORWARD, PLANAR, campbell, modes, supported_matrices, _whirl
 from frbcas.rotor import build_fe_rotor, build_rotor
 

@@ -15,7 +15,7 @@ import pytest
 
 from frbcas.film import OUT, OUTPUTS, FilmGeometry, FilmModel
 from frbcas.grid import Groove, Holes
-from frbcas.reynolds import IDX, N_INPUTS
+from frbcas.reynolds import N_INPUTS
 from frbcas.short import ShortBearingFilm
 
 R, C, MU, OMEGA = 0.01, 20e-6, 0.01, 3000.0

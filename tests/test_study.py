@@ -4,13 +4,11 @@ Coarse film grid (24 x 7): these tests check trends, bookkeeping and executors, 
 convergence (the grid study is scripts/grid_study.py).
 """
 
-import csv
 import math
 import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from frbcas import study
