@@ -73,8 +73,12 @@ def _functions(model):
     return model._steady_fns
 
 
-def initial_guess(model, p) -> np.ndarray:
-    """Rings and journals 5% of the outer clearance below the centre (the concentric position is
+#: Starting drops (fraction of the outer clearance below the centre) tried in turn by equilibrium()
+START_DROPS = (0.05, 0.0, 0.2, 0.4)
+
+
+def initial_guess(model, p, drop: float = START_DROPS[0]) -> np.ndarray:
+    """Rings and journals ``drop`` x outer clearance below the centre (the concentric position is
     where the film force is least informative), rings spinning at the concentric torque balance,
     rotor undeflected."""
     from .ring import BEARING_PARAMS, BIDX
@@ -86,7 +90,7 @@ def initial_guess(model, p) -> np.ndarray:
         geo = p[N_GLOBAL + nb * k: N_GLOBAL + nb * (k + 1)]
         s = 2 * model.n_q + 6 * k
         x[s + 4] = b.concentric_speed_ratio(geo) * wj / model.scales.omega
-        x[s + 1] = -0.05 * geo[BIDX["outer_clearance"]] / model.scales.length
+        x[s + 1] = -drop * geo[BIDX["outer_clearance"]] / model.scales.length
     # journals follow the rings (bearing-station coordinates of the reduced rotor)
     for k, b in enumerate(model.bearings):
         iy = model.rotor.bearing_dofs[b.name][1]
@@ -98,13 +102,29 @@ def initial_guess(model, p) -> np.ndarray:
 
 def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> Equilibrium:
     """Static equilibrium at constant speed ``p`` (default: the configured operating point without
-    unbalance; a ``p`` with a non-zero unbalance scale freezes the unbalance force at t = 0)."""
+    unbalance; a ``p`` with a non-zero unbalance scale freezes the unbalance force at t = 0).
+
+    Without ``x0`` the damped Newton iteration starts from :func:`initial_guess` with the drops of
+    :data:`START_DROPS` in turn until one converges; the error of the last is raised otherwise.
+    """
     p = model.default_parameters(unbalance_scale=0.0) if p is None else np.asarray(p, float)
     if model.n_z:
         raise ValueError("equilibrium() works on the eliminated formulation (formulation='eliminated')")
+    if x0 is not None:
+        return _newton(model, p, np.array(x0, float), phi, tol, max_iter)
+    err = None
+    for drop in START_DROPS:
+        try:
+            return _newton(model, p, initial_guess(model, p, drop), phi, tol, max_iter)
+        except EquilibriumError as e:
+            err = e
+    raise EquilibriumError(f"{err} (tried starts {', '.join(f'{d:g}' for d in START_DROPS)} x outer "
+                           "clearance below the centre)")
+
+
+def _newton(model, p, x, phi, tol, max_iter) -> Equilibrium:
     f = _functions(model)
     f_res = model._steady_res
-    x = initial_guess(model, p) if x0 is None else np.array(x0, float)
     nq = model.n_q
     x[nq:2 * nq] = 0.0
     for k in range(model.n_bearings):

@@ -90,8 +90,8 @@ def main(argv=None):
     c = model.scales.length
     print(model.describe())
     # warm-up: integrator construction is not part of the per-revolution cost
-    simulate(model, revolutions=1, x0=x0, rtol=args.rtol, atol=args.rtol)
-    simulate(model, revolutions=1, x0=x0, rtol=1e-9, atol=1e-9)
+    for tol in (args.rtol, 1e-9):
+        simulate(model, revolutions=1, x0=x0, rtol=tol, atol=tol, outputs_per_rev=opr)
 
     truth = simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr)
     ref_track = journal_track(model, truth)
@@ -126,8 +126,8 @@ def main(argv=None):
             m = TurbochargerModel(tc, grid=(nt, nz))
             build = time.perf_counter() - t0
             xe = equilibrium(m).x
-            simulate(m, revolutions=1, x0=xe, rtol=args.rtol, atol=args.rtol)
-            s = simulate(m, revolutions=5, x0=xe, rtol=args.rtol, atol=args.rtol)
+            simulate(m, revolutions=1, x0=xe, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr)
+            s = simulate(m, revolutions=5, x0=xe, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr)
             nodes = sum(f.grid.n_free for f in m.films)
             rows.append((g, nodes, s.wall_time / 5 * 1e3, s.solver_steps / 5, build))
         print(f"{'grid':<8}{'free nodes (4 films)':>22}{'ms/rev':>10}{'steps/rev':>11}{'build s':>9}")
