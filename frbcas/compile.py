@@ -99,7 +99,8 @@ class CompiledFunction:
         return [o.copy() for o in self._out]
 
 
-def compile_function(f: ca.Function, *, directory: str | os.PathLike | None = None) -> CompiledFunction:
+def compile_function(f: ca.Function, *, directory: str | os.PathLike | None = None,
+                     flags: tuple[str, ...] | None = None) -> CompiledFunction:
     """Return ``f`` compiled to C (loaded from the disk cache when it was compiled before).
 
     The result evaluates the same expression graph as ``f`` (agreement to round-off): call it on
@@ -119,11 +120,12 @@ def compile_function(f: ca.Function, *, directory: str | os.PathLike | None = No
         finally:
             os.chdir(cwd)
         src = Path(tmp, cname).read_text()
-        key = hashlib.sha256("\n".join([src, cc, " ".join(CFLAGS), ca.__version__]).encode()).hexdigest()[:24]
+        cflags = CFLAGS if flags is None else tuple(flags)
+        key = hashlib.sha256("\n".join([src, cc, " ".join(cflags), ca.__version__]).encode()).hexdigest()[:24]
         lib = d / f"{f.name()}_{key}.so"
         if not lib.exists():
             out = Path(tmp, lib.name)
-            res = subprocess.run([cc, *CFLAGS, str(Path(tmp, cname)), "-o", str(out), "-lm"],
+            res = subprocess.run([cc, *cflags, str(Path(tmp, cname)), "-o", str(out), "-lm"],
                                  capture_output=True, text=True)
             if res.returncode != 0:
                 raise CompileError(f"compiling {f.name()} failed:\n{res.stderr[-2000:]}")

@@ -44,20 +44,81 @@ def _progress(total, enabled):
                 "[{elapsed}<{remaining}]")
 
 
-def _idas_function(model, n_out, dtau, rtol, atol, max_steps):
-    key = ("idas", n_out, dtau, rtol, atol, max_steps)
-    cache = model.__dict__.setdefault("_integrators", {})
-    if key in cache:
-        return cache[key]
+#: C compiler flags of the compiled model: -O1 compiles the straight-line model code in seconds
+#: and runs within ~10% of -O2.
+MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
+
+
+def use_compiled(compiled, model) -> bool:
+    """Resolve ``compiled="auto"|True|False``: auto compiles when a C compiler is available and
+    the model has no algebraic states."""
+    if compiled == "auto":
+        if model.n_z:
+            return False
+        from .compile import CompileError, _compiler
+        try:
+            _compiler()
+        except CompileError:
+            return False
+        return True
+    if compiled and model.n_z:
+        raise ValueError("compiled=True needs formulation='eliminated' (no algebraic states)")
+    return bool(compiled)
+
+
+def compiled_functions(model):
+    """The model's right-hand side and outputs compiled to C (cached on disk by
+    :mod:`frbcas.compile`), each a CasADi Function.
+
+    The right-hand side carries the exact Jacobian with respect to the state, evaluated in
+    CasADi's virtual machine, as its ``custom_jacobian``: IDAS evaluates the right-hand side
+    every Newton iteration but the Jacobian only at its linear-solver setups (a few per hundred
+    steps), so compiling the right-hand side removes most of the cost, while the Jacobian, whose C
+    code would be large, stays exact and uncompiled.  Derivatives with respect to time and
+    parameters are not provided by the compiled function (the integrator needs none).
+    """
+    if "_compiled" in model.__dict__:
+        return model._compiled
+    from .compile import compile_function
     off = ca.SX.sym("tau0")
     pe = ca.vertcat(model.p_sym, off)
     tau = ca.SX.sym("tau_rel")
     rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
-    alg = ca.substitute(model.alg, model.t_sym, tau + off)
-    dae = {"x": model.x_sym, "p": pe, "t": tau, "ode": rhs}
-    if model.n_z:
-        dae["z"] = model.z_sym
-        dae["alg"] = alg
+    f_ode = ca.Function("frb_ode", [tau, model.x_sym, pe], [rhs])
+    f_jx = ca.Function("frb_ode_jac_x", [tau, model.x_sym, pe], [ca.jacobian(rhs, model.x_sym)])
+    fe = compile_function(f_ode, flags=MODEL_CFLAGS).casadi
+    n_pe = pe.numel()
+    tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
+    jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM],
+                      [ca.MX(model.n_x, 1), f_jx(tM, xM, pM), ca.MX(model.n_x, n_pe)])
+    ode = ca.Function("frb_ode_c", [tM, xM, pM], [fe(tM, xM, pM)],
+                      {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
+    out = compile_function(ca.Function("frb_outputs", [model.x_sym, model.t_sym, model.p_sym],
+                                       [ca.densify(model.f_out(model.x_sym, ca.SX(0, 1), model.t_sym,
+                                                               model.p_sym))]), flags=MODEL_CFLAGS).casadi
+    model._compiled = {"ode": ode, "outputs": out, "n_pe": n_pe}
+    return model._compiled
+
+
+def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
+    key = ("idas", n_out, dtau, rtol, atol, max_steps, compiled)
+    cache = model.__dict__.setdefault("_integrators", {})
+    if key in cache:
+        return cache[key]
+    if compiled:
+        c = compiled_functions(model)
+        tM, xM, pM = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"])
+        dae = {"x": xM, "p": pM, "t": tM, "ode": c["ode"](tM, xM, pM)}
+    else:
+        off = ca.SX.sym("tau0")
+        pe = ca.vertcat(model.p_sym, off)
+        tau = ca.SX.sym("tau_rel")
+        rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
+        alg = ca.substitute(model.alg, model.t_sym, tau + off)
+        dae = {"x": model.x_sym, "p": pe, "t": tau, "ode": rhs}
+        if model.n_z:
+            dae["z"] = model.z_sym
+            dae["alg"] = alg
     grid = [dtau * k for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
             "print_stats": False, "max_order": 5}
@@ -70,7 +131,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
              rtol=1e-5, atol=1e-5, outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05,
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
-             supply_pressure=None, tc=None) -> TransientSolution:
+             supply_pressure=None, tc=None, compiled="auto") -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -85,6 +146,12 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         IDAS tolerances on the scaled states (displacements in units of the smallest clearance).
     breakdown_fraction:
         Stop when any film's minimum thickness falls below this fraction of its clearance.
+    compiled:
+        ``"auto"`` (default: when a C compiler is available), ``True`` or ``False``: compile the
+        model's right-hand side and outputs to C (:func:`compiled_functions`; a few seconds once,
+        cached on disk), 2-3x faster.  The compiled right-hand side equals the uncompiled one to
+        round-off; trajectories agree within the integration tolerance (floating-point differences
+        change IDAS's step choices).
     gravity, unbalance_scale, supply_pressure:
         Override the configured gravity (m/s^2) and supply pressure (Pa); scale the unbalances.
     tc:
@@ -110,9 +177,10 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         raise ValueError(f"duration must be > 0 s, got {duration!r}")
     if outputs_per_rev < 4:
         raise ValueError(f"outputs_per_rev must be >= 4, got {outputs_per_rev!r}")
+    compiled = use_compiled(compiled, model)
     settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
-                    model=model.describe())
+                    model=model.describe(), compiled=compiled)
     # consistent initial conditions from the static equilibrium at the start speed
     if x0 is None:
         p_eq = p.copy()
@@ -129,14 +197,14 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
     dtau = 2 * math.pi / outputs_per_rev
     n_total = int(math.ceil(duration * omega_ref / dtau))
-    sol = TransientSolution(model, p, settings)
+    sol = TransientSolution(model, p, settings, compiled=compiled)
     sol.append(np.array([0.0]), x0[None, :])
     bar = _progress(duration * 1e3, progress)
     t_wall = _time.perf_counter()
     try:
         if integrator == "idas":
             _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk_revs * outputs_per_rev, max_steps,
-                      breakdown_fraction, bar, out_dir)
+                      breakdown_fraction, bar, out_dir, compiled)
         elif integrator == "newmark":
             from .newmark import run_newmark
             run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
@@ -190,11 +258,16 @@ def consistent_pressures(model, x, p, tau=0.0):
     return np.concatenate(parts)
 
 
-def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir):
+def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir,
+              compiled=False):
     omega_ref = model.scales.omega
-    F = _idas_function(model, chunk, dtau, rtol, atol, max_steps)
     x = x0.copy()
     z = np.asarray(z0, float).copy()
+    # equal chunks (one integrator, built once and cached); the last one may run past the end by
+    # fewer outputs than there are chunks, and those rows are dropped
+    n_chunks = max(1, math.ceil(n_total / chunk))
+    chunk = math.ceil(n_total / n_chunks)
+    F = _idas_function(model, chunk, dtau, rtol, atol, max_steps, compiled)
     done = 0
     while done < n_total:
         tau0 = done * dtau

@@ -21,7 +21,7 @@ class TransientSolution:
     ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output.
     """
 
-    def __init__(self, model, p, settings):
+    def __init__(self, model, p, settings, compiled=False):
         self.model = model
         self.p = np.asarray(p, float)
         self.settings = dict(settings)
@@ -34,9 +34,8 @@ class TransientSolution:
         self.n_steps = 0
         self.solver_steps = 0
         self.rhs_evals = 0
-        fo = model.f_out
         self._fmap = {}
-        self._fo = fo
+        self._compiled = bool(compiled)
 
     # ------------------------------------------------------------------ building
     def evaluate_outputs(self, X, t):
@@ -45,12 +44,17 @@ class TransientSolution:
         if n == 0:
             return np.zeros((0, len(self.model.output_names)))
         f = self._fmap.get(n)
+        tau = np.asarray(t) * self.model.scales.omega
+        P = np.tile(self.p[:, None], (1, n))
+        if self._compiled:
+            from .integrate import compiled_functions
+            if f is None:
+                f = self._fmap[n] = compiled_functions(self.model)["outputs"].map(n)
+            return np.asarray(f(X.T, tau, P)).T
         if f is None:
-            f = self._fo.map(n)
-            self._fmap[n] = f
+            f = self._fmap[n] = self.model.f_out.map(n)
         z = np.zeros((self.model.n_z, n))
-        Y = np.asarray(f(X.T, z, np.asarray(t) * self.model.scales.omega, np.tile(self.p[:, None], (1, n))))
-        return Y.T
+        return np.asarray(f(X.T, z, tau, P)).T
 
     def append(self, t, X, Y=None):
         t = np.atleast_1d(t)

@@ -4,7 +4,9 @@
 In one process, for the default turbocharger (four FD films, default grid) at 110,000 rpm, from
 the static equilibrium over ``--revs`` revolutions of the growing whirl:
 
-* IDAS on the symbolic model (pressures eliminated inside the SX graph, exact Jacobian),
+* IDAS on the symbolic model (pressures eliminated inside the SX graph, exact Jacobian), with the
+  right-hand side compiled to C (the default) and in CasADi's virtual machine, and with
+  short-bearing films,
 * the paper's Newmark-beta on the same model functions,
 * a reference that does what typical codes do: scipy ``solve_ivp`` (LSODA, finite-difference
   Jacobian) calling, in every right-hand-side evaluation, a sparse linear Reynolds solve
@@ -90,10 +92,11 @@ def main(argv=None):
     c = model.scales.length
     print(model.describe())
     # warm-up: integrator construction is not part of the per-revolution cost
-    for tol in (args.rtol, 1e-9):
-        simulate(model, revolutions=1, x0=x0, rtol=tol, atol=tol, outputs_per_rev=opr)
+    # every timed run is preceded by the same run untimed: building an integrator (and its
+    # Jacobian graph) is set-up, not cost per revolution
 
-    truth = simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr)
+    simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr, compiled=True)
+    truth = simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr, compiled=True)
     ref_track = journal_track(model, truth)
 
     def err(sol):
@@ -102,16 +105,33 @@ def main(argv=None):
         return float(np.max(np.abs(tr[:n] - ref_track[:n])) / c)
 
     res = {}
-    s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr)
+    for _ in range(2):
+        s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
+                     compiled=True)
     res["idas"] = (args.revs / s.wall_time, err(s), s.solver_steps)
+    for _ in range(2):
+        s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
+                     compiled=False)
+    res["idas_vm"] = (args.revs / s.wall_time, err(s), s.solver_steps)
+    short = TurbochargerModel(tc, film="short")
+    xs = equilibrium(short, p).x
+    for _ in range(2):
+        s = simulate(short, revolutions=args.revs, x0=xs, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
+                     compiled=True)
+    res["short"] = (args.revs / s.wall_time, float("nan"), s.solver_steps)
+    simulate(model, revolutions=1, x0=x0, integrator="newmark", outputs_per_rev=opr,
+             newmark_steps_per_rev=args.newmark_steps)
     s = simulate(model, revolutions=args.revs, x0=x0, integrator="newmark", outputs_per_rev=opr,
                  newmark_steps_per_rev=args.newmark_steps)
     res["newmark"] = (args.revs / s.wall_time, err(s), s.solver_steps)
     s, wall, calls = reference_run(model, x0, p, args.revs, opr, args.reference_rtol)
     res["reference"] = (args.revs / wall, err(s), calls)
     print(f"{'method':<34}{'rev/s':>10}{'orbit error / c':>18}{'steps|calls':>14}")
-    for k, lab in (("idas", f"IDAS rtol {args.rtol:g}"), ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
-                   ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu")):
+    for k, lab in (("idas", f"IDAS rtol {args.rtol:g} (compiled rhs)"),
+                   ("idas_vm", f"IDAS rtol {args.rtol:g} (CasADi VM)"),
+                   ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
+                   ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu"),
+                   ("short", "IDAS, short-bearing films (compiled)")):
         r = res[k]
         print(f"{lab:<34}{r[0]:>10.2f}{r[1]:>18.2e}{r[2]:>14d}")
     speedup = res["idas"][0] / res["reference"][0]
@@ -126,8 +146,9 @@ def main(argv=None):
             m = TurbochargerModel(tc, grid=(nt, nz))
             build = time.perf_counter() - t0
             xe = equilibrium(m).x
-            simulate(m, revolutions=1, x0=xe, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr)
-            s = simulate(m, revolutions=5, x0=xe, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr)
+            for _ in range(2):
+                s = simulate(m, revolutions=5, x0=xe, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
+                             compiled=True)
             nodes = sum(f.grid.n_free for f in m.films)
             rows.append((g, nodes, s.wall_time / 5 * 1e3, s.solver_steps / 5, build))
         print(f"{'grid':<8}{'free nodes (4 films)':>22}{'ms/rev':>10}{'steps/rev':>11}{'build s':>9}")

@@ -166,3 +166,23 @@ def test_algebraic_formulation_matches_eliminated(tc, model):
     c = model.scales.length
     for name in ("turbine_journal_x_m", "compressor_ring_y_m"):
         assert np.max(np.abs(a[name] - b[name])) < 1e-3 * c
+
+
+def test_compiled_model_equals_the_virtual_machine(model):
+    # the compiled right-hand side and outputs evaluate the same graph: equal to round-off (1e-12
+    # relative); trajectories then agree within the integration tolerance (rtol 1e-7 here: 1e-4 c)
+    from frbcas.integrate import compiled_functions
+    c = compiled_functions(model)
+    eq = equilibrium(model)
+    p = model.default_parameters()
+    x = eq.x + 0.01 * np.sin(np.arange(model.n_x))
+    ode_c = np.asarray(c["ode"](0.3, x, np.r_[p, 0.0])).ravel()
+    ode_v = np.asarray(model.f_rhs(x, [], 0.3, p)[0]).ravel()
+    assert np.max(np.abs(ode_c - ode_v)) <= 1e-12 * np.max(np.abs(ode_v))
+    y_c = np.asarray(c["outputs"](x, 0.3, p)).ravel()
+    y_v = np.asarray(model.f_out(x, [], 0.3, p)).ravel()
+    assert np.allclose(y_c, y_v, rtol=1e-12, atol=1e-12 * np.max(np.abs(y_v)))
+    a = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=True)
+    b = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=False)
+    assert a.settings["compiled"] and not b.settings["compiled"]
+    assert np.max(np.abs(a["turbine_journal_x_m"] - b["turbine_journal_x_m"])) < 1e-4 * model.scales.length
