@@ -147,9 +147,9 @@ def main():
             Rs = fm.f_res_smooth(Ps, us)
             J = ca.jacobian(Rs, Ps)
             f_rj = ca.Function(f"film_res_jac_{grid[0]}x{grid[1]}", [Ps, us], [Rs, J])
-            # the smoothing level of the FB residual is the RMS of all pressures, so dR/dP is dense
-            # (n_free^2 entries): its C code grows quadratically; compile only the small grid
-            f_rj_c = compile_function(f_rj) if fm.grid.n_free <= 150 else None
+            # dR/dP has the 5-point stencil's sparsity; the compiled variant returns its nonzeros
+            f_rj_nz = ca.Function(f"film_res_jacnz_{grid[0]}x{grid[1]}", [Ps, us], [Rs, ca.vertcat(*J.nonzeros())])
+            f_rj_c = compile_function(f_rj_nz)
             Pd = ca.DM(P_un)
             ud = ca.DM(u)
             r = dict(
