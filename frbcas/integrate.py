@@ -49,9 +49,14 @@ def _progress(total, enabled):
 MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 
 
-def use_compiled(compiled, model) -> bool:
-    """Resolve ``compiled="auto"|True|False``: auto compiles when a C compiler is available and
-    the model has no algebraic states."""
+def use_compiled(compiled, model):
+    """Resolve ``compiled="auto"|True|False|"full"``: auto compiles the right-hand side when a C
+    compiler is available and the model has no algebraic states; "full" also compiles the exact
+    Jacobian (tens of seconds of compilation once, worth it for short-bearing films and long runs)."""
+    if compiled == "full":
+        if model.n_z:
+            raise ValueError("compiled='full' needs formulation='eliminated' (no algebraic states)")
+        return "full"
     if compiled == "auto":
         if model.n_z:
             return False
@@ -66,7 +71,7 @@ def use_compiled(compiled, model) -> bool:
     return bool(compiled)
 
 
-def compiled_functions(model):
+def compiled_functions(model, full=False):
     """The model's right-hand side and outputs compiled to C (cached on disk by
     :mod:`frbcas.compile`), each a CasADi Function.
 
@@ -77,27 +82,33 @@ def compiled_functions(model):
     code would be large, stays exact and uncompiled.  Derivatives with respect to time and
     parameters are not provided by the compiled function (the integrator needs none).
     """
-    if "_compiled" in model.__dict__:
-        return model._compiled
+    key = "_compiled_full" if full else "_compiled"
+    if key in model.__dict__:
+        return model.__dict__[key]
     from .compile import compile_function
     off = ca.SX.sym("tau0")
     pe = ca.vertcat(model.p_sym, off)
     tau = ca.SX.sym("tau_rel")
     rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
     f_ode = ca.Function("frb_ode", [tau, model.x_sym, pe], [rhs])
-    f_jx = ca.Function("frb_ode_jac_x", [tau, model.x_sym, pe], [ca.jacobian(rhs, model.x_sym)])
+    Jx = ca.jacobian(rhs, model.x_sym)
     fe = compile_function(f_ode, flags=MODEL_CFLAGS).casadi
     n_pe = pe.numel()
     tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
-    jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM],
-                      [ca.MX(model.n_x, 1), f_jx(tM, xM, pM), ca.MX(model.n_x, n_pe)])
+    if full:
+        f_jnz = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
+        f_jnz = compile_function(f_jnz, flags=MODEL_CFLAGS).casadi
+        Jm = ca.MX(Jx.sparsity(), f_jnz(tM, xM, pM))
+    else:
+        Jm = ca.Function("frb_ode_jac_x", [tau, model.x_sym, pe], [Jx])(tM, xM, pM)
+    jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM], [ca.MX(model.n_x, 1), Jm, ca.MX(model.n_x, n_pe)])
     ode = ca.Function("frb_ode_c", [tM, xM, pM], [fe(tM, xM, pM)],
                       {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
     out = compile_function(ca.Function("frb_outputs", [model.x_sym, model.t_sym, model.p_sym],
                                        [ca.densify(model.f_out(model.x_sym, ca.SX(0, 1), model.t_sym,
                                                                model.p_sym))]), flags=MODEL_CFLAGS).casadi
-    model._compiled = {"ode": ode, "outputs": out, "n_pe": n_pe}
-    return model._compiled
+    model.__dict__[key] = {"ode": ode, "outputs": out, "n_pe": n_pe}
+    return model.__dict__[key]
 
 
 def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
@@ -106,7 +117,7 @@ def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
     if key in cache:
         return cache[key]
     if compiled:
-        c = compiled_functions(model)
+        c = compiled_functions(model, full=compiled == "full")
         tM, xM, pM = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"])
         dae = {"x": xM, "p": pM, "t": tM, "ode": c["ode"](tM, xM, pM)}
     else:
@@ -149,7 +160,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     compiled:
         ``"auto"`` (default: when a C compiler is available), ``True`` or ``False``: compile the
         model's right-hand side and outputs to C (:func:`compiled_functions`; a few seconds once,
-        cached on disk), 2-3x faster.  The compiled right-hand side equals the uncompiled one to
+        cached on disk), 2-3x faster; ``"full"`` also compiles the exact Jacobian (about 40 s once
+        for short-bearing films, minutes for FD films).  The compiled right-hand side equals the uncompiled one to
         round-off; trajectories agree within the integration tolerance (floating-point differences
         change IDAS's step choices).
     gravity, unbalance_scale, supply_pressure:

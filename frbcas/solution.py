@@ -35,7 +35,7 @@ class TransientSolution:
         self.solver_steps = 0
         self.rhs_evals = 0
         self._fmap = {}
-        self._compiled = bool(compiled)
+        self._compiled = compiled
 
     # ------------------------------------------------------------------ building
     def evaluate_outputs(self, X, t):
@@ -49,7 +49,7 @@ class TransientSolution:
         if self._compiled:
             from .integrate import compiled_functions
             if f is None:
-                f = self._fmap[n] = compiled_functions(self.model)["outputs"].map(n)
+                f = self._fmap[n] = compiled_functions(self.model, full=self._compiled == "full")["outputs"].map(n)
             return np.asarray(f(X.T, tau, P)).T
         if f is None:
             f = self._fmap[n] = self.model.f_out.map(n)

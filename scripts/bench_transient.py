@@ -115,9 +115,9 @@ def main(argv=None):
     res["idas_vm"] = (args.revs / s.wall_time, err(s), s.solver_steps)
     short = TurbochargerModel(tc, film="short")
     xs = equilibrium(short, p).x
-    for _ in range(2):
+    for _ in range(2):  # right-hand side and Jacobian compiled (~45 s once, then cached)
         s = simulate(short, revolutions=args.revs, x0=xs, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
-                     compiled=True)
+                     compiled="full")
     res["short"] = (args.revs / s.wall_time, float("nan"), s.solver_steps)
     simulate(model, revolutions=1, x0=x0, integrator="newmark", outputs_per_rev=opr,
              newmark_steps_per_rev=args.newmark_steps)
@@ -131,7 +131,7 @@ def main(argv=None):
                    ("idas_vm", f"IDAS rtol {args.rtol:g} (CasADi VM)"),
                    ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
                    ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu"),
-                   ("short", "IDAS, short-bearing films (compiled)")):
+                   ("short", "IDAS, short films (rhs + Jacobian in C)")):
         r = res[k]
         print(f"{lab:<34}{r[0]:>10.2f}{r[1]:>18.2e}{r[2]:>14d}")
     speedup = res["idas"][0] / res["reference"][0]
