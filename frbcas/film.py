@@ -213,7 +213,11 @@ class FilmModel:
         for it in range(max_iter):
             P_dm, W_dm = f.call([u_dm, ca.DM(mask)])
             P, W = P_dm.full().ravel(), W_dm.full().ravel()
-            new = np.where(mask > 0, P - P_cav > 0, W <= 0).astype(float)
+            # a free node cavitates when its pressure falls below P_cav, a cavitated node opens when
+            # its flow residual turns negative; ties (P = P_cav and W = 0, e.g. a film at rest)
+            # keep their state, so the iteration cannot cycle on them
+            tie = 1e-13 * max(1.0, float(np.max(np.abs(P))))
+            new = np.where(mask > 0, P - P_cav > -tie, W < -tie).astype(float)
             if np.array_equal(new, mask):
                 self._check_complementarity(P, W, mask, P_cav)
                 return P, mask
@@ -407,8 +411,8 @@ def _check_inputs(u):
             raise ValueError(f"film input {n} must be > 0, got {u[IDX[n]]!r}")
     ecc = np.hypot(u[0], u[1]) / u[IDX["clearance"]]
     if not ecc < 1.0:
-        raise ValueError(f"eccentricity ratio must be in [0, 1), got {ecc!r} (x={u[0]!r} m, y={u[1]!r} m, "
-                         f"clearance={u[IDX['clearance']]!r} m)")
+        raise ValueError(f"eccentricity ratio must be in [0, 1), got {float(ecc):.6g} (x={float(u[0]):.6g} m, "
+                         f"y={float(u[1]):.6g} m, clearance={float(u[IDX['clearance']]):.6g} m)")
 
 
 @functools.lru_cache(maxsize=64)
@@ -591,7 +595,8 @@ def _compiled_solver(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     b_m = m * (b - A @ Pc_vec) + Pc_vec
     P = banded_ldl_solve(A_m, b_m)
     W = A @ P - b
-    new = ca.if_else(m > 0.5, P - pc > 0, W <= 0)
+    tie = 1e-13 * ca.fmax(1.0, ca.mmax(ca.fabs(P)))  # ties keep their state (see FilmModel._solve)
+    new = ca.if_else(m > 0.5, P - pc > -tie, W < -tie)
     sweep = ca.Function("film_as_sweep", [m, a_nz, b, pc], [new, P, W])
     K = ACTIVE_SET_SWEEPS
     acc = sweep.mapaccum("film_as_sweeps", K)

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from .solution import TransientSolution
+from .system import PIDX
 
 
 class TransientError(RuntimeError):
@@ -150,7 +151,9 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     speed_rpm / runup:
         Constant speed (default: the configured one) or ``(rpm_start, rpm_end, seconds)``.
     duration / revolutions:
-        Simulated time (s) or number of shaft revolutions at the reference speed.
+        Simulated time (s), or shaft revolutions at the run's constant speed.
+    outputs_per_rev:
+        Output points per shaft revolution (at the run's speed; at the top speed of a run-up).
     integrator:
         ``"idas"`` or ``"newmark"``.
     rtol, atol:
@@ -174,17 +177,22 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         initial conditions), or, at zero speed, centred rings.
     """
     from .steady import EquilibriumError, equilibrium, initial_guess
-    from .system import PIDX
 
     if not 0 < breakdown_fraction < 1:
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
     p = model.default_parameters(speed_rpm, runup=runup, gravity=gravity, unbalance_scale=unbalance_scale,
                                  supply_pressure=supply_pressure, tc=tc)
     omega_ref = model.scales.omega
+    # revolutions and output spacing refer to the shaft speed of the run (its larger end for a
+    # run-up or run-down; the reference speed when that is 0)
+    omega_run = max(p[PIDX["speed_start"]], p[PIDX["speed_end"]])
+    omega_run = omega_run if omega_run > 0 else omega_ref
     if duration is None:
         if revolutions is None:
             raise ValueError("give duration (s) or revolutions")
-        duration = revolutions * 2 * math.pi / omega_ref
+        if runup is not None:
+            raise ValueError("with runup, give the duration (s), not revolutions")
+        duration = revolutions * 2 * math.pi / omega_run
     if not duration > 0:
         raise ValueError(f"duration must be > 0 s, got {duration!r}")
     if outputs_per_rev < 4:
@@ -207,8 +215,9 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
             x0 = initial_guess(model, p_eq)
     x0 = np.asarray(x0, float)
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
-    dtau = 2 * math.pi / outputs_per_rev
-    n_total = int(math.ceil(duration * omega_ref / dtau))
+    dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
+    n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
+    dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
     sol = TransientSolution(model, p, settings, compiled=compiled)
     sol.append(np.array([0.0]), x0[None, :])
     bar = _progress(duration * 1e3, progress)
@@ -220,7 +229,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         elif integrator == "newmark":
             from .newmark import run_newmark
             run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
-                        newmark_iteration, out_dir)
+                        newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
         else:
             raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
     except TransientError as err:
@@ -323,6 +332,6 @@ def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps
         x = xf[:, n_keep - 1].copy()
         done += n_keep
         if bar is not None:
-            bar.update(n_keep * dtau / omega_ref * 1e3)
+            bar.update(min(n_keep * dtau / omega_ref * 1e3, bar.total - bar.n))
         if out_dir is not None and done % (chunk * 25) == 0:
             sol.save(out_dir)

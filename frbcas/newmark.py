@@ -52,7 +52,8 @@ def _functions(model):
 
 
 def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, iteration="fixed-point",
-                out_dir=None, gamma=0.5, beta=0.25, eps_force=EPS_FORCE, eps_q=EPS_Q, max_iter=30):
+                out_dir=None, gamma=0.5, beta=0.25, eps_force=EPS_FORCE, eps_q=EPS_Q, max_iter=30,
+                outputs_per_rev=None):
     from .integrate import TransientError, _check_breakdown
 
     if iteration not in ("newton", "fixed-point"):
@@ -61,7 +62,8 @@ def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, 
         raise ValueError(f"Newmark needs 0 < beta <= 1/2 and gamma >= 1/2, got beta={beta!r}, gamma={gamma!r}")
     f, fj = _functions(model)
     iq, iv, ie = _layout(model)
-    outputs_per_rev = int(round(2 * np.pi / dtau))
+    if outputs_per_rev is None:
+        outputs_per_rev = 2 * np.pi / dtau  # outputs per revolution at the reference speed
     sub = max(1, int(round(steps_per_rev / outputs_per_rev)))
     h = dtau / sub
     x = np.asarray(x0, float).copy()
@@ -73,7 +75,7 @@ def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, 
     omega_ref = model.scales.omega
     tau = 0.0
     rows_t, rows_x = [], []
-    chunk = 4 * outputs_per_rev
+    chunk = int(4 * outputs_per_rev)
     for n_out in range(1, n_total + 1):
         for _ in range(sub):
             Q, V, E = x[iq], x[iv], x[ie]
@@ -149,5 +151,5 @@ def run_newmark(model, sol, x0, p, n_total, dtau, steps_per_rev, fraction, bar, 
                 raise
             sol.append(T, X, Y)
             if bar is not None:
-                bar.update(len(rows_t) * dtau / omega_ref * 1e3)
+                bar.update(min(len(rows_t) * dtau / omega_ref * 1e3, bar.total - bar.n))
             rows_t, rows_x = [], []

@@ -77,7 +77,11 @@ class TransientSolution:
 
     @property
     def revolutions(self) -> float:
-        return float(self.t[-1] * self.model.scales.omega / (2 * math.pi)) if self.t.size else 0.0
+        """Shaft revolutions simulated: the integral of the speed schedule over the run."""
+        from .system import speed_schedule
+        if not self.t.size:
+            return 0.0
+        return float(speed_schedule(float(self.t[-1]), self.p)[1] / (2 * math.pi))
 
     def final(self, fraction=0.5):
         """Index mask of the final ``fraction`` of the run (the 'final cycles')."""
@@ -106,7 +110,8 @@ class TransientSolution:
             return []
         pk = [i for i in range(1, len(A) - 1) if A[i] >= A[i - 1] and A[i] >= A[i + 1]]
         pk.sort(key=lambda i: -A[i])
-        if not pk:
+        # no peaks in a signal that does not move (below 1e-12 m, round-off of a centred rotor)
+        if not pk or A[pk[0]] < 1e-12:
             return []
         amax = A[pk[0]]
         shaft_hz = np.mean(self["speed_rpm"][self.final(fraction)]) / 60.0
@@ -118,7 +123,7 @@ class TransientSolution:
             a, b, c = A[i - 1], A[i], A[i + 1]
             d = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
             fi = f[i] + d * (f[1] - f[0])
-            out.append((float(fi), float(fi / shaft_hz) if shaft_hz > 0 else float("nan"), float(b)))
+            out.append((float(fi), float(fi / shaft_hz) if shaft_hz > 0 else None, float(b)))
         return out
 
     def summary(self) -> dict:

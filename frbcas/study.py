@@ -1030,7 +1030,8 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
          "*Steady*: static equilibrium under gravity (no unbalance) and its linearisation. *Transient*: with the "
          "Table 1 unbalance, averages over the final half of the run; film thicknesses are the minimum over the "
          "orbit. A claimed trend 'agrees' when the computed change over the whole range has the claimed sign and "
-         f"exceeds {SIGNIFICANT_CHANGE:.0%} of the Table 1 value. The Table 1 rotor is linearly unstable at every "
+         f"exceeds {SIGNIFICANT_CHANGE:.0%} of the Table 1 value; the percentages in the table are that change "
+         "(value at the end of the range minus value at its start) relative to the Table 1 value. The Table 1 rotor is linearly unstable at every "
          "speed (largest real part > 0: FRB oil whirl), as real FRB turbochargers are, so the transient runs into a "
          "sub-synchronous limit cycle; the steady values are those of the (unstable) equilibrium.", "",
          f"| claim (paper) | quantity | steady, {b} | verdict | steady, {other} | verdict | transient, {b} | verdict "

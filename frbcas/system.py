@@ -176,7 +176,9 @@ class TurbochargerModel:
         self.Mr, self.Cr, self.Gr, self.Kr = (T.T @ X @ T for X in (self.rotor.M, self.rotor.C, self.rotor.G, self.rotor.K))
         self.n_q = T.shape[1]
         c_ref = min(min(b.inner.geometry.clearance_m, b.outer.geometry.clearance_m) for b in self.bearings)
-        self.scales = MechanicalScales(length=c_ref, omega=scaling.rpm_to_rad_s(tc.operation.speed_rpm))
+        # time scale: the configured speed, or the film scaling's reference speed when it is 0
+        rpm_ref = tc.operation.speed_rpm if tc.operation.speed_rpm > 0 else scaling.rad_s_to_rpm(scaling.DEFAULT_OMEGA_REF)
+        self.scales = MechanicalScales(length=c_ref, omega=scaling.rpm_to_rad_s(rpm_ref))
         self._build()
 
     # ------------------------------------------------------------------ layout

@@ -5,11 +5,11 @@ Writes into ``--out``: serialised CasADi functions (``*.casadi``), generated C s
 manifest (``manifest.json``: every index with name, SI unit and scale; the exported point;
 versions), the evaluation point ``point.txt`` and the C program ``checksum`` that evaluates
 residual and Jacobians there with the generated code only.  See :mod:`frbcas.export` and
-``docs/export_readme_section.md``.
+the README section "Using the export from C and other tools".
 
     python scripts/export_jacobian.py [--config table1|FILE.toml] --out DIR [--grid 32x9]
         [--film fd|short] [--formulation algebraic|eliminated] [--speed-rpm RPM]
-        [--opt-level 2] [--cc CC] [--no-compile]
+        [--opt-level 1] [--cc CC] [--no-compile]
 
 The default formulation is ``algebraic``: its Jacobian is sparse and its C code 5x smaller than
 that of the eliminated formulation, whose exact Jacobian differentiates the symbolic LDL^T solve

@@ -33,7 +33,9 @@ def parse(argv=None):
     d = Limits()
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--preset", default="table1")
-    ap.add_argument("--grid", type=int, nargs=2, default=(32, 9), metavar=("N_THETA", "N_Z"))
+    ap.add_argument("--config", default=None, help="turbocharger TOML file (instead of --preset)")
+    ap.add_argument("--grid", nargs="+", default=["32x9"], metavar="NTHETAxNZ",
+                    help="film grid, e.g. 32x9 (or two numbers: 32 9)")
     ap.add_argument("--speeds", type=float, nargs="+", default=list(DEFAULT_SPEEDS_RPM), help="rpm")
     ap.add_argument("--weights", type=float, nargs="+", default=None, help="objective weight per speed")
     ap.add_argument("--hmin-abs", type=_opt_float, default=d.hmin_abs_m * 1e6, help="um, every film ('none' off)")
@@ -50,13 +52,30 @@ def parse(argv=None):
     ap.add_argument("--start", type=float, nargs="+", default=None, help="start value(s) of the design variables")
     ap.add_argument("--sweep-points", type=int, default=25, help="plain-solver sweep points for the plot (0: none)")
     ap.add_argument("--name", default="clearance_ratio")
-    ap.add_argument("--outdir", default=str(ROOT / "results" / "optimisation"))
+    ap.add_argument("--out", "--outdir", dest="outdir", default=str(ROOT / "results" / "optimisation"))
     return ap.parse_args(argv)
+
+
+def _grid(words):
+    try:
+        vals = words[0].lower().split("x") if len(words) == 1 else words
+        n_theta, n_z = (int(v) for v in vals)
+        return n_theta, n_z
+    except ValueError:
+        raise SystemExit(f"error: --grid must look like 32x9 (n_theta x n_z), got {' '.join(words)!r}") from None
 
 
 def main(argv=None):
     a = parse(argv)
-    from frbcas.config import load_preset
+    try:
+        return _main(a)
+    except ValueError as err:  # bad options or configuration: a clear message, exit 2
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+def _main(a):
+    from frbcas.config import Turbocharger, load_preset
     limits = Limits(hmin_abs_m=None if a.hmin_abs is None else a.hmin_abs * 1e-6,
                     hmin_inner_frac=a.hmin_inner_frac, hmin_outer_frac=a.hmin_outer_frac,
                     flow_max_m3s=None if a.flow_max is None else a.flow_max * L_PER_MIN,
@@ -67,8 +86,9 @@ def main(argv=None):
         if n not in design:
             raise SystemExit(f"--bounds {n}: not a chosen design variable ({', '.join(design)})")
         design[n] = (float(lo), float(hi))
-    prob = ClearanceOptimisation(load_preset(a.preset), speeds_rpm=a.speeds, weights=a.weights, limits=limits,
-                                 design=design, per_bearing=a.per_bearing, grid=tuple(a.grid))
+    tc = Turbocharger.from_toml(a.config) if a.config else load_preset(a.preset)
+    prob = ClearanceOptimisation(tc, speeds_rpm=a.speeds, weights=a.weights, limits=limits,
+                                 design=design, per_bearing=a.per_bearing, grid=_grid(a.grid))
     start = None
     if a.start is not None:
         if len(a.start) != prob.n_d:

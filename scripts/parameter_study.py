@@ -111,8 +111,15 @@ def figures_and_comparison(out: Path, tc, mode, speeds, comparison: Path | None)
 
 def main(argv=None):
     args = parse_args(argv)
-    tc = Turbocharger.from_toml(args.config) if args.config else load_preset(args.preset)
-    spec = study.ModelSpec(tc, film=args.film, grid=args.grid)
+    try:
+        if args.config is not None and not Path(args.config).is_file():
+            raise ValueError(f"--config: no such file {str(args.config)!r}")
+        tc = Turbocharger.from_toml(args.config) if args.config else load_preset(args.preset)
+        spec = study.ModelSpec(tc, film=args.film, grid=args.grid)
+        study.cached_model(spec)  # builds (and so validates) the model once, before any worker starts
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     points = study.study_points(tc, ratio=args.ratio, speeds=args.speeds, points=args.points,
                                 curve_speeds=args.curve_speeds, factorial=args.factorial, mode=args.mode)
     out = args.out

@@ -30,7 +30,7 @@ def parse_runup(s):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--config", help="turbocharger TOML (default: the Table 1 preset)")
+    ap.add_argument("--config", help="turbocharger TOML file or preset name (default: the Table 1 preset)")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--speed", type=float, help="constant speed, rpm (default: the config's)")
     g.add_argument("--runup", type=parse_runup, help="START:END:SECONDS, rpm, rpm, s")
@@ -41,27 +41,52 @@ def main(argv=None):
     ap.add_argument("--rtol", type=float, default=1e-5)
     ap.add_argument("--out", default="output/transient",
                     help="data folder: timeseries.csv, summary.json, figures (default output/transient, git-ignored)")
-    ap.add_argument("--figures", default="results/transient",
-                    help="folder for the figures and summary.json kept in the repository (default results/transient)")
+    ap.add_argument("--figures", default=None,
+                    help="second folder for the figures and summary.json (default: results/transient for the "
+                         "default job, which the repository keeps; none for any other run)")
+    ap.add_argument("--compiled", choices=("auto", "yes", "no", "full"), default="auto",
+                    help="compile the model's right-hand side to C (auto: when a compiler exists; full: the "
+                         "Jacobian too)")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
+    default_job = all(getattr(args, k) is None for k in ("config", "speed", "runup", "duration", "grid")) and \
+        args.film == "fd" and args.integrator == "idas" and args.rtol == 1e-5
+    figures = args.figures if args.figures is not None else ("results/transient" if default_job else None)
 
-    from frbcas.config import Turbocharger, load_preset
+    from frbcas.config import ConfigError, Turbocharger, load_preset, preset_names
     from frbcas.integrate import TransientError, simulate
     from frbcas.plots import transient_figures
     from frbcas.system import TurbochargerModel
 
-    tc = Turbocharger.from_toml(args.config) if args.config else load_preset("table1")
-    t0 = time.perf_counter()
-    model = TurbochargerModel(tc, film=args.film, grid=args.grid)
+    try:
+        if args.config is None:
+            tc = load_preset("table1")
+        elif args.config in preset_names():
+            tc = load_preset(args.config)
+        else:
+            if not os.path.isfile(args.config):
+                raise ValueError(f"--config: no such file or preset {args.config!r} (presets: {', '.join(preset_names())})")
+            tc = Turbocharger.from_toml(args.config)
+        t0 = time.perf_counter()
+        model = TurbochargerModel(tc, film=args.film, grid=args.grid)
+    except (ConfigError, ValueError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if args.film == "short":
+        print("note: short-bearing theory is meant for L/D <~ 0.25; these films have L/D = "
+              + ", ".join(f"{f.geometry.length_m / (2 * f.geometry.radius_m):.2f}" for f in model.films[:2]))
     build_s = time.perf_counter() - t0
     print(model.describe(), f"(built in {build_s:.1f} s)")
     duration = args.duration if args.duration is not None else (args.runup[2] if args.runup else 0.08)
+    compiled = {"auto": "auto", "yes": True, "no": False, "full": "full"}[args.compiled]
     try:
         sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
                        integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
-                       progress=not args.no_progress, out_dir=args.out)
+                       progress=not args.no_progress, out_dir=args.out, compiled=compiled)
         code = 0
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     except TransientError as err:
         print(f"stopped: {err}", file=sys.stderr)
         sol = err.solution
@@ -72,21 +97,22 @@ def main(argv=None):
         # linear stability of the static equilibrium at this speed (exact Jacobian, pressures eliminated)
         from frbcas.steady import EquilibriumError, equilibrium, linearise
         try:
-            lin = linearise(model, equilibrium(model, model.default_parameters(args.speed)))
+            lin = linearise(model, equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0)))
             s["linearised_modes"] = [{"whirl_ratio": w, "damping_ratio": z, "real_1s": re, "imag_rad_s": im}
                                      for w, z, re, im in lin.table()[:8]]
             print("linearised at the equilibrium (least stable first): "
                   + ", ".join(f"{w:.3f}x (zeta {z:+.3f})" for w, z, _, _ in lin.table()[:4]))
         except EquilibriumError as err:
             s["linearised_modes"] = f"no equilibrium: {err}"
-    for folder in dict.fromkeys([args.out, args.figures]):
+    for folder in dict.fromkeys([f for f in (args.out, figures) if f]):
         transient_figures(sol, folder, runup=args.runup is not None)
         with open(os.path.join(folder, "summary.json"), "w") as fh:
             json.dump(s, fh, indent=2, default=str)
     print(f"{sol.revolutions:.0f} revolutions in {sol.wall_time:.1f} s wall "
           f"({s['revs_per_wall_s'] or 0:.1f} rev/s, {sol.solver_steps} steps); results in {args.out}/")
     for b, e in s["bearings"].items():
-        doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"])
+        doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"]
+                         if d["shaft_multiple"] is not None) or "none"
         print(f"  {b}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, eps_inner max {e['eps_inner_max']:.3f}, "
               f"eps_outer max {e['eps_outer_max']:.3f}, journal peaks {doms}")
     return code

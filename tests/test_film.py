@@ -285,3 +285,11 @@ def test_bad_inputs_raise_value_errors_naming_the_parameter():
         FilmModel(FilmGeometry(R, R, C, Holes((0.0,), 2e-3, position=0.99)), (12, 5))
     with pytest.raises(ValueError, match="unknown film input"):
         fm.inputs(speed=1.0)
+
+
+def test_film_at_rest_without_feed_has_no_pressure():
+    # no speed, no squeeze, no feed: the exact Swift-Stieber solution is P = 0 (every node a tie
+    # of P = P_cav and W = 0); the active-set iteration must not cycle on the ties
+    fm = FilmModel(FilmGeometry(0.0072, 0.0085, 18.5e-6), (30, 10))
+    s = fm.solve(x=6e-6, mu=0.008)
+    assert s.load == 0.0 and s.pmax == 0.0

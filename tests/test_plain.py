@@ -91,6 +91,17 @@ def test_against_raimondi_boyd_l_over_d_1():
     assert np.all(np.abs(r.attitude_deg - ref[:, 1]) < 3.0)
 
 
+def test_side_flow_ratio_against_raimondi_boyd_on_a_fine_grid():
+    """Side-flow ratio Q_s/Q at L/D = 1, eps = 0.6 on a fine grid (96 x 33) against Raimondi & Boyd's
+    0.680.  Measured 0.691 (+1.6%); on the default 48 x 12 grid 0.645 (-5%): the side leakage, a
+    pressure gradient at the edge, converges slowly.  Tolerance 3% on the fine grid (its own error,
+    about 1.5% by the 48x12 -> 96x33 trend, plus the table's three figures).  The flow variable Q/(RcNL)
+    itself is not compared: Raimondi & Boyd fixed p = 0 at the maximum film thickness, where this
+    model's Q is taken, and that inlet condition changes Q by 5-8%."""
+    r = plain_bearing_characteristics(1.0, [0.6], n_theta=96, n_z=33)
+    assert abs(r.side_flow_ratio[0] / RB_LD1[0.6][4] - 1) < 0.03
+
+
 def test_bad_arguments_raise_value_errors():
     with pytest.raises(ValueError, match=r"eccentricity must be in \(0, 1\)"):
         plain_bearing_characteristics(1.0, 1.0)

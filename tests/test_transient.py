@@ -186,3 +186,14 @@ def test_compiled_model_equals_the_virtual_machine(model):
     b = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=False)
     assert a.settings["compiled"] and not b.settings["compiled"]
     assert np.max(np.abs(a["turbine_journal_x_m"] - b["turbine_journal_x_m"])) < 1e-4 * model.scales.length
+
+
+def test_revolutions_and_output_spacing_follow_the_run_speed(model):
+    # at half the reference speed, 4 revolutions take twice as long and keep 16 outputs per
+    # revolution; the summary counts revolutions from the speed schedule
+    sol = simulate(model, speed_rpm=55000.0, revolutions=4, outputs_per_rev=16)
+    assert sol.t[-1] == pytest.approx(4 * 60.0 / 55000.0, rel=1e-9)
+    assert sol.revolutions == pytest.approx(4.0, rel=1e-9)
+    assert len(sol.t) == 4 * 16 + 1
+    ru = simulate(model, runup=(0.0, 60000.0, 0.004), duration=0.004)
+    assert ru.revolutions == pytest.approx(0.5 * 1000.0 * 0.004, rel=1e-9)  # mean 30,000 rpm for 4 ms
