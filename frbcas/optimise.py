@@ -701,9 +701,14 @@ class ClearanceOptimisation:
         return ", ".join(f"{n} = {_fmt(n, v)}" for n, v in zip(self.design_names, dv))
 
     # ------------------------------------------------------------------ solve
-    def solve(self, start=None) -> OptimisationResult:
+    def solve(self, start=None, *, _retry=True) -> OptimisationResult:
         """Solve the NLP from ``start`` (dict or vector of design values; default: the
         configuration's design).
+
+        If Ipopt fails from the start while the limits can be met (the feasibility phase finds no
+        violation), the solve is retried from designs at 1/2, 1/4 and 3/4 of the design bounds before
+        :class:`OptimisationError` is raised (seen: from the Table 1 design at a 24x7 grid with the
+        optimum on the upper bound, Ipopt's restoration phase failed; from 3.0 it converged).
 
         Ipopt may start from a design that violates the limits.  When it reports the problem
         infeasible (or stalls), the feasibility phase (:meth:`_feasibility_phase`) runs from the
@@ -739,6 +744,13 @@ class ClearanceOptimisation:
                           "Maximum_Iterations_Exceeded", "Search_Direction_Becomes_Too_Small",
                           "Error_In_Step_Computation"):
                 self._feasibility_phase(x0, lbx, ubx, f"Ipopt returned {status}")
+            lo, hi = lbx[:self.n_d], ubx[:self.n_d]
+            if _retry and np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)):
+                for frac in (0.5, 0.25, 0.75):
+                    try:
+                        return self.solve(lo + frac * (hi - lo), _retry=False)
+                    except OptimisationError:
+                        continue
             raise OptimisationError(f"Ipopt returned {status} after {st['iter_count']} iterations "
                                     f"from the start {self._describe(d0)}")
         solve_s = time.perf_counter() - t1

@@ -36,7 +36,8 @@ def parse(argv=None):
     ap.add_argument("--config", default=None, help="turbocharger TOML file (instead of --preset)")
     ap.add_argument("--grid", nargs="+", default=["32x9"], metavar="NTHETAxNZ",
                     help="film grid, e.g. 32x9 (or two numbers: 32 9)")
-    ap.add_argument("--speeds", type=float, nargs="+", default=list(DEFAULT_SPEEDS_RPM), help="rpm")
+    ap.add_argument("--speeds", nargs="+", default=[",".join(str(v) for v in DEFAULT_SPEEDS_RPM)],
+                    help="rpm, comma- or space-separated (e.g. 50000,80000,110000)")
     ap.add_argument("--weights", type=float, nargs="+", default=None, help="objective weight per speed")
     ap.add_argument("--hmin-abs", type=_opt_float, default=d.hmin_abs_m * 1e6, help="um, every film ('none' off)")
     ap.add_argument("--hmin-inner-frac", type=_opt_float, default=d.hmin_inner_frac, help="fraction of C_i ('none' off)")
@@ -86,8 +87,12 @@ def _main(a):
         if n not in design:
             raise SystemExit(f"--bounds {n}: not a chosen design variable ({', '.join(design)})")
         design[n] = (float(lo), float(hi))
+    try:
+        speeds = [float(v) for w in a.speeds for v in w.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"--speeds must be numbers in rpm, got {' '.join(a.speeds)!r}") from None
     tc = Turbocharger.from_toml(a.config) if a.config else load_preset(a.preset)
-    prob = ClearanceOptimisation(tc, speeds_rpm=a.speeds, weights=a.weights, limits=limits,
+    prob = ClearanceOptimisation(tc, speeds_rpm=speeds, weights=a.weights, limits=limits,
                                  design=design, per_bearing=a.per_bearing, grid=_grid(a.grid))
     start = None
     if a.start is not None:

@@ -178,3 +178,15 @@ def test_input_errors_name_the_parameter():
         ClearanceOptimisation(grid=(12, 5), design={"gap": (1, 2)})
     with pytest.raises(ValueError, match="clearance_ratio"):
         ClearanceOptimisation(grid=(12, 5), design={"clearance_ratio": (3.0, 2.0)})
+
+
+def test_failed_start_is_retried_inside_the_bounds():
+    # From the Table 1 design (C_o/C_i = 2.19) at 24x7 with speeds 80,000 and 110,000 rpm (no speed
+    # where the outer-film limit binds, so the optimum sits on the upper bound 4.0), Ipopt's
+    # restoration phase fails; the solve is retried from inside the design bounds and reaches the
+    # bound, which the plain solver confirms is feasible.
+    prob = ClearanceOptimisation(grid=(24, 7), speeds_rpm=(80e3, 110e3))
+    res = prob.solve()
+    assert res.design["clearance_ratio"] == pytest.approx(4.0, abs=1e-6)
+    J, constraints, _ = prob.evaluate(res.design)
+    assert all(c["margin"] >= -1e-6 for c in constraints)
