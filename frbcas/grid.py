@@ -35,6 +35,17 @@ MIN_N_THETA = 8
 MIN_N_Z = 3
 
 
+def _check_inside(kind: str, size_name: str, size: float, position: float, length: float) -> None:
+    """Raise unless a feed region of axial ``size`` centred at ``position`` (fraction of L) lies
+    strictly inside the film (0, L)."""
+    lo = position * length - 0.5 * size
+    hi = position * length + 0.5 * size
+    if lo <= 0.0 or hi >= length:
+        raise ValueError(
+            f"feed region outside the film: {kind} with {size_name}={size!r} at position {position!r} "
+            f"(fraction of L) spans [{lo:.4g}, {hi:.4g}] m, must lie inside (0, L={length:.4g} m)")
+
+
 @dataclass(frozen=True)
 class NoFeed:
     """A film with no supply region (a plain bearing with ambient sides only)."""
@@ -62,14 +73,7 @@ class Groove:
     def validate(self, radius: float, length: float) -> None:
         if not self.width_m > 0:
             raise ValueError(f"feed groove width_m must be > 0, got {self.width_m!r}")
-        lo = self.position * length - 0.5 * self.width_m
-        hi = self.position * length + 0.5 * self.width_m
-        if lo <= 0.0 or hi >= length:
-            raise ValueError(
-                "feed region outside the film: groove at position "
-                f"{self.position!r} (fraction of L) with width_m={self.width_m!r} spans "
-                f"[{lo:.4g}, {hi:.4g}] m, must lie inside (0, L={length:.4g} m)"
-            )
+        _check_inside("groove", "width_m", self.width_m, self.position, length)
 
     def mask(self, theta: np.ndarray, zeta: np.ndarray, radius: float, length: float) -> np.ndarray:
         z = zeta * length
@@ -105,14 +109,7 @@ class Holes:
             raise ValueError(f"feed hole diameter_m must be > 0, got {self.diameter_m!r}")
         if len(self.angles_deg) == 0:
             raise ValueError("feed holes: angles_deg must name at least one hole")
-        lo = self.position * length - 0.5 * self.diameter_m
-        hi = self.position * length + 0.5 * self.diameter_m
-        if lo <= 0.0 or hi >= length:
-            raise ValueError(
-                "feed region outside the film: holes of diameter_m="
-                f"{self.diameter_m!r} at position {self.position!r} (fraction of L) span "
-                f"[{lo:.4g}, {hi:.4g}] m, must lie inside (0, L={length:.4g} m)"
-            )
+        _check_inside("holes", "diameter_m", self.diameter_m, self.position, length)
         if self.diameter_m >= 2 * np.pi * radius / len(self.angles_deg):
             raise ValueError(
                 f"feed holes overlap: diameter_m={self.diameter_m!r} must be < the hole pitch "
