@@ -17,6 +17,7 @@ import time as _time
 import casadi as ca
 import numpy as np
 
+from .film import OUTPUTS
 from .solution import TransientSolution
 from .system import PIDX
 
@@ -76,11 +77,10 @@ def compiled_functions(model, full=False):
     """The model's right-hand side and outputs compiled to C (cached on disk by
     :mod:`frbcas.compile`), each a CasADi Function.
 
-    The right-hand side carries the exact Jacobian with respect to the state, evaluated in
-    CasADi's virtual machine, as its ``custom_jacobian``: IDAS evaluates the right-hand side
-    every Newton iteration but the Jacobian only at its linear-solver setups (a few per hundred
-    steps), so compiling the right-hand side removes most of the cost, while the Jacobian, whose C
-    code would be large, stays exact and uncompiled.  Derivatives with respect to time and
+    The right-hand side carries the exact Jacobian with respect to the state as its
+    ``custom_jacobian``: by default the chain rule through the films with each film's
+    implicit-function Jacobian (:func:`_implicit_jacobian`, uncompiled; IDAS evaluates it only at
+    its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian compiled to C.  Derivatives with respect to time and
     parameters are not provided by the compiled function (the integrator needs none).
     """
     key = "_compiled_full" if full else "_compiled"
@@ -92,16 +92,16 @@ def compiled_functions(model, full=False):
     tau = ca.SX.sym("tau_rel")
     rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
     f_ode = ca.Function("frb_ode", [tau, model.x_sym, pe], [rhs])
-    Jx = ca.jacobian(rhs, model.x_sym)
     fe = compile_function(f_ode, flags=MODEL_CFLAGS).casadi
     n_pe = pe.numel()
     tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
     if full:
+        Jx = ca.jacobian(rhs, model.x_sym)
         f_jnz = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
         f_jnz = compile_function(f_jnz, flags=MODEL_CFLAGS).casadi
         Jm = ca.MX(Jx.sparsity(), f_jnz(tM, xM, pM))
     else:
-        Jm = ca.Function("frb_ode_jac_x", [tau, model.x_sym, pe], [Jx])(tM, xM, pM)
+        Jm = _implicit_jacobian(model)(tM, xM, pM)
     jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM], [ca.MX(model.n_x, 1), Jm, ca.MX(model.n_x, n_pe)])
     ode = ca.Function("frb_ode_c", [tM, xM, pM], [fe(tM, xM, pM)],
                       {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
@@ -110,6 +110,39 @@ def compiled_functions(model, full=False):
                                                                model.p_sym))]), flags=MODEL_CFLAGS).casadi
     model.__dict__[key] = {"ode": ode, "outputs": out, "n_pe": n_pe}
     return model.__dict__[key]
+
+
+def _implicit_jacobian(model) -> ca.Function:
+    """MX Function (tau_rel, x, [p, tau0]) -> d rhs / d x by the chain rule through the films:
+
+        J = dG/dx + dG/dY blockdiag(dY_k/du_k) dU/dx,
+
+    G the mechanics given the film outputs Y (``model.f_rhs_given_films``), U the film inputs
+    (``model.f_film_inputs``), and each film's Jacobian by the implicit-function theorem on its
+    Reynolds factorisation (``film.f_value_and_jacobian``).  Exact (equal to AD through the
+    elimination to round-off) and much cheaper on fine grids.
+    """
+    xs, ts, ps = model.x_sym, model.t_sym, model.p_sym
+    nf = len(model.films)
+    U = model.f_film_inputs(xs, ts, ps)
+    dU = ca.Function("frb_dU_dx", [xs, ts, ps], [ca.jacobian(ca.vec(U), xs)])
+    Ys = ca.SX.sym("Y", len(OUTPUTS) * nf)
+    G = model.f_rhs_given_films(xs, ts, ps, Ys)
+    dG = ca.Function("frb_dG", [xs, ts, ps, Ys], [ca.jacobian(G, xs), ca.jacobian(G, Ys)])
+    tM, xM = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x)
+    pM = ca.MX.sym("p", model.n_p + 1)
+    t, p = tM + pM[-1], pM[:-1]
+    Um = model.f_film_inputs(xM, t, p)
+    dUm = dU(xM, t, p)
+    n_u = Um.size1()
+    ys, blocks = [], []
+    for k, film in enumerate(model.films):
+        y, Jk = film.f_value_and_jacobian(Um[:, k])
+        ys.append(y)
+        blocks.append(Jk @ dUm[k * n_u:(k + 1) * n_u, :])
+    Gx, GY = dG(xM, t, p, ca.vertcat(*ys))
+    J = Gx + GY @ ca.vertcat(*blocks)
+    return ca.Function("frb_ode_jac_x_implicit", [tM, xM, pM], [J])
 
 
 def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):

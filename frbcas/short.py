@@ -405,6 +405,15 @@ class ShortBearingFilm:
                         tol=tol, max_iter=max_iter, margin=1e-6)
         return ShortBearingSolution(self, u, exact=True)
 
+    @property
+    def f_value_and_jacobian(self):
+        """Function u -> (outputs, d outputs / d u) (SX; the same interface as FilmModel's)."""
+        if "_f_vj" not in self.__dict__:
+            u = ca.SX.sym("u", N_INPUTS)
+            y = self.symbolic_outputs(u)
+            self._f_vj = ca.Function("short_value_jacobian", [u], [y, ca.jacobian(y, u)], ["u"], ["y", "jac_y_u"])
+        return self._f_vj
+
     def describe(self) -> str:
         f = self.geometry.feed
         if isinstance(f, NoFeed):
