@@ -197,3 +197,17 @@ def test_revolutions_and_output_spacing_follow_the_run_speed(model):
     assert len(sol.t) == 4 * 16 + 1
     ru = simulate(model, runup=(0.0, 60000.0, 0.004), duration=0.004)
     assert ru.revolutions == pytest.approx(0.5 * 1000.0 * 0.004, rel=1e-9)  # mean 30,000 rpm for 4 ms
+
+
+def test_implicit_jacobian_equals_ad_through_the_elimination(model):
+    # chain rule through the films with implicit-function film Jacobians vs CasADi's AD through the
+    # symbolic LDL^T elimination: the same derivative, so equal to round-off (1e-12 relative)
+    import casadi as ca
+
+    from frbcas.integrate import _implicit_jacobian
+    p = model.default_parameters()
+    x = equilibrium(model).x + 0.01 * np.sin(np.arange(model.n_x))
+    Ji = np.asarray(_implicit_jacobian(model)(0.3, x, np.r_[p, 0.0]))
+    Ja = np.asarray(ca.Function("ad", [model.x_sym, model.t_sym, model.p_sym],
+                                [ca.jacobian(model.rhs, model.x_sym)])(x, 0.3, p))
+    assert np.max(np.abs(Ji - Ja)) <= 1e-12 * np.max(np.abs(Ja))
