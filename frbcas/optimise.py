@@ -66,7 +66,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import casadi as ca
 import numpy as np
@@ -74,8 +74,8 @@ import numpy as np
 from . import scaling
 from .config import Turbocharger, load_preset
 from .ring import BEARING_PARAMS, BIDX
-from .steady import Equilibrium, EquilibriumError, _residual_index, _unknown_index, equilibrium
-from .system import N_GLOBAL, TurbochargerModel
+from .steady import EquilibriumError, _residual_index, _unknown_index, equilibrium
+from .system import TurbochargerModel
 
 #: Design variables that can be chosen (see the module docstring), with default bounds.
 DESIGN_VARIABLES = {
@@ -537,7 +537,6 @@ class ClearanceOptimisation:
         g = [equalities of every speed; inequalities of every speed (+ slacks)].  With slacks the
         objective is their sum (feasibility phase), otherwise the weighted friction / obj_scale."""
         fj, fh = self._point_derivatives()
-        m = self.model_alg
         nd, ns = self.n_d, self.speeds_rpm.size
         ne_pt = self.n_eq // ns
         ng_pt = self.n_ineq // ns
@@ -591,7 +590,6 @@ class ClearanceOptimisation:
         H = ca.vertcat(ca.horzcat(Hdd, *Hdx), ca.horzcat(ca.vertcat(*[h.T for h in Hdx]), ca.diagcat(*Hxx)))
         if n_slack:
             H = ca.diagcat(H, lam_f * ca.MX.eye(n_slack))
-        f_g = ca.Function("nlp_fg", [x, p], [f, g])
         grad_f = ca.Function("nlp_grad_f", [x, p], [f, ca.densify(grad)])
         jac_g = ca.Function("nlp_jac_g", [x, p], [g, J])
         hess = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(H)])
@@ -612,7 +610,6 @@ class ClearanceOptimisation:
             ci = hi("inner_clearance")
             c_in = max(c_in, ci)
             c_out = max(c_out, hi("clearance_ratio") * ci)
-        rot = m.rotor
         lo_w, hi_w = np.full(self.n_w, -10 * (c_in + c_out) / L), np.full(self.n_w, 10 * (c_in + c_out) / L)
         # journal (physical Craig-Bampton boundary) coordinates are the first entries of q
         nb_dofs = 2 * m.n_bearings if m.reduction == "craig-bampton" else 0

@@ -10,8 +10,7 @@ values at the same design agree to solver tolerance, not to discretisation error
 import numpy as np
 import pytest
 
-from frbcas.optimise import (ClearanceOptimisation, InfeasibleLimits, L_PER_MIN, Limits,
-                             OptimisationError)
+from frbcas.optimise import (ClearanceOptimisation, InfeasibleLimits, L_PER_MIN, Limits)
 
 GRID = (24, 7)
 
