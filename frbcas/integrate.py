@@ -105,10 +105,23 @@ def compiled_functions(model, full=False):
     jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM], [ca.MX(model.n_x, 1), Jm, ca.MX(model.n_x, n_pe)])
     ode = ca.Function("frb_ode_c", [tM, xM, pM], [fe(tM, xM, pM)],
                       {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
-    out = compile_function(ca.Function("frb_outputs", [model.x_sym, model.t_sym, model.p_sym],
-                                       [ca.densify(model.f_out(model.x_sym, ca.SX(0, 1), model.t_sym,
-                                                               model.p_sym))]), flags=MODEL_CFLAGS).casadi
-    model.__dict__[key] = {"ode": ode, "outputs": out, "n_pe": n_pe}
+    series = compiled_outputs(model, "series")
+    model.__dict__[key] = {"ode": ode, "outputs": series, "n_pe": n_pe}
+    return model.__dict__[key]
+
+
+def compiled_outputs(model, which: str = "series") -> ca.Function:
+    """The model's outputs (x, t, p) -> y compiled to C: ``"series"`` (the time-series columns,
+    :attr:`TurbochargerModel.series_names`) or ``"all"`` (:attr:`TurbochargerModel.output_names`)."""
+    key = f"_compiled_outputs_{which}"
+    if key not in model.__dict__:
+        from .compile import compile_function
+        f = model.f_series if which == "series" else model.f_out
+        name = "frb_series" if which == "series" else "frb_outputs"
+        model.__dict__[key] = compile_function(
+            ca.Function(name, [model.x_sym, model.t_sym, model.p_sym],
+                        [ca.densify(f(model.x_sym, ca.SX(0, 1), model.t_sym, model.p_sym))]),
+            flags=MODEL_CFLAGS).casadi
     return model.__dict__[key]
 
 
@@ -166,7 +179,9 @@ def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
             dae["alg"] = alg
     grid = [dtau * k for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
-            "print_stats": False, "max_order": 5}
+            "print_stats": False, "max_order": 5,
+            # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
+            "linear_solver": "lapacklu" if model.n_z == 0 else "csparse"}
     F = ca.integrator("frb_idas", "idas", dae, 0.0, grid, opts)
     cache[key] = F
     return F
@@ -284,8 +299,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
 
 
 def _check_breakdown(model, sol, y_rows, t_rows, fraction):
-    """Raise FilmBreakdownError at the first output row where a film is too thin."""
-    names = model.output_names
+    """Raise FilmBreakdownError at the first output row (time-series outputs) where a film is too thin."""
+    names = model.series_names
     for b in model.bearings:
         for tag in ("inner", "outer"):
             k = names.index(f"{b.name}_hmin_{tag}_m")
@@ -346,7 +361,7 @@ def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps
             _check_breakdown(model, sol, Y, t_rows, fraction)
         except FilmBreakdownError:
             # keep the rows before the breakdown
-            names = model.output_names
+            names = model.series_names
             good = np.ones(len(t_rows), bool)
             for b in model.bearings:
                 for tag in ("inner", "outer"):

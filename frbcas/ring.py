@@ -38,6 +38,9 @@ from .grid import feed_from_spec
 #: width (Pa) of the smooth max() that keeps the inner feed pressure at or above p_cav
 FEED_SMOOTHING_PA = 500.0
 
+#: (angles, Gauss points per land) of the short-bearing films of an FRB in the coupled model
+SHORT_FILM_RULE = (32, 3)
+
 #: Per-bearing design parameters of the symbolic model (SI), in order.  They are parameters of
 #: the CasADi functions, so one built model serves a whole parameter study or optimisation.
 BEARING_PARAMS = ("inner_radius", "inner_length", "inner_clearance", "inner_mu",
@@ -91,8 +94,11 @@ class FloatingRingBearing:
             outer = FilmModel(go, outer_grid or grid, cavitation=cavitation)
         elif film == "short":
             from .short import ShortBearingFilm
-            inner = ShortBearingFilm(gi)
-            outer = ShortBearingFilm(go)
+            # 32 clustered angles x 3 Gauss points per land: within 0.07% of a 144 x 12 rule in load
+            # and power for both films of the Table 1 bearings at eps 0.1-0.9 (measured), and
+            # about half the cost of the 72 x 6 default of ShortBearingFilm
+            inner = ShortBearingFilm(gi, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1])
+            outer = ShortBearingFilm(go, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1])
         else:
             raise ValueError(f"film must be 'fd' or 'short', got {film!r}")
         return cls(bearing, oil, inner, outer)

@@ -18,7 +18,9 @@ class TransientSolution:
     """Time history of a transient with named outputs (SI).
 
     ``t`` (s), ``x`` (scaled states, one row per output time) and ``y`` (outputs named by
-    ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output.
+    ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output.  The
+    time-series outputs (``model.series_names``) are evaluated as the run goes; the others (flows,
+    mean and peak pressures, forces, torques ...) on first access, for every row at once.
     """
 
     def __init__(self, model, p, settings, compiled=False):
@@ -27,7 +29,8 @@ class TransientSolution:
         self.settings = dict(settings)
         self.t = np.zeros(0)
         self.x = np.zeros((0, model.n_x))
-        self.y = np.zeros((0, len(model.output_names)))
+        self.ys = np.zeros((0, len(model.series_names)))
+        self._y = None
         self.status = "running"
         self.message = ""
         self.wall_time = 0.0
@@ -38,34 +41,48 @@ class TransientSolution:
         self._compiled = compiled
 
     # ------------------------------------------------------------------ building
-    def evaluate_outputs(self, X, t):
-        """Outputs at scaled states X (rows) and times t (s), evaluated by one mapped Function."""
+    def evaluate_outputs(self, X, t, which: str = "series"):
+        """Outputs (``"series"`` or ``"all"``) at scaled states X (rows) and times t (s), evaluated
+        by one mapped Function (compiled when the run is)."""
         n = X.shape[0]
+        names = self.model.series_names if which == "series" else self.model.output_names
         if n == 0:
-            return np.zeros((0, len(self.model.output_names)))
-        f = self._fmap.get(n)
+            return np.zeros((0, len(names)))
+        f = self._fmap.get((which, n))
         tau = np.asarray(t) * self.model.scales.omega
         P = np.tile(self.p[:, None], (1, n))
-        if self._compiled:
-            from .integrate import compiled_functions
+        if self._compiled and self.model.n_z == 0:
+            from .integrate import compiled_outputs
             if f is None:
-                f = self._fmap[n] = compiled_functions(self.model, full=self._compiled == "full")["outputs"].map(n)
+                f = self._fmap[(which, n)] = compiled_outputs(self.model, which).map(n)
             return np.asarray(f(X.T, tau, P)).T
         if f is None:
-            f = self._fmap[n] = self.model.f_out.map(n)
+            base = self.model.f_series if which == "series" else self.model.f_out
+            f = self._fmap[(which, n)] = base.map(n)
         z = np.zeros((self.model.n_z, n))
         return np.asarray(f(X.T, z, tau, P)).T
 
     def append(self, t, X, Y=None):
+        """Append output rows; ``Y`` are their time-series outputs (evaluated when not given)."""
         t = np.atleast_1d(t)
         if Y is None:
             Y = self.evaluate_outputs(X, t)
         self.t = np.r_[self.t, t]
         self.x = np.vstack([self.x, X])
-        self.y = np.vstack([self.y, Y])
+        self.ys = np.vstack([self.ys, Y])
+        self._y = None
+
+    @property
+    def y(self) -> np.ndarray:
+        """All outputs (``model.output_names``) at every row, evaluated on first access."""
+        if self._y is None or self._y.shape[0] != self.t.size:
+            self._y = self.evaluate_outputs(self.x, self.t, "all")
+        return self._y
 
     # ------------------------------------------------------------------ access
     def __getitem__(self, name):
+        if name in self.model.series_names:
+            return self.ys[:, self.model.series_names.index(name)]
         try:
             return self.y[:, self.model.output_names.index(name)]
         except ValueError:

@@ -359,6 +359,13 @@ class TurbochargerModel:
         self.rhs, self.alg = rhs, algv
         self.f_rhs = ca.Function("frb_rhs", [xs, z, ts, p], [rhs, algv], ["x", "z", "t", "p"], ["ode", "alg"])
         self.f_out = ca.Function("frb_outputs", [xs, z, ts, p], [ca.vertcat(*ovals)], ["x", "z", "t", "p"], ["y"])
+        # the time-series subset (timeseries.csv, breakdown check, summary): evaluated at every
+        # output point of a transient; the rest of the outputs only when asked for
+        from .solution import BEARING_COLUMNS
+        self.series_names = ["speed_rpm"] + [f"{b.name}_{c}" for b in self.bearings for c in BEARING_COLUMNS]
+        idx = [onames.index(n) for n in self.series_names]
+        self.f_series = ca.Function("frb_series", [xs, z, ts, p], [ca.vertcat(*[ovals[i] for i in idx])],
+                                    ["x", "z", "t", "p"], ["y"])
         self.n_z = z.numel()
 
     # ------------------------------------------------------------------ helpers

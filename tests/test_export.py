@@ -325,7 +325,9 @@ def test_missing_compiler_is_reported(tmp_path, capsys, monkeypatch, elim):
 
 def test_short_film_export_functions():
     """Short-bearing films (eliminated, no z): steady residual ~0 at the exported equilibrium and
-    dF/dx against central differences (h = 1e-5, tolerance 1e-6 as above)."""
+    dF/dx against central differences (h = 1e-6, tolerance 1e-6: the films' 32-angle rule makes the
+    smoothed cavitation kinks sharper per node, so the central-difference error, which falls as h^2,
+    is 6e-6 at h = 1e-5 and 6e-8 at h = 1e-6)."""
     model = TurbochargerModel(load_preset("table1"), film="short")
     fns, pt0 = E.build_functions(model), E.initial_point(model)
     sc = model.scales
@@ -334,5 +336,5 @@ def test_short_film_export_functions():
     pt = _perturbed(pt0, seed=5)
     F = fns["frb_dae_residual"]
     dx = np.asarray(fns["frb_dae_jacobian"](pt.xdot_consistent, pt.x, pt.z, pt.p, pt.t)[1].full())
-    Jfd = _central_jacobian(lambda v: np.asarray(F(pt.xdot_consistent, v, pt.z, pt.p, pt.t)).ravel(), pt.x, 1e-5)
+    Jfd = _central_jacobian(lambda v: np.asarray(F(pt.xdot_consistent, v, pt.z, pt.p, pt.t)).ravel(), pt.x, 1e-6)
     assert _rel_err(dx, Jfd) < 1e-6

@@ -177,11 +177,14 @@ def test_compiled_model_equals_the_virtual_machine(model):
     p = model.default_parameters()
     x = eq.x + 0.01 * np.sin(np.arange(model.n_x))
     ode_c = np.asarray(c["ode"](0.3, x, np.r_[p, 0.0])).ravel()
+    assert c["outputs"] is not None
     ode_v = np.asarray(model.f_rhs(x, [], 0.3, p)[0]).ravel()
     assert np.max(np.abs(ode_c - ode_v)) <= 1e-12 * np.max(np.abs(ode_v))
-    y_c = np.asarray(c["outputs"](x, 0.3, p)).ravel()
-    y_v = np.asarray(model.f_out(x, [], 0.3, p)).ravel()
-    assert np.allclose(y_c, y_v, rtol=1e-12, atol=1e-12 * np.max(np.abs(y_v)))
+    from frbcas.integrate import compiled_outputs
+    for which, f_vm in (("series", model.f_series), ("all", model.f_out)):
+        y_c = np.asarray(compiled_outputs(model, which)(x, 0.3, p)).ravel()
+        y_v = np.asarray(f_vm(x, [], 0.3, p)).ravel()
+        assert np.allclose(y_c, y_v, rtol=1e-12, atol=1e-12 * np.max(np.abs(y_v)))
     a = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=True)
     b = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=False)
     assert a.settings["compiled"] and not b.settings["compiled"]
