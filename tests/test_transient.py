@@ -214,3 +214,16 @@ def test_implicit_jacobian_equals_ad_through_the_elimination(model):
     Ja = np.asarray(ca.Function("ad", [model.x_sym, model.t_sym, model.p_sym],
                                 [ca.jacobian(model.rhs, model.x_sym)])(x, 0.3, p))
     assert np.max(np.abs(Ji - Ja)) <= 1e-12 * np.max(np.abs(Ja))
+
+
+def test_jeffcott_rotor_in_the_coupled_model():
+    # the lumped rotor through the same coupled model: gravity carried at equilibrium (rotor + rings
+    # on the outer films, 1e-6), and a short transient runs with the same outputs
+    tc = load_preset("jeffcott")
+    m = TurbochargerModel(tc, grid=GRID)
+    eq = equilibrium(m)
+    weight = (m.rotor.total_mass + sum(b.ring_mass for b in m.bearings)) * tc.operation.gravity_mps2
+    Fy = sum(eq.outputs[f"{b}_force_y_outer_N"] for b in m.bearing_names)
+    assert Fy == pytest.approx(weight, rel=1e-6)
+    sol = simulate(m, revolutions=3)
+    assert sol.status == "ok" and np.all(np.isfinite(sol["turbine_journal_x_m"]))
