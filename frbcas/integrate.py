@@ -158,6 +158,21 @@ def _implicit_jacobian(model) -> ca.Function:
     return ca.Function("frb_ode_jac_x_implicit", [tM, xM, pM], [J])
 
 
+def state_jacobian(model) -> ca.Function:
+    """Exact d rhs / d x as a Function (x, t, p) of the model's own variables (built once per
+    model): :func:`_implicit_jacobian` for eliminated models, CasADi AD otherwise.  IDAS, the
+    linearisation and Newmark all use it."""
+    if "_state_jac" not in model.__dict__:
+        xM, tM, pM = ca.MX.sym("x", model.n_x), ca.MX.sym("t"), ca.MX.sym("p", model.n_p)
+        if model.n_z == 0:
+            J = _implicit_jacobian(model)(0.0, xM, ca.vertcat(pM, tM))
+            model._state_jac = ca.Function("frb_state_jacobian", [xM, tM, pM], [J])
+        else:
+            model._state_jac = ca.Function("frb_state_jacobian", [model.x_sym, model.t_sym, model.p_sym],
+                                           [ca.jacobian(model.rhs, model.x_sym)])
+    return model._state_jac
+
+
 def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
     key = ("idas", n_out, dtau, rtol, atol, max_steps, compiled)
     cache = model.__dict__.setdefault("_integrators", {})

@@ -46,8 +46,8 @@ def _functions(model):
     if getattr(model, "_newmark_fns", None) is None:
         xs, ts, p = model.x_sym, model.t_sym, model.p_sym
         f = ca.Function("nm_rhs", [xs, ts, p], [model.rhs])
-        fj = ca.Function("nm_jac", [xs, ts, p], [ca.jacobian(model.rhs, xs)])
-        model._newmark_fns = (f, fj)
+        from .integrate import state_jacobian
+        model._newmark_fns = (f, state_jacobian(model))
     return model._newmark_fns
 
 

@@ -224,10 +224,8 @@ class Linearisation:
 
 def linearise(model, eq: Equilibrium) -> Linearisation:
     """Eigenvalues of the linearised model at ``eq`` (ring angles frozen)."""
-    if getattr(model, "_jac_fn", None) is None:
-        model._jac_fn = ca.Function("rhs_jac", [model.x_sym, model.t_sym, model.p_sym],
-                                    [ca.jacobian(model.rhs, model.x_sym)])
-    J = np.asarray(model._jac_fn(eq.x, 0.0, eq.p))
+    from .integrate import state_jacobian
+    J = np.asarray(state_jacobian(model)(eq.x, 0.0, eq.p))
     keep = [i for i in range(model.n_x) if not model.state_names()[i].endswith("_ring_phi")]
     A = J[np.ix_(keep, keep)] * model.scales.omega  # d/dt = omega_ref d/dtau
     ev = np.linalg.eigvals(A)

@@ -94,11 +94,16 @@ def test_casadi_files_agree_with_in_memory_functions(alg):
     for name in E.FUNCTION_NAMES:
         f, g = alg["fns"][name], loaded[name]
         assert g.name_in() == f.name_in() and g.name_out() == f.name_out()
-        for k in range(f.n_out()):
-            assert g.sparsity_out(k) == f.sparsity_out(k), (name, k)
-        for a, b in zip(_eval(g, pt.inputs(name, xdot=pt.xdot_consistent)),
-                        _eval(f, pt.inputs(name, xdot=pt.xdot_consistent))):
-            assert _rel_err(a, b) <= 1e-12, name
+        _assert_same_function(f, g, pt, name)
+
+
+def _assert_same_function(f, g, pt, name):
+    """Same output sparsities and values to 1e-12 relative at the perturbed point."""
+    for k in range(f.n_out()):
+        assert g.sparsity_out(k) == f.sparsity_out(k), (name, k)
+    for a, b in zip(_eval(g, pt.inputs(name, xdot=pt.xdot_consistent)),
+                    _eval(f, pt.inputs(name, xdot=pt.xdot_consistent))):
+        assert _rel_err(a, b) <= 1e-12, name
 
 
 @pytest.mark.skipif(not _cc_available(), reason="no C compiler")
@@ -107,13 +112,7 @@ def test_compiled_library_agrees_with_in_memory_functions(alg):
     assert lib.is_file()
     pt = _perturbed(alg["point"], seed=2)
     for name in E.FUNCTION_NAMES:
-        f = alg["fns"][name]
-        g = ca.external(name, str(lib))
-        for k in range(f.n_out()):
-            assert g.sparsity_out(k) == f.sparsity_out(k), (name, k)
-        for a, b in zip(_eval(g, pt.inputs(name, xdot=pt.xdot_consistent)),
-                        _eval(f, pt.inputs(name, xdot=pt.xdot_consistent))):
-            assert _rel_err(a, b) <= 1e-12, name
+        _assert_same_function(alg["fns"][name], ca.external(name, str(lib)), pt, name)
 
 
 @pytest.mark.skipif(not _cc_available(), reason="no C compiler")
