@@ -17,9 +17,12 @@ different inputs.  Sign conventions:
   at cavitated nodes (its known lack of mass conservation; 0 for the other models).  The discrete
   balance flow_supply = flow_side0 + flow_side1 - flow_cavity holds to round-off.
 
-Shear in the cavitated region: ``shear="full"`` (default) takes the Couette shear of the full 360
-degree film, as the classic design charts (Raimondi & Boyd) and most rotordynamic codes do;
-``shear="pressurized"`` drops it where the film is cavitated.
+Shear acts on the film lands only: a feed groove or hole is deep and carries no shear
+(:mod:`frbcas.grid`; ``Groove.depth_m`` gives a finite groove its Couette shear mu U / (h + depth)),
+and the pressure acts on the whole surface (feed regions at the feed pressure).  In the cavitated
+region ``shear="full"`` (default) takes the Couette shear of the full film, as the classic design
+charts (Raimondi & Boyd) and most rotordynamic codes do; ``shear="pressurized"`` drops it where
+the film is cavitated.
 """
 
 from __future__ import annotations
@@ -50,8 +53,8 @@ OUTPUTS = (
     "eccentricity",   # -
     "pmax",           # Pa
     "theta_pmax",     # rad, fixed frame, in [0, 2 pi)
-    "pmean",          # Pa, mean of the acting pressure over the film area
-    "cavitation_fraction",  # -, share of the film area at the cavitation pressure
+    "pmean",          # Pa, mean of the acting pressure over the film lands (feed regions excluded)
+    "cavitation_fraction",  # -, share of the land area at the cavitation pressure
 )
 OUT = {n: k for k, n in enumerate(OUTPUTS)}
 
@@ -455,7 +458,7 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     # every node to every other).  A uniform source b on a film of length L with ambient sides
     # reaches b L^2 / 8 (1-D Poisson), hence the scale; the smoothing error is O(delta^2), so the
     # estimate only needs the right order of magnitude.  Smooth everywhere (also at rest).
-    L_over_R = d.dzeta * (grid.n_z - 1)
+    L_over_R = d.zeta_length
     level = (ca.sqrt(ca.sumsqr(d.b) / nf + 1e-24) * L_over_R**2 / 8.0
              + ca.sqrt(d.P_feed * d.P_feed + 1e-24))
     R_smooth = cav.residual(P, W, d.P_cav, level)
@@ -474,25 +477,43 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
             P_eff = ca.fmax(P_all, d.P_cav)
         nt, nr = grid.n_theta, grid.n_rows
         th = np.tile(grid.theta, nr)
-        w_all = ca.DM(np.repeat(grid.wz, nt)) * d.dzeta * grid.dtheta  # dimensionless CV areas
+        zl = d.zeta_length
+        # pressure integrals: the axial quadrature of the rows (exact for the parabolic axial profile
+        # of a land, frbcas.grid.axial_quadrature) times the exact integrals of cos / sin over each
+        # control volume's angle, so that sum_faces H dP (the pressure-gradient shear) and the
+        # moment of the force are summation-by-parts partners: T_a + T_b + x F_y - y F_x = 0 holds
+        # exactly on the grid
+        qz_all = ca.DM(np.repeat(grid.qz, nt)) * zl
+        th_lo = np.roll(grid.theta_face, 1) - np.where(np.arange(nt) == 0, 2 * np.pi, 0.0)
+        cos_cv = ca.DM(np.tile(np.sin(grid.theta_face) - np.sin(th_lo), nr))
+        sin_cv = ca.DM(np.tile(np.cos(th_lo) - np.cos(grid.theta_face), nr))
+        land_frac = np.divide(grid.land_area, grid.cv_area, out=np.zeros_like(grid.cv_area), where=grid.cv_area > 0)
+        land_q = ca.DM((land_frac * grid.dtheta_cv[:, None] * grid.qz[None, :]).T.ravel()) * zl
+        land_all = ca.DM(grid.land_area.T.ravel()) * zl  # control volumes on the lands (no feed patches)
         sym = grid.sym_factor
         R, L, c, mu = u[IDX["radius"]], u[IDX["length"]], u[IDX["clearance"]], u[IDX["mu"]]
         om_a, om_b = u[IDX["omega_a"]], u[IDX["omega_b"]]
         p_ref = d.p_ref
-        Fxg = -p_ref * R**2 * sym * ca.dot(P_eff * w_all, ca.DM(np.cos(th)))
-        Fyg = -p_ref * R**2 * sym * ca.dot(P_eff * w_all, ca.DM(np.sin(th)))
+        # pressure acts on the whole surface (lands and feed patches; a groove's uniform pressure
+        # has no resultant); shear acts on the lands only (deep feeds), see frbcas.grid
+        Fxg = -p_ref * R**2 * sym * ca.dot(P_eff * qz_all, cos_cv)
+        Fyg = -p_ref * R**2 * sym * ca.dot(P_eff * qz_all, sin_cv)
         Fx = d.cos_phi * Fxg - d.sin_phi * Fyg
         Fy = d.sin_phi * Fxg + d.cos_phi * Fyg
         # shear torques
         T_ref = scaling.torque_scale(mu, omega_ref, R, c)
         dP_t = d._Dt @ P_eff
-        grad = ca.dot(d._Ft @ d.H_face, dP_t * d._wt_faces) * d.dzeta  # sum H_f dP w dzeta
+        qz_faces = ca.DM(grid.qz[grid.theta_faces[:, 1]]) * zl
+        grad = ca.dot(d._Ft @ d.H_face, dP_t * qz_faces)  # sum H_f dP (face width)
         H_all = ca.repmat(d.H_node, nr, 1)
         if shear == "full":
             filled = 1.0
         else:
             filled = ca.if_else(P_all - d.P_cav > 1e-9 * level, 1.0, 0.0)
-        couette = ca.sum1(filled * w_all / H_all) * (om_b - om_a) / omega_ref
+        shear_area = ca.sum1(filled * land_all / H_all)
+        for width, depth in grid.groove_strips:    # finite-depth groove: mu U / (h + depth)
+            shear_area += width * zl * ca.dot(ca.DM(grid.dtheta_cv), 1.0 / (d.H_node + depth / c))
+        couette = shear_area * (om_b - om_a) / omega_ref
         T_a = T_ref * sym * (-3.0 * grad + couette)
         T_b = T_ref * sym * (-3.0 * grad - couette)
         power = -(T_a * om_a + T_b * om_b)
@@ -513,10 +534,10 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
         sx = ca.dot(at_max, ca.sin(thf))
         th_max = ca.atan2(d.sin_phi * cx + d.cos_phi * sx, d.cos_phi * cx - d.sin_phi * sx)
         th_max = ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
-        area = 2 * np.pi * L / R
-        pmean = p_ref * sym * ca.dot(P_eff, w_all) / area
+        land_total = float(grid.land_area.sum())        # kept land area, rad x (z/L)
+        pmean = p_ref * ca.dot(P_eff, land_q) / ca.sum1(land_q)
         is_cav = ca.if_else(P_all - d.P_cav <= 1e-9 * level, 1.0, 0.0) * (1 - ca.DM(d.is_feed) - ca.DM(d.is_ambient))
-        cav_frac = sym * ca.dot(is_cav, w_all) / area
+        cav_frac = ca.dot(is_cav, land_all) / (land_total * zl)
         return ca.vertcat(Fx, Fy, T_a, T_b, power, q_feed, q0, q1, q_cav, hmin, ecc, p_ref * pmax_d, th_max,
                           pmean, cav_frac), P_all, P_eff
 
@@ -698,8 +719,6 @@ class FilmSolution(FilmOutputs):
         interpolated periodically between the cell faces."""
         g = self.model.grid
         q = np.asarray(self.model.f_theta_flux(self.P, self.u)).ravel().reshape(g.n_theta, g.n_rows).sum(axis=1)
-        th_faces = g.theta + 0.5 * g.dtheta + self.u[IDX["phi"]]
-        t = (theta - th_faces[0]) % (2 * np.pi) / g.dtheta
-        k = int(np.floor(t))
-        s = t - k
-        return float((1 - s) * q[k % g.n_theta] + s * q[(k + 1) % g.n_theta])
+        th_faces = g.theta_face + self.u[IDX["phi"]]
+        t = (theta - th_faces[0]) % (2 * np.pi) + th_faces[0]
+        return float(np.interp(t, np.r_[th_faces, th_faces[0] + 2 * np.pi], np.r_[q, q[0]]))

@@ -4,17 +4,20 @@ Implements paper eqs. (5)-(7) with the film thickness and squeeze terms of eqs. 
 (17)-(18), in flux (conservative) form on a :class:`~frbcas.grid.FilmGrid`.  Every quantity is
 dimensionless by :mod:`frbcas.scaling`.  For the free node k = (i, j) the discrete balance is
 
-    W_k = [ sum_faces kappa_f (P_k - P_nbr) + S_k ] / (dtheta dzeta)
+    W_k = [ sum_faces kappa_f (P_k - P_nbr) + S_k ] / (mean dtheta x mean dzeta)
 
-with face conductances kappa = H^3 (face length) / (distance), H^3 taken at the face (exact film
-thickness at theta_{i+1/2} on circumferential faces; H does not vary axially), and the source
+with face conductances kappa = H^3 (face length) / (node distance) on the tensor grid of
+:class:`~frbcas.grid.FilmGrid` (spacings need not be equal: feed edges are grid lines), H^3 taken
+at the face (exact film thickness at theta_{i+1/2} on circumferential faces; H does not vary
+axially), and the source
 
-    S_k = (2 / omega_ref) [ Omega_m (H_{i+1/2} - H_{i-1/2}) + int_{theta_{i-1/2}}^{theta_{i+1/2}} dH/dt dtheta ] w_j dzeta,
+    S_k = (2 / omega_ref) [ Omega_m (H_{i+1/2} - H_{i-1/2}) + int_{theta_{i-1/2}}^{theta_{i+1/2}} dH/dt dtheta ] dzeta_j,
 
-the net Couette outflow plus the rate of change of the control volume (w_j dzeta is the axial size
-of the control volume).  W = A P - b with A symmetric positive definite (an M-matrix), because the
-wedge term sits entirely in b.  The same balance evaluated at fixed-pressure nodes gives the flow
-supplied at a feed node and, summed along a side, the side leakage, so the discrete flow balance
+the net Couette outflow plus the rate of change of the control volume (dzeta_j its axial size).
+W = A P - b with A symmetric positive definite (an M-matrix), because the wedge term sits entirely
+in b and the one scale factor is the same for every node.  The same balance evaluated at
+fixed-pressure nodes gives the flow supplied at a feed node and, summed along a side, the side
+leakage, so the discrete flow balance
 is exact (see :mod:`frbcas.film`).
 
 Inputs are packed in one vector ``u`` (:data:`INPUTS`), kinematics in the fixed frame: the grid may
@@ -26,6 +29,7 @@ the transformation to the grid frame is part of the graph:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -72,7 +76,7 @@ class Discretisation:
     P_feed: ca.SX
     P_cav: ca.SX
     p_ref: ca.SX
-    dzeta: ca.SX
+    zeta_length: ca.SX    # L / R
     cos_phi: ca.SX
     sin_phi: ca.SX
     xg: ca.SX             # position in the grid frame
@@ -92,7 +96,7 @@ class Discretisation:
 
     def theta_flux(self, P_all):
         """Dimensionless circumferential flow through every theta face (Couette - Poiseuille)."""
-        couette = (2.0 / self.omega_ref) * self.omega_m * (self._Ft @ self.H_face) * self._wt_faces * self.dzeta
+        couette = (2.0 / self.omega_ref) * self.omega_m * (self._Ft @ self.H_face) * self._wt_faces
         return couette - self._kappa_theta * (self._Dt @ P_all)
 
     def side_leakage(self, P_all):
@@ -136,8 +140,7 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> 
 
     nt, nr = grid.n_theta, grid.n_rows
     th = grid.theta
-    dth = grid.dtheta
-    th_f = th + 0.5 * dth
+    th_f = grid.theta_face                            # theta_{i+1/2}
     xg, yg, xgd, ygd, omega_m, cph, sph = grid_frame_kinematics(u)
 
     cos_n, sin_n = ca.DM(np.cos(th)), ca.DM(np.sin(th))
@@ -149,14 +152,14 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> 
     p_ref = scaling.pressure_scale(mu, omega_ref, R, c)
     P_feed = p_feed / p_ref
     P_cav = p_cav / p_ref
-    dzeta = grid.dZ * L / R
+    zeta_length = L / R                               # film length in units of the radius
 
     # node numbering of kept nodes, flattened with i fastest: n = i + nt * j
     n_all = nt * nr
     status = grid.status
     flat = lambda i, j: np.asarray(i) + nt * np.asarray(j)  # noqa: E731
 
-    # theta faces (i,j)-(i+1,j); z faces (i,j)-(i,j+1)
+    # theta faces (i,j)-(i+1,j); z faces (i,j)-(i,j+1) (within a land)
     tf = grid.theta_faces
     zf = grid.z_faces
     nft, nfz = len(tf), len(zf)
@@ -166,23 +169,25 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> 
     Dz = _sel(np.r_[np.arange(nfz), np.arange(nfz)], np.r_[b_z, a_z], nfz, n_all, np.r_[np.ones(nfz), -np.ones(nfz)])
     Ft = _sel(np.arange(nft), tf[:, 0], nft, nt)          # face -> theta index of the face
     Fz = _sel(np.arange(nfz), zf[:, 0], nfz, nt)          # z face -> theta index of the nodes
-    wt_faces = ca.DM(grid.wz[tf[:, 1]])                    # axial weight of a theta face
+    # axial width (units of L) of a theta face = the axial control-volume width of its row
+    wt_faces = ca.DM(grid.dz_cv[tf[:, 1]]) * zeta_length
     H3f = H_face ** 3
     H3n = H_node ** 3
-    kappa_t = (Ft @ H3f) * wt_faces * (dzeta / dth)
-    kappa_z = (Fz @ H3n) * (dth / dzeta)
+    kappa_t = (Ft @ H3f) * wt_faces / ca.DM(grid.dtheta_face[tf[:, 0]])
+    dz_faces = ca.DM(grid.zeta[zf[:, 3]] - grid.zeta[zf[:, 1]]) * zeta_length
+    kappa_z = (Fz @ H3n) * ca.DM(grid.dtheta_cv[zf[:, 0]]) / dz_faces
 
     # source at every kept node: Couette net outflow + volume change rate
     i_all = np.tile(np.arange(nt), nr)
     j_all = np.repeat(np.arange(nr), nt)
     Sel_i = _sel(np.arange(n_all), i_all, n_all, nt)
     Sel_im1 = _sel(np.arange(n_all), (i_all - 1) % nt, n_all, nt)
-    w_all = ca.DM(grid.wz[j_all])
+    w_all = ca.DM(grid.dz_cv[j_all]) * zeta_length
     # volume change: the exact integral of dH/dt over the control volume's angular extent (not the
     # midpoint value times dtheta), consistent with the exact face values in the Couette fluxes, so
     # that the discrete equations are exactly invariant to a rotation of the grid frame
     Hdot_cv = -(xgd * (Sel_i @ sin_f - Sel_im1 @ sin_f) - ygd * (Sel_i @ cos_f - Sel_im1 @ cos_f)) / c
-    source_all = (2.0 / omega_ref) * w_all * dzeta * (
+    source_all = (2.0 / omega_ref) * w_all * (
         omega_m * (Sel_i @ H_face - Sel_im1 @ H_face) + Hdot_cv
     )
 
@@ -200,7 +205,7 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> 
     P_sym = ca.SX.sym("P", nf)
     disc = Discretisation(grid=grid, u=u, omega_ref=omega_ref, A=None, b=None, H_node=H_node, H_face=H_face,
                           Hdot_node=Hdot, omega_m=omega_m, P_fixed=P_fixed, P_feed=P_feed, P_cav=P_cav,
-                          p_ref=p_ref, dzeta=dzeta, cos_phi=cph, sin_phi=sph, xg=xg, yg=yg)
+                          p_ref=p_ref, zeta_length=zeta_length, cos_phi=cph, sin_phi=sph, xg=xg, yg=yg)
     disc._scatter, disc._gather = scatter, gather
     disc._Dt, disc._Dz, disc._Ft = Dt, Dz, Ft
     disc._kappa_theta, disc._kappa_z = kappa_t, kappa_z
@@ -211,7 +216,7 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF) -> 
     side1 = np.zeros(nfz)
     side1[zf[:, 3] == nr - 1] = 1.0
     disc._side0, disc._side1 = ca.DM(side0), ca.DM(side1)
-    scale = 1.0 / (dth * dzeta)
+    scale = 1.0 / (grid.mean_dtheta * grid.mean_dzeta * zeta_length)  # per mean control volume
     W = scale * (gather @ disc.nodal_balance(disc.full_pressure(P_sym)))
     A = ca.jacobian(W, P_sym)
     b = -ca.substitute(W, P_sym, ca.DM.zeros(nf))
@@ -230,7 +235,38 @@ def bandwidth(sp: ca.Sparsity) -> int:
     return int(np.max(np.abs(np.asarray(r) - np.asarray(c)))) if len(r) else 0
 
 
-def banded_ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
+@functools.lru_cache(maxsize=32)
+def _ldl_kernels(m: int, inline: bool = True):
+    """One pivot of the banded LDL^T on an m x m window, and one step of each substitution, as SX
+    Functions: called with SX arguments they are evaluated symbolically in CasADi's C++ (constant
+    zeros of the band simplify away), so the factorisation graph is built by O(n) Python calls."""
+    W = ca.SX.sym("W", m, m)
+    r = ca.SX.sym("r", 1, m)
+    d = W[0, 0]
+    col = W[1:, 0]
+    lk = col / d
+    inner = ca.tril(W[1:, 1:] - ca.mtimes(col, lk.T))
+    Wn = ca.vertcat(ca.horzcat(inner, ca.SX(m - 1, 1)), r)
+    opts = {} if inline else {"never_inline": True}
+    pivot = ca.Function(f"ldl_pivot_{m}", [W, r], [ca.densify(Wn), lk, d], opts)
+    bw_ = ca.SX.sym("b", m)
+    bnew = ca.SX.sym("bn")
+    ls = ca.SX.sym("l", m - 1)
+    y = bw_[0]
+    forward = ca.Function(f"ldl_forward_{m}", [bw_, ls, bnew], [y, ca.vertcat(bw_[1:] - ls * y, bnew)], opts)
+    ys, ds = ca.SX.sym("y"), ca.SX.sym("d")
+    xw = ca.SX.sym("x", m - 1)
+    xk = ys / ds - ca.dot(ls, xw)
+    backward = ca.Function(f"ldl_backward_{m}", [ys, ds, ls, xw], [xk, ca.vertcat(xk, xw[:-1])], opts)
+    return pivot, forward, backward
+
+
+#: window size (half-bandwidth + 1) above which the LDL^T kernels are kept as call nodes in the graph
+#: instead of being inlined (see :func:`banded_ldl_solve`)
+INLINE_MAX_WINDOW = 1000
+
+
+def banded_ldl_solve(A: ca.SX, b: ca.SX, inline: bool | None = None) -> ca.SX:
     """Solve A x = b for symmetric positive definite, banded A by a symbolic LDL^T factorisation.
 
     The factorisation is written out in SX on the fixed band of A (no pivoting is needed for an SPD
@@ -238,40 +274,48 @@ def banded_ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
     differentiated exactly to any order, evaluated in the SX virtual machine with no call overhead
     and compiled to C with the rest of the model.  With the interleaved unknown ordering of
     :class:`~frbcas.grid.FilmGrid` the half-bandwidth is about twice the free nodes of a column.
+
+    Right-looking elimination on a sliding (bw + 1) x (bw + 1) window of the lower triangle; the
+    matrix is padded with bw identity rows so that every pivot is the same kernel
+    (:func:`_ldl_kernels`).  Structural zeros of the band create no nodes until fill-in reaches them.
     """
     n = A.size1()
-    sp = A.sparsity()
-    rows, cols = sp.get_triplet()
+    if n == 0:
+        return ca.SX(0, 1)
+    bw = bandwidth(A.sparsity())
+    if bw == 0:
+        return ca.vertcat(*[b[i] / A[i, i] for i in range(n)])
+    m = bw + 1
+    if inline is None:
+        inline = m <= INLINE_MAX_WINDOW
+    pivot, forward, backward = _ldl_kernels(m, bool(inline))
+    # lower band rows: band[i][j] = A[i, i - m + 1 + j] (diagonal last), identity padding beyond n
+    rows_, cols_ = A.sparsity().get_triplet()
     nz = A.nonzeros()
-    a = [dict() for _ in range(n)]  # lower triangle, a[i][j] for j <= i
-    for k, (i, j) in enumerate(zip(rows, cols)):
+    band = [[0] * m for _ in range(n + m)]
+    for k, (i, j) in enumerate(zip(rows_, cols_)):
         if j <= i:
-            a[i][j] = nz[k]
-    dvals = [None] * n
-    L = [dict() for _ in range(n)]  # L[i][k], k < i
-    col_rows = [[] for _ in range(n)]  # rows i > k with L[i][k] != 0
+            band[i][j - i + m - 1] = nz[k]
+    for i in range(n, n + m):
+        band[i][m - 1] = 1
+    row_sx = [ca.horzcat(*[ca.SX(e) if not isinstance(e, ca.SX) else e for e in r]) for r in band]
+    # initial window: rows/cols 0 .. m-1
+    W = ca.SX(m, m)
+    for i in range(m):
+        for jj in range(m):
+            j = i - m + 1 + jj
+            if 0 <= j:
+                W[i, j] = row_sx[i][jj]
+    ls, ds = [None] * n, [None] * n
     for k in range(n):
-        dk = a[k][k]
-        dvals[k] = dk
-        rk = sorted(i for i in range(k + 1, n) if k in a[i])
-        for i in rk:
-            L[i][k] = a[i][k] / dk
-        col_rows[k] = rk
-        for ii, i in enumerate(rk):
-            lik_d = L[i][k] * dk
-            for j in rk[: ii + 1]:
-                a[i][j] = a[i].get(j, 0) - lik_d * L[j][k]
-    bl = [b[i] for i in range(n)]
+        W, ls[k], ds[k] = pivot(W, row_sx[k + m])
+    bpad = ca.vertcat(b, ca.SX.zeros(m))
+    bwin = bpad[0:m]
     y = [None] * n
-    for i in range(n):
-        s = bl[i]
-        for k, lik in L[i].items():
-            s = s - lik * y[k]
-        y[i] = s
+    for k in range(n):
+        y[k], bwin = forward(bwin, ls[k], bpad[k + m])
     x = [None] * n
-    for i in reversed(range(n)):
-        s = y[i] / dvals[i]
-        for j in col_rows[i]:
-            s = s - L[j][i] * x[j]
-        x[i] = s
+    xwin = ca.SX.zeros(m - 1)
+    for k in reversed(range(n)):
+        x[k], xwin = backward(y[k], ds[k], ls[k], xwin)
     return ca.vertcat(*x)

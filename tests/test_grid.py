@@ -13,14 +13,15 @@ def test_half_domain_layout_odd_and_even_n_z():
     g = FilmGrid(16, 9, NoFeed(), R, 2 * R)
     assert g.half and g.n_rows == 5 and g.mid_row == 4
     assert np.all(g.status[:, 0] == AMBIENT) and np.all(g.status[:, 1:] == FREE)
-    assert g.n_free == 16 * 4 and g.wz[-1] == 0.5 and g.wz[0] == 0.5
+    dZ = 1.0 / 8
+    assert g.n_free == 16 * 4 and g.dz_cv[-1] == pytest.approx(0.5 * dZ) and g.dz_cv[0] == pytest.approx(0.5 * dZ)
     g = FilmGrid(16, 8, NoFeed(), R, 2 * R)
-    assert g.half and g.n_rows == 4 and g.mid_row is None and g.wz[-1] == 1.0
+    assert g.half and g.n_rows == 4 and g.mid_row is None and g.dz_cv[-1] == pytest.approx(1.0 / 7)
     full = FilmGrid(16, 8, NoFeed(), R, 2 * R, symmetric=False)
     assert not full.half and np.all(full.status[:, -1] == AMBIENT) and full.n_free == 16 * 6
-    # control-volume weights of the full film add up to the film length (in units of dZ)
-    assert full.wz.sum() == pytest.approx(full.n_z - 1)
-    assert 2 * g.wz.sum() == pytest.approx(g.n_z - 1)
+    # control volumes tile the film: axial widths add up to L (full) or L/2 (half), areas to 2 pi L
+    assert full.dz_cv.sum() == pytest.approx(1.0) and g.dz_cv.sum() == pytest.approx(0.5)
+    assert full.cv_area.sum() == pytest.approx(2 * np.pi) and np.allclose(full.land_area, full.cv_area)
 
 
 def test_full_field_mirrors_the_half_domain():
@@ -28,29 +29,54 @@ def test_full_field_mirrors_the_half_domain():
     f = np.arange(8 * g.n_rows, dtype=float).reshape(8, g.n_rows)
     ff = g.full_field(f)
     assert ff.shape == (8, 7) and np.array_equal(ff, ff[:, ::-1]) and np.array_equal(ff[:, :4], f)
+    assert np.allclose(g.full_zeta(), np.linspace(0, 1, 7))
 
 
-def test_feed_masks():
-    L = 2 * R
-    g = FilmGrid(24, 21, Groove(0.2 * L), R, L)
-    z = np.linspace(0, 1, 21)[g.rows] * L
+@pytest.mark.parametrize("n_z", [3, 5, 9, 17, 33])
+def test_groove_edges_are_grid_lines_at_any_grid(n_z):
+    """A centred groove: the kept half ends on the groove edge (a feed row), no node lies inside
+    the groove, and the lands and the land share of the area are exact whatever the grid."""
+    L, w = 2 * R, 0.2 * 2 * R
+    g = FilmGrid(24, n_z, Groove(w), R, L)
+    assert g.half and g.mid_row is None
+    assert g.zeta[-1] == pytest.approx(0.5 - 0.5 * w / L, abs=1e-12)
+    assert np.all(g.status[:, -1] == FEED) and np.all(g.status[:, :-1] != FEED)
+    assert g.dz_cv.sum() == pytest.approx(0.5 - 0.5 * w / L) and g.land_fraction == pytest.approx(1 - w / L)
+    # an off-centre groove: full film, two lands of their own lengths, no z face across the groove
+    g = FilmGrid(24, n_z + 2, Groove(w, position=0.35), R, L)
+    lo, hi = 0.35 - 0.5 * w / L, 0.35 + 0.5 * w / L
     feed_rows = np.nonzero(np.all(g.status == FEED, axis=0))[0]
-    assert np.allclose(np.abs(z[feed_rows] - 0.5 * L) <= 0.1 * L + 1e-12, True)
-    assert len(feed_rows) == 3  # z/L = 0.4, 0.45, 0.5 on the kept half
-    # a groove narrower than the axial spacing still takes the nearest row
-    g = FilmGrid(24, 5, Groove(1e-4), R, L)
-    assert np.all(g.status[:, -1] == FEED)
-    # three holes: nodes inside each circle on the unrolled surface, one at least per hole
-    h = Holes.equally_spaced(3, 0.3 * R, first_deg=15.0)
-    g = FilmGrid(36, 11, h, R, L)
+    assert np.allclose(g.zeta[feed_rows], [lo, hi], atol=1e-12)
+    assert not np.any((g.zeta > lo + 1e-9) & (g.zeta < hi - 1e-9))
+    jz = np.unique(g.z_faces[:, 1])
+    assert feed_rows[0] not in jz and g.dz_cv.sum() == pytest.approx(1 - w / L)
+
+
+@pytest.mark.parametrize("grid", [(16, 5), (36, 11), (72, 21)])
+def test_hole_patches_have_the_hole_area_at_any_grid(grid):
+    """Three holes: each a square feed patch of the hole's area with its edges on grid lines; the land
+    share of the film is 1 - n pi d^2 / 4 / (2 pi R L) exactly on every grid."""
+    L, d = 2 * R, 0.3 * R
+    h = Holes.equally_spaced(3, d, first_deg=15.0)
+    g = FilmGrid(*grid, h, R, L)
+    area = 3 * np.pi * d**2 / 4
+    assert g.land_fraction == pytest.approx(1 - area / (2 * np.pi * R * L), rel=1e-12)
+    a = 0.5 * d * np.sqrt(np.pi)
     fi, fj = g.nodes_with(FEED)
-    assert len(fi) >= 3
     ang = np.degrees(g.theta[fi])
-    for a in (15.0, 135.0, 255.0):
-        assert np.any(np.abs(((ang - a) + 180) % 360 - 180) <= np.degrees(0.15) + 1e-9)
-    # and nothing far from a hole
-    d = np.min([np.abs(((ang - a) + 180) % 360 - 180) for a in (15.0, 135.0, 255.0)], axis=0)
-    assert np.all(np.radians(d) * R <= 0.15 * R + 1e-12)
+    off = np.min([np.abs(((ang - c) + 180) % 360 - 180) for c in (15.0, 135.0, 255.0)], axis=0)
+    assert np.all(np.radians(off) * R <= 0.5 * a * (1 + 1e-9))
+    assert np.all(np.abs(g.zeta[fj] - 0.5) * L <= 0.5 * a * (1 + 1e-9))
+    for c in (15.0, 135.0, 255.0):   # both patch edges are node columns
+        for e in (c - np.degrees(0.5 * a / R), c + np.degrees(0.5 * a / R)):
+            assert np.min(np.abs(((np.degrees(g.theta) - e) + 180) % 360 - 180)) < 1e-7
+
+
+def test_ambient_columns():
+    g = FilmGrid(16, 5, NoFeed(), R, 2 * R, ambient_columns=(0, 5))
+    assert np.all(g.status[[0, 5], :] == AMBIENT) and g.n_free == 14 * 2
+    with pytest.raises(ValueError, match="ambient_columns"):
+        FilmGrid(16, 5, NoFeed(), R, 2 * R, ambient_columns=(16,))
 
 
 def test_grid_errors():
@@ -64,6 +90,10 @@ def test_grid_errors():
         FilmGrid(12, 5, Groove(0.0), R, 2 * R)
     with pytest.raises(ValueError, match="feed holes overlap"):
         FilmGrid(12, 5, Holes.equally_spaced(8, 0.9 * R), R, 2 * R)
+    with pytest.raises(ValueError, match="intervals cannot mesh"):
+        FilmGrid(8, 5, Holes.equally_spaced(6, 0.1 * R), R, 2 * R)
+    with pytest.raises(ValueError, match="depth_m must be > 0"):
+        FilmGrid(12, 5, Groove(1e-3, depth_m=0.0), R, 2 * R)
     with pytest.raises(ValueError, match="feed hole count must be >= 1"):
         Holes.equally_spaced(0, 1e-3)
 
