@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+import warnings
 
 import casadi as ca
 import numpy as np
@@ -41,6 +42,8 @@ def _progress(total, enabled):
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover
+        warnings.warn("progress=True needs tqdm (pip install tqdm): running without a progress bar",
+                      RuntimeWarning, stacklevel=3)
         return None
     return tqdm(total=total, unit="ms", desc="simulated", bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} ms "
                 "[{elapsed}<{remaining}]")
@@ -237,7 +240,9 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         (:data:`frbcas.ring.BEARING_PARAMS`) are used; default: the built configuration.
     x0:
         Scaled initial state; default: the static equilibrium at the start speed (consistent
-        initial conditions), or, at zero speed, centred rings.
+        initial conditions), or, at zero speed, centred rings.  Where the equilibrium fails the
+        run starts from :func:`frbcas.steady.initial_guess` with a ``RuntimeWarning``; the start
+        used is recorded in ``settings["start"]`` (and so in ``summary.json``).
     """
     from .steady import EquilibriumError, equilibrium, initial_guess
 
@@ -272,10 +277,17 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         if p[0] > 0:
             try:
                 x0 = equilibrium(model, p_eq).x
-            except EquilibriumError:
+                settings["start"] = "equilibrium"
+            except EquilibriumError as err:
                 x0 = initial_guess(model, p_eq)
+                settings["start"] = f"fallback: initial_guess (no static equilibrium: {err})"
+                warnings.warn(f"simulate: starting from initial_guess, the static equilibrium failed: {err}",
+                              RuntimeWarning, stacklevel=2)
         else:
             x0 = initial_guess(model, p_eq)
+            settings["start"] = "initial_guess (zero start speed: centred rings, no equilibrium)"
+    else:
+        settings["start"] = "x0 given"
     x0 = np.asarray(x0, float)
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
     dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
@@ -386,12 +398,12 @@ def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps
             raise
         sol.append(t_rows, X, Y)
         sol.n_steps += chunk  # outputs; IDAS internal steps are in stats below
+        st = F.stats()
         try:
-            st = F.stats()
-            sol.solver_steps += int(st.get("nsteps", 0))
-            sol.rhs_evals += int(st.get("nfevals", 0))
-        except Exception:  # pragma: no cover
-            pass
+            sol.solver_steps += int(st["nsteps"])
+            sol.rhs_evals += int(st["nfevals"])
+        except KeyError as err:
+            raise RuntimeError(f"IDAS statistics lack {err} (keys: {sorted(st)})") from err
         x = xf[:, n_keep - 1].copy()
         done += n_keep
         if bar is not None:

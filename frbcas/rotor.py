@@ -2,10 +2,33 @@
 
 Equation of motion (the rotor part of eq. 1 of the reference paper)::
 
-    M q'' + (C + Omega G) q' + K q = F
+    M q'' + (C + Omega G) q' + (K + alpha K_st) q = F
 
-with ``G`` the gyroscopic matrix per unit spin speed (skew-symmetric).  Spin is about +Z, a
-positive speed turns from +X toward +Y, so forward whirl moves from +X toward +Y.
+with ``G`` the gyroscopic matrix per unit spin speed (skew-symmetric), ``alpha = dOmega/dt`` the
+spin acceleration and ``K_st`` the matrix of the variable-speed term (Lalanne & Ferraris,
+*Rotordynamics Prediction in Engineering*, 2nd ed., Wiley 1998, ch. 2: the ``Omega_dot`` term).  Spin is
+about +Z, a positive speed turns from +X toward +Y, so forward whirl moves from +X toward +Y.
+
+Kinematic convention of the gyroscopic terms: the orientation of a cross-section (or disc) is
+``R = Rx(thetaX) Ry(thetaY) Rz(psi)``: tilt ``thetaX`` about +X, then ``thetaY`` about the once
+tilted Y axis, then the spin angle ``psi`` about the section's own axis, whose direction is
+``(sin thetaY, -sin thetaX cos thetaY, cos thetaX cos thetaY) ~ (thetaY, -thetaX, 1)``.  The
+spin component of the angular velocity is then ``psi' + thetaX' sin thetaY``, and to second order
+the kinetic energy per unit polar inertia ``I_p`` is ``Omega^2 / 2 + Omega thetaX' thetaY``.
+Lagrange's equations give ``Omega (S - S^T) q' + alpha S q`` with
+``S_ij = sum I_p (d thetaX / d q_i)(d thetaY / d q_j)``, i.e.
+
+    G = S - S^T,     K_st = S.
+
+For a disc ``S`` has the single entry ``I_p`` at (thetaX, thetaY): ``I_t thetaX'' + Omega I_p
+thetaY' + alpha I_p thetaY = M_X``, ``I_t thetaY'' - Omega I_p thetaX' = M_Y``.  The prescribed
+speed schedule is the schedule of ``psi``; the drive torque that keeps it (the reaction of this
+constraint) does no virtual work on ``thetaX``, ``thetaY``, so ``M_X``, ``M_Y`` are the generalised
+moments conjugate to the two tilt angles (``M_X`` the space-fixed X moment, ``M_Y`` the moment
+about the once-tilted Y axis).  In space-fixed components the disc needs the moment
+``dH/dt = I_p alpha (thetaY, -thetaX, 1)`` to spin up at constant tilt, whose part along the
+spin axis is the drive torque; ``tests/test_mechanics.py`` checks ``K_st`` against finite
+differences of this angular momentum.
 
 FE rotor
 --------
@@ -22,8 +45,9 @@ Cowper's (1966)::
 
 The gyroscopic matrix follows from the distributed gyroscopic moments ``rho Ip Omega (thetaY',
 -thetaX')`` (``Ip = 2 I`` for circular sections) with the same rotation interpolation.  A rigid
-disc adds ``m`` on X, Y, ``I_t`` on the rotations and ``G = [[0, I_p], [-I_p, 0]]`` on
-``(thetaX, thetaY)``, i.e. ``I_t thetaX'' + Omega I_p thetaY' = M_X``.
+disc adds ``m`` on X, Y, ``I_t`` on the rotations and ``G = [[0, I_p], [-I_p, 0]]``,
+``K_st = [[0, I_p], [0, 0]]`` on ``(thetaX, thetaY)`` (see above).  The shaft's ``K_st`` follows
+from the same distributed energy ``rho I_p Omega thetaX' thetaY``.
 
 Mesh: nodes at every section boundary, disc and bearing station; every interval between them is
 divided uniformly into the fewest elements no longer than ``max_element_length_m``.
@@ -35,7 +59,7 @@ Jeffcott rotor
 --------------
 DOFs ``disc_X, disc_Y, journal_<bearing>_X, journal_<bearing>_Y`` (per bearing).  Each journal is
 tied to the disc by a massless shaft of stiffness ``k_i`` and damping ``c_i`` (per side).
-``G = 0``.
+``G = K_st = 0``.
 """
 
 from __future__ import annotations
@@ -54,6 +78,7 @@ __all__ = [
     "build_fe_rotor",
     "build_jeffcott_rotor",
     "timoshenko_element",
+    "timoshenko_element_matrices",
     "shear_coefficient",
     "mesh_nodes",
     "jeffcott_equivalent",
@@ -84,6 +109,13 @@ class RotorModel:
     elements: list[tuple[float, float, float, float]] = field(default_factory=list)
     #: DOFs per node (4 for FE, 2 for Jeffcott); node i has DOFs i*dpn ... i*dpn + dpn - 1
     dofs_per_node: int = 4
+    #: matrix of the spin-acceleration term ``alpha K_st q`` (``G = K_st - K_st^T``; see the
+    #: module docstring); zeros when not given
+    Kst: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.Kst is None:
+            self.Kst = np.zeros_like(self.M)
 
     @property
     def n_dof(self) -> int:
@@ -117,14 +149,16 @@ class RotorModel:
     def unbalance_force(self, psi: float, psi_dot: float, psi_ddot: float = 0.0) -> np.ndarray:
         """Unbalance forces at spin angle ``psi`` (rad), speed ``psi_dot``, acceleration ``psi_ddot``.
 
-        Each unbalance ``U`` at phase ``phi`` gives
-        ``U (psi_dot^2 (cos, sin)(psi + phi) + psi_ddot (-sin, cos)(psi + phi))`` on its X, Y DOFs.
+        Each unbalance ``U = m e`` at phase ``phi`` is a mass ``m`` at ``e (cos, sin)(psi + phi)``
+        from the axis; the force on the rotor is ``-m`` times its acceleration,
+        ``U (psi_dot^2 (cos, sin)(psi + phi) + psi_ddot (sin, -cos)(psi + phi))`` on its X, Y DOFs
+        (the tangential part opposes a spin-up).
         """
         F = np.zeros(self.n_dof)
         for _, ix, iy, U, phi in self.unbalances:
             a = psi + phi
-            F[ix] += U * (psi_dot**2 * math.cos(a) - psi_ddot * math.sin(a))
-            F[iy] += U * (psi_dot**2 * math.sin(a) + psi_ddot * math.cos(a))
+            F[ix] += U * (psi_dot**2 * math.cos(a) + psi_ddot * math.sin(a))
+            F[iy] += U * (psi_dot**2 * math.sin(a) - psi_ddot * math.cos(a))
         return F
 
 
@@ -195,6 +229,14 @@ _TB[[0, 1, 2, 3], [1, 2, 5, 6]] = [1.0, -1.0, 1.0, -1.0]
 def timoshenko_element(length_m, outer_diameter_m, inner_diameter_m, density_kgm3, youngs_modulus_Pa,
                        poisson_ratio):
     """8x8 mass, gyroscopic (per unit spin) and stiffness matrices of a Timoshenko shaft element."""
+    M, G, K, _ = timoshenko_element_matrices(length_m, outer_diameter_m, inner_diameter_m, density_kgm3,
+                                             youngs_modulus_Pa, poisson_ratio)
+    return M, G, K
+
+
+def timoshenko_element_matrices(length_m, outer_diameter_m, inner_diameter_m, density_kgm3,
+                                youngs_modulus_Pa, poisson_ratio):
+    """8x8 ``M, G, K, K_st`` of a Timoshenko shaft element (``G = K_st - K_st^T``, module docstring)."""
     Do, Di = outer_diameter_m, inner_diameter_m
     A = math.pi / 4.0 * (Do**2 - Di**2)
     I = math.pi / 64.0 * (Do**4 - Di**4)
@@ -205,10 +247,11 @@ def timoshenko_element(length_m, outer_diameter_m, inner_diameter_m, density_kgm
     Mp = Mt + Mr
     M = _TA.T @ Mp @ _TA + _TB.T @ Mp @ _TB
     K = _TA.T @ Kp @ _TA + _TB.T @ Kp @ _TB
-    # thetaX = -P TB q, thetaY = P TA q; G_ij = int rho Ip (dthX/dq_i dthY/dq_j - dthY/dq_i dthX/dq_j)
-    # with rho Ip = 2 rho I (circular section):
-    G = 2.0 * (-_TB.T @ Mr @ _TA + _TA.T @ Mr @ _TB)
-    return M, G, K
+    # thetaX = -P TB q, thetaY = P TA q; S_ij = int rho Ip dthX/dq_i dthY/dq_j (the energy
+    # rho Ip Omega thetaX' thetaY) with rho Ip = 2 rho I (circular section); G = S - S^T, K_st = S
+    S = -2.0 * _TB.T @ Mr @ _TA
+    G = S - S.T
+    return M, G, K, S
 
 
 # --------------------------------------------------------------------------------------------
@@ -260,16 +303,18 @@ def build_fe_rotor(cfg: FERotorConfig, stations: dict[str, float] | None = None)
     M = np.zeros((n, n))
     G = np.zeros((n, n))
     K = np.zeros((n, n))
+    Kst = np.zeros((n, n))
     mat = cfg.material
     elements = []
     for e in range(len(z) - 1):
         s = _section_of(cfg, z[e], z[e + 1])
-        Me, Ge, Ke = timoshenko_element(z[e + 1] - z[e], s.outer_diameter_m, s.inner_diameter_m,
-                                        mat.density_kgm3, mat.youngs_modulus_Pa, mat.poisson_ratio)
+        Me, Ge, Ke, Se = timoshenko_element_matrices(z[e + 1] - z[e], s.outer_diameter_m, s.inner_diameter_m,
+                                                     mat.density_kgm3, mat.youngs_modulus_Pa, mat.poisson_ratio)
         sl = slice(4 * e, 4 * e + 8)
         M[sl, sl] += Me
         G[sl, sl] += Ge
         K[sl, sl] += Ke
+        Kst[sl, sl] += Se
         elements.append((float(z[e]), float(z[e + 1]), s.outer_diameter_m, s.inner_diameter_m))
     disc_dofs, unbalances = {}, []
     for d in cfg.discs:
@@ -281,6 +326,7 @@ def build_fe_rotor(cfg: FERotorConfig, stations: dict[str, float] | None = None)
         M[ity, ity] += d.transverse_inertia_kgm2
         G[itx, ity] += d.polar_inertia_kgm2
         G[ity, itx] -= d.polar_inertia_kgm2
+        Kst[itx, ity] += d.polar_inertia_kgm2
         disc_dofs[d.name] = (ix, iy)
         if d.unbalance_kgm > 0.0:
             unbalances.append((d.name, ix, iy, d.unbalance_kgm, math.radians(d.unbalance_angle_deg)))
@@ -290,7 +336,7 @@ def build_fe_rotor(cfg: FERotorConfig, stations: dict[str, float] | None = None)
         bearing_dofs[name] = (4 * i, 4 * i + 1)
     names = [f"node{i}_{c}" for i in range(len(z)) for c in ("X", "Y", "thetaX", "thetaY")]
     model = RotorModel("fe", M, np.zeros_like(M), G, K, names, z, bearing_dofs, disc_dofs, unbalances,
-                       n_rigid_body_modes=4, elements=elements, dofs_per_node=4)
+                       n_rigid_body_modes=4, elements=elements, dofs_per_node=4, Kst=Kst)
     model.C = _damping_matrix(cfg, model)
     return model
 

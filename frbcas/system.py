@@ -23,9 +23,16 @@ the elimination is kept as the default because each step is ~3x cheaper at equal
 
 Equations (SI before scaling):
 
-    M_R qdd + (C_R + Omega(t) G_R) qd + K_R q = F_unbalance(t) + F_gravity + sum_b B_b^T F_inner,b   (1)
+    M_R qdd + (C_R + Omega(t) G_R) qd + (K_R + alpha(t) K_st,R) q
+        = F_unbalance(t) + F_gravity + sum_b B_b^T F_inner,b                                      (1)
     m_r Xdd_r = F_outer - F_inner - m_r g e_Y                                                       (2)
     I_r dOmega_r/dt = T_ring,inner + T_ring,outer,     dphi_r/dt = Omega_r
+
+with ``alpha = dOmega/dt`` of the speed schedule, ``K_st`` the spin-acceleration matrix of
+:mod:`frbcas.rotor` (``G = K_st - K_st^T``) and, per unbalance ``U`` at phase ``phi`` (a mass at
+``e (cos, sin)(psi + phi)``, ``U = m e``), ``F_unbalance = U [Omega^2 cos + alpha sin,
+Omega^2 sin - alpha cos](psi + phi)`` (minus the mass times its acceleration).  Both alpha terms
+vanish at constant speed.
 
 Parameters p (:data:`PARAMS`): the speed schedule, the supply pressure and scale factors for the
 unbalance and gravity, so that one built model serves constant speed, run-up and run-down.
@@ -174,6 +181,7 @@ class TurbochargerModel:
         self.reduction = reduction if self.rotor.kind == "fe" else "none"
         T = self.T
         self.Mr, self.Cr, self.Gr, self.Kr = (T.T @ X @ T for X in (self.rotor.M, self.rotor.C, self.rotor.G, self.rotor.K))
+        self.Kst_r = T.T @ self.rotor.Kst @ T
         self.n_q = T.shape[1]
         c_ref = min(min(b.inner.geometry.clearance_m, b.outer.geometry.clearance_m) for b in self.bearings)
         # time scale: the configured speed, or the film scaling's reference speed when it is 0
@@ -268,8 +276,8 @@ class TurbochargerModel:
         F += ca.DM(T.T @ rotor.gravity_force(1.0)) * g
         for name, ix, iy, U, ph in rotor.unbalances:
             ang = psi + ph
-            fx = U * (omega**2 * ca.cos(ang) - alpha * ca.sin(ang))
-            fy = U * (omega**2 * ca.sin(ang) + alpha * ca.cos(ang))
+            fx = U * (omega**2 * ca.cos(ang) + alpha * ca.sin(ang))
+            fy = U * (omega**2 * ca.sin(ang) - alpha * ca.cos(ang))
             F += p[PIDX["unbalance_scale"]] * (ca.DM(T[ix, :]) * fx + ca.DM(T[iy, :]) * fy)
         alg = []
         zsyms = []
@@ -315,7 +323,8 @@ class TurbochargerModel:
             ring_rates.append((k, Vxr, Vyr, ax, ay, dOm, Om_r))
             outs.append((brg, Xj, Yj, Xr, Yr, Om_r, omega, o_in, o_out))
         Minv = np.linalg.inv(self.Mr)
-        acc = ca.DM(Minv) @ (F - ca.DM(self.Cr) @ v - omega * (ca.DM(self.Gr) @ v) - ca.DM(self.Kr) @ q)
+        acc = ca.DM(Minv) @ (F - ca.DM(self.Cr) @ v - omega * (ca.DM(self.Gr) @ v) - ca.DM(self.Kr) @ q
+                             - alpha * (ca.DM(self.Kst_r) @ q))
         # scaled rates d(x_scaled)/d(tau) = (dx/dt) / (scale * omega_ref)
         rhs = ca.vertcat(v / (sc.length * sc.omega), acc / (sc.velocity * sc.omega))
         ring_parts = []
