@@ -176,17 +176,24 @@ def test_unbalance_force():
     tc = load_preset("table1")
     r = build_rotor(tc)
     assert [(u[0], u[3], u[4]) for u in r.unbalances] == [("compressor", 0.035e-6, math.pi), ("turbine", 0.12e-6, 0.0)]
+    # spin-up psi(t) = w t + a t^2 / 2: the force is -m times the acceleration of each unbalance
+    # mass at e (cos, sin)(psi + phi), here by the exact second derivative of the position written
+    # with complex numbers, d^2/dt^2 exp(i psi) = (i a - w^2) exp(i psi)
     psi, w, a = 0.3, 11519.0, 2.0e4
     F = r.unbalance_force(psi, w, a)
     for name, ix, iy, U, phi in r.unbalances:
-        assert F[ix] == pytest.approx(U * (w**2 * math.cos(psi + phi) - a * math.sin(psi + phi)), rel=1e-14)
-        assert F[iy] == pytest.approx(U * (w**2 * math.sin(psi + phi) + a * math.cos(psi + phi)), rel=1e-14)
+        f = -U * (1j * a - w**2) * np.exp(1j * (psi + phi))
+        # 1e-14 relative: round-off of two ways of writing the same products
+        assert F[ix] == pytest.approx(f.real, rel=1e-14) and F[iy] == pytest.approx(f.imag, rel=1e-14)
     mask = np.ones(r.n_dof, bool)
     mask[[i for u in r.unbalances for i in u[1:3]]] = False
     assert np.all(F[mask] == 0.0)
+    # spin-up: the tangential part lags the mass (opposes the rotation, -(-sin, cos) direction)
+    ix, iy = r.disc_dofs["turbine"]
+    tangential = -F[ix] * math.sin(psi) + F[iy] * math.cos(psi)
+    assert tangential == pytest.approx(-0.12e-6 * a, rel=1e-12)
     # steady spin: the force on a disc has magnitude U w^2 and points along psi + phi
     F0 = r.unbalance_force(psi, w)
-    ix, iy = r.disc_dofs["turbine"]
     assert math.hypot(F0[ix], F0[iy]) == pytest.approx(0.12e-6 * w**2, rel=1e-14)
     assert math.atan2(F0[iy], F0[ix]) == pytest.approx(psi, abs=1e-14)
 

@@ -137,11 +137,11 @@ def test_timeseries_columns_and_summary(model, tmp_path):
 
 
 def test_runup_speed_schedule(model):
-    sol = simulate(model, runup=(60000.0, 70000.0, 0.004), duration=0.004)
-    rpm = sol["speed_rpm"]
-    assert rpm[0] == pytest.approx(60000.0)
-    assert rpm[-1] == pytest.approx(70000.0, rel=1e-3)
-    assert np.all(np.diff(rpm) >= -1e-9)
+    # a run-down through the same schedule: the output speed is the linear ramp at every output
+    # (1e-12: the schedule is evaluated exactly); tests/test_mechanics.py checks the run-up forcing
+    sol = simulate(model, runup=(70000.0, 60000.0, 0.004), duration=0.004)
+    assert np.allclose(sol["speed_rpm"], 70000.0 - 10000.0 * sol.t / 0.004, rtol=1e-12, atol=0)
+    assert sol.revolutions == pytest.approx(65000.0 / 60 * 0.004, rel=1e-12)
 
 
 def test_bad_inputs(model):
