@@ -73,6 +73,10 @@ def _functions(model):
     return model._steady_fns
 
 
+#: Newton steps below this (scaled: fraction of the smallest clearance) end the iteration as
+#: converged even when the residual has not reached ``tol`` (its round-off floor is above it)
+STEP_TOL = 1e-10
+
 #: Starting drops (fraction of the outer clearance below the centre) tried in turn by equilibrium()
 START_DROPS = (0.05, 0.0, 0.2, 0.4)
 
@@ -106,6 +110,9 @@ def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> E
 
     Without ``x0`` the damped Newton iteration starts from :func:`initial_guess` with the drops of
     :data:`START_DROPS` in turn until one converges; the error of the last is raised otherwise.
+    Converged: the residual (rotor and ring accelerations in units of g, ring spin rates in
+    1e3 rad/s^2) below ``tol``, or a Newton step below :data:`STEP_TOL` clearances (the round-off
+    floor of the residual; ``Equilibrium.residual`` says where it ended).
     """
     p = model.default_parameters(unbalance_scale=0.0) if p is None else np.asarray(p, float)
     if model.n_z:
@@ -154,6 +161,11 @@ def _newton(model, p, x, phi, tol, max_iter) -> Equilibrium:
             step = -np.linalg.solve(J, r)
         except np.linalg.LinAlgError:
             raise EquilibriumError("equilibrium: singular Jacobian") from None
+        if np.max(np.abs(step)) < STEP_TOL:
+            # converged in the unknowns: the residual is at its round-off floor (the full FE rotor's
+            # stiff rotations stall at ~1e-8 g), reported in Equilibrium.residual
+            x[ui] = w + step
+            return Equilibrium(model, x, p, it + 1, res_norm)
         lam = 1.0
         while lam > 1e-6:
             w_new = w + lam * step

@@ -240,8 +240,10 @@ def test_fe_spin_acceleration_matrix_is_the_gyroscopic_energy(tc):
 
 
 def _least_stable(model, n=4):
-    # tol 1e-8 (accelerations of 1e-8 g): the 100-DOF model's residual stalls at ~8e-9 in round-off
-    eq = equilibrium(model, tol=1e-8)
+    eq = equilibrium(model)
+    # the full model's residual stalls at its round-off floor (~1e-8 g, the stiff rotations of
+    # the free ends) and the iteration ends on the Newton step: 1e-7 g is far below any load
+    assert eq.residual < 1e-7
     t = np.array(linearise(model, eq).table()[:n])
     return t[:, 2] + 1j * t[:, 3]
 
