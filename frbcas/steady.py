@@ -73,8 +73,9 @@ def _functions(model):
     return model._steady_fns
 
 
-#: Newton steps below this (scaled: fraction of the smallest clearance) end the iteration as
-#: converged even when the residual has not reached ``tol`` (its round-off floor is above it)
+#: Newton steps below this (scaled unknowns: positions in units of the smallest clearance, ring
+#: spins in units of the reference speed) end the iteration as converged even when the residual
+#: has not reached ``tol`` (its round-off floor is above it)
 STEP_TOL = 1e-10
 
 #: Starting drops (fraction of the outer clearance below the centre) tried in turn by equilibrium()

@@ -253,13 +253,15 @@ def test_craig_bampton_eigenvalues_match_the_full_rotor(tc, model):
     cb = _least_stable(model)
     err = np.abs(cb - full) / np.abs(full)
     # the four least stable whirl modes at 110,000 rpm (two unstable, 123 and 187 Hz; two stable,
-    # 188 and 997 Hz): tolerance 2e-3 of |lambda| (measured 5e-5, 6e-5, 5.6e-4, 1.1e-4 with the
-    # default 8 fixed-interface modes up to 2844 Hz; the truncated ones start at 5909 Hz)
+    # 188 and 997 Hz).  Measured |dlambda| / |lambda| = 5e-5, 6e-5, 5.6e-4, 1.1e-4 with the default
+    # 8 fixed-interface modes (up to 2844 Hz; the truncated ones start at 5909 Hz).  Tolerance
+    # 2e-3: 3.5x the largest, which is truncation error (it falls to 9e-6 with 16 modes, checked
+    # below), and far below what would move a stability verdict (|Re| >= 27 1/s = 0.02 |lambda|)
     assert np.all(err < 2e-3), err
-    # the stability verdict of every mode is the same (real parts differ by < 1e-4 |lambda|)
+    # the stability verdict of every mode is the same (real parts measured within 9e-5 |lambda|)
     assert np.all(np.sign(cb.real) == np.sign(full.real))
     assert np.all(np.abs(cb.real - full.real) < 1e-3 * np.abs(full))
-    # the difference is truncation: more fixed-interface modes bring it down (16 modes: < 2e-5)
+    # the difference is truncation: more fixed-interface modes bring it down
     more = _least_stable(TurbochargerModel(tc, grid=GRID, n_modes=16))
     assert np.max(np.abs(more - full) / np.abs(full)) < 0.1 * np.max(err)
     # regression (the Table 1 rotor on FRBs is linearly unstable at 110,000 rpm; two modes)
