@@ -149,6 +149,11 @@ class FilmGrid:
     symmetric:
         ``None`` (default) keeps the half domain when the feed is symmetric about the mid-plane,
         ``False`` always solves the full film, ``True`` demands the half domain.
+    ambient_columns:
+        Grid column indices i (0 <= i < n_theta, i.e. the axial lines at theta_i = 2 pi i /
+        n_theta of the grid frame) whose nodes are all held at ambient pressure (status AMBIENT,
+        p = 0 gauge), over the whole length; they override feed nodes.  Used for an oil inlet line
+        along the bearing, e.g. Raimondi & Boyd's p = 0 at the maximum film thickness.
     """
 
     n_theta: int
@@ -157,6 +162,7 @@ class FilmGrid:
     radius_m: float = 1.0
     length_m: float = 1.0
     symmetric: bool | None = None
+    ambient_columns: tuple[int, ...] = ()
 
     def __post_init__(self):
         if int(self.n_theta) != self.n_theta or self.n_theta < MIN_N_THETA:
@@ -168,6 +174,11 @@ class FilmGrid:
         if not self.length_m > 0:
             raise ValueError(f"length_m must be > 0, got {self.length_m!r}")
         self.feed.validate(self.radius_m, self.length_m)
+        cols = tuple(self.ambient_columns)
+        if not all(isinstance(i, (int, np.integer)) and 0 <= i < self.n_theta for i in cols):
+            raise ValueError(f"grid ambient_columns must be column indices in [0, n_theta={self.n_theta}), "
+                             f"got {self.ambient_columns!r}")
+        object.__setattr__(self, "ambient_columns", tuple(sorted(set(int(i) for i in cols))))
         sym = self.feed.symmetric() if self.symmetric is None else bool(self.symmetric)
         if sym and not self.feed.symmetric():
             raise ValueError("grid symmetric=True needs a feed symmetric about the mid-plane (position 0.5)")
@@ -200,6 +211,7 @@ class FilmGrid:
         status = np.full((nt, rows.size), FREE, dtype=np.int8)
         feed_mask = self.feed.mask(theta, zeta_full, self.radius_m, self.length_m)[:, rows]
         status[feed_mask] = FEED
+        status[list(self.ambient_columns), :] = AMBIENT
         status[:, 0] = AMBIENT
         if not self._half:
             status[:, -1] = AMBIENT

@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .film import FilmGeometry, FilmModel, default_grid
+from .grid import FilmGrid, NoFeed
+from .reynolds import IDX
 
 __all__ = [
     "PlainBearingCharacteristics",
@@ -60,6 +62,7 @@ class PlainBearingCharacteristics:
     grid: tuple[int, int]
     cavitation: str
     friction_convention: str
+    inlet: str = "complementarity"
 
     @property
     def min_film_variable(self) -> np.ndarray:
@@ -74,8 +77,12 @@ class PlainBearingCharacteristics:
         return [{k: float(a[i]) for k, a in zip(keys, arrs)} for i in range(arrs[0].size)]
 
 
+INLETS = ("complementarity", "max_film")
+
+
 def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None = None, n_z: int | None = None,
                                   cavitation: str = "reynolds", friction_convention: str = "full",
+                                  inlet: str = "complementarity",
                                   radius_m: float = 0.025, clearance_m: float = 25e-6,
                                   viscosity_pa_s: float = 0.02, speed_rev_s: float = 50.0,
                                   ) -> PlainBearingCharacteristics:
@@ -91,14 +98,32 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
     n_theta, n_z:
         Grid (circumferential nodes, axial nodes over the full length).  Default
         :func:`frbcas.film.default_grid`: 48 x 12 for L/D <= 1, chosen by ``scripts/grid_study.py``.
-        With Reynolds cavitation its error against the Richardson-extrapolated values is at most
-        1.4% in S (S systematically high), 0.25 degree in attitude and 1.2% in (R/c) f for
-        1/4 <= L/D <= 1 and eps <= 0.8 (``results/grid_study.csv``); at eps = 0.9 up to 2.1% in S.
+        With Reynolds cavitation and the complementarity inlet its error against the
+        Richardson-extrapolated values is at most 1.4% in S (S systematically high), 0.25 degree in
+        attitude and 1.2% in (R/c) f for 1/4 <= L/D <= 1 and eps <= 0.8
+        (``results/grid_study.csv``); at eps = 0.9 up to 2.1% in S.  The flows converge more
+        slowly; for ``inlet="max_film"`` see :data:`RAIMONDI_BOYD_GRID` and
+        ``scripts/raimondi_boyd.py``.
     cavitation:
         ``"reynolds"`` (Swift-Stieber, as Raimondi & Boyd) or ``"gumbel"`` (half-Sommerfeld).
     friction_convention:
         ``"full"``: Couette shear of the whole 360 degree film (the classic charts);
         ``"pressurized"``: shear only where the film is not cavitated.
+    inlet:
+        Where the film starts.
+
+        * ``"complementarity"`` (default): no inlet; the Swift-Stieber complementarity on the
+          whole film (ambient sides only) puts both ends of the pressure zone.  The film then
+          reforms upstream of the maximum film thickness.  Q is the circumferential flow through
+          the film at the angle of the maximum film thickness.
+        * ``"max_film"``: the film starts at the maximum film thickness, as in Raimondi & Boyd's
+          tables: the pressure is held at ambient along the axial line at the angle of h_max (the
+          grid frame is rotated so that its column 0 lies there, and that column is a
+          :class:`~frbcas.grid.FilmGrid` ``ambient_columns`` line), Swift-Stieber cavitation
+          elsewhere.  Q is the flow that enters the film at that line: the circumferential flow
+          through the cell faces just downstream of it (midway between columns 0 and 1; the
+          column-0 nodes lose nothing through the sides, so Q = Q_s + the flow leaving the
+          pressure zone at the film rupture, exactly in the discrete balance).
     radius_m, clearance_m, viscosity_pa_s, speed_rev_s:
         Dimensional values used for the evaluation; the results do not depend on them.
 
@@ -115,6 +140,8 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
         raise ValueError(f"eccentricity must be in (0, 1) (eps = 0 carries no load), got {eccentricity!r}")
     if friction_convention not in ("full", "pressurized"):
         raise ValueError(f"friction_convention must be 'full' or 'pressurized', got {friction_convention!r}")
+    if inlet not in INLETS:
+        raise ValueError(f"inlet must be one of {', '.join(repr(i) for i in INLETS)}, got {inlet!r}")
     for name, v in (("radius_m", radius_m), ("clearance_m", clearance_m), ("viscosity_pa_s", viscosity_pa_s),
                     ("speed_rev_s", speed_rev_s)):
         if not (np.isfinite(v) and v > 0):
@@ -125,28 +152,60 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
     R, c = float(radius_m), float(clearance_m)
     L = 2 * R * ld
     geom = FilmGeometry(R, L, c)
-    fm = FilmModel(geom, (nt, nz), cavitation=cavitation, shear=friction_convention)
+    max_film = inlet == "max_film"
+    grid = FilmGrid(nt, nz, NoFeed(), R, L, ambient_columns=(0,) if max_film else ())
+    fm = FilmModel(geom, grid, cavitation=cavitation, shear=friction_convention)
     omega = 2 * np.pi * speed_rev_s
     N = float(speed_rev_s)
     mu = float(viscosity_pa_s)
+    # journal displaced along +X: the film is thickest at theta = pi (h = c - x cos theta)
+    theta_hmax = np.pi
     out = {k: np.empty(eps.size) for k in ("S", "phi", "f", "q", "qs", "pr")}
     for k, e in enumerate(eps):
-        s = fm.solve(x=e * c, y=0.0, omega_a=omega, mu=mu)
+        if max_film:
+            s = fm.solve(x=e * c, y=0.0, omega_a=omega, mu=mu, phi=theta_hmax)
+            # flow through the theta faces between grid columns 0 (the inlet line) and 1
+            Q = float(np.sum(np.asarray(fm.f_theta_flux(s.P, s.u)).ravel().reshape(grid.n_theta, grid.n_rows)[0]))
+        else:
+            s = fm.solve(x=e * c, y=0.0, omega_a=omega, mu=mu)
+            Q = s.circumferential_flow(theta_hmax)
         W = s.load
         P = W / (2 * R * L)
         out["S"][k] = (R / c) ** 2 * mu * N / P
         out["phi"][k] = s.attitude_deg
         out["f"][k] = (R / c) * (-s.torque_a / R) / W
-        # maximum film thickness opposite the line of centres (journal displaced along +X)
-        Q = s.circumferential_flow(np.pi)
         out["q"][k] = Q / (R * c * N * L)
-        out["qs"][k] = (s.flow_side0 + s.flow_side1) / Q
+        out["qs"][k] = side_leakage(s, mu) / Q
         out["pr"][k] = P / s.pmax
     return PlainBearingCharacteristics(
         l_over_d=ld, eccentricity=eps, sommerfeld=out["S"], attitude_deg=out["phi"],
         friction_variable=out["f"], flow_variable=out["q"], side_flow_ratio=out["qs"],
         pressure_ratio=out["pr"], grid=(int(nt), int(nz)), cavitation=fm.cavitation.name,
-        friction_convention=friction_convention)
+        friction_convention=friction_convention, inlet=inlet)
+
+
+def side_leakage(solution, mu: float) -> float:
+    """Side leakage Q_s (m^3/s, both sides) of a plain-bearing film solution, second order.
+
+    Q_s = sum over both sides of  int h^3 / (12 mu) |dp/dz| R dtheta,  with the wall gradient from
+    the one-sided three-point formula dp/dz(0) = (-3 p_0 + 4 p_1 - p_2) / (2 dz) (likewise at
+    z = L) and the periodic nodal sum in theta.
+
+    The film's own ``flow_side0``/``flow_side1`` are the fluxes through the cell faces half a
+    spacing inside the sides: they balance the discrete equations exactly, but they miss the
+    Couette flow that the half cells along the sides turn out through the sides in the pressure
+    zone, an O(dz) error (Q_s/Q low by 0.07 at L/D = 1, eps = 0.6 on 48 x 13 nodes, halving with
+    the spacing).  The three-point wall gradient converges at second order (0.674, 0.679, 0.681 on
+    48 x 13, 96 x 25, 192 x 49 nodes there, ``scripts/raimondi_boyd.py``).
+    """
+    g = solution.model.grid
+    p = solution.pressure                           # (n_theta, n_z), Pa, acting (>= p_cav), full film
+    _, _, h = solution.model.f_field(solution.P, solution.u)
+    h = np.asarray(h).ravel()                       # m, at the grid columns
+    dz = solution.u[IDX["length"]] / (g.n_z - 1)
+    grad0 = (-3 * p[:, 0] + 4 * p[:, 1] - p[:, 2]) / (2 * dz)        # outward flow at z = 0
+    grad1 = (-3 * p[:, -1] + 4 * p[:, -2] - p[:, -3]) / (2 * dz)     # at z = L
+    return float(np.sum(h**3 / (12 * mu) * (grad0 + grad1)) * solution.u[IDX["radius"]] * g.dtheta)
 
 
 # ---------------------------------------------------------------------------------- closed forms
