@@ -92,3 +92,41 @@ def test_second_order_convergence_finer_grids():
     f = np.array([_full_sommerfeld(g) for g in [(32, 9), (64, 17), (128, 33)]])
     order = np.log2((f[0] - f[1]) / (f[1] - f[2]))
     assert np.all(np.abs(order - 2.0) < 0.05), order
+
+
+def test_ambient_columns_hold_whole_axial_lines_at_ambient():
+    """ambient_columns: every node of the named grid columns is AMBIENT (no unknown), also over a
+    feed; duplicates collapse; indices outside [0, n_theta) are rejected with the range."""
+    g = FilmGrid(16, 9, NoFeed(), R, 2 * R, ambient_columns=(3, 3, 0))
+    assert g.ambient_columns == (0, 3)
+    assert np.all(g.status[[0, 3], :] == AMBIENT) and np.all(g.status[1:3, 1:] == FREE)
+    assert g.n_free == 14 * 4 and np.all(g.index[[0, 3], :] == -1)
+    f = FilmGrid(24, 21, Groove(0.2 * 2 * R), R, 2 * R, ambient_columns=(5,))
+    assert np.all(f.status[5] == AMBIENT) and np.any(f.status[6] == FEED)
+    with pytest.raises(ValueError, match=r"ambient_columns must be column indices in \[0, n_theta=16\)"):
+        FilmGrid(16, 9, NoFeed(), R, 2 * R, ambient_columns=(16,))
+    with pytest.raises(ValueError, match="ambient_columns"):
+        FilmGrid(16, 9, NoFeed(), R, 2 * R, ambient_columns=(-1,))
+
+
+def test_ambient_column_follows_the_frame_rotation():
+    """An inlet line is a property of the grid frame: the film with the ambient column 0 and the
+    frame at phi = pi equals, to round-off, the film with ambient column n/2 and phi = 0 (both put
+    the line at theta = pi of the fixed frame), and turning journal and frame together by 1 rad
+    turns the force with them (the discrete equations are invariant to a rotation of the frame).
+    The line changes the solution (a Swift-Stieber film without it reforms elsewhere)."""
+    nt, nz, ecc = 24, 9, 0.5
+    L = 2 * R
+    a = FilmModel(FilmGeometry(R, L, C), FilmGrid(nt, nz, NoFeed(), R, L, ambient_columns=(0,)))
+    b = FilmModel(FilmGeometry(R, L, C), FilmGrid(nt, nz, NoFeed(), R, L, ambient_columns=(nt // 2,)))
+    plain = FilmModel(FilmGeometry(R, L, C), (nt, nz))
+    sa = a.solve(x=ecc * C, omega_a=OMEGA, mu=MU, phi=np.pi)
+    sb = b.solve(x=ecc * C, omega_a=OMEGA, mu=MU, phi=0.0)
+    assert np.allclose(sa.force, sb.force, rtol=1e-10, atol=0)
+    assert sa.torque_a == pytest.approx(sb.torque_a, rel=1e-10)
+    rot = 1.0
+    sr = a.solve(x=ecc * C * np.cos(rot), y=ecc * C * np.sin(rot), omega_a=OMEGA, mu=MU, phi=np.pi + rot)
+    cr, sn = np.cos(rot), np.sin(rot)
+    assert np.allclose(sr.force, [cr * sa.force[0] - sn * sa.force[1], sn * sa.force[0] + cr * sa.force[1]],
+                       rtol=1e-10, atol=1e-9 * sa.load)
+    assert abs(plain.solve(x=ecc * C, omega_a=OMEGA, mu=MU).attitude_deg - sa.attitude_deg) > 1.0

@@ -65,41 +65,151 @@ def test_pressurized_shear_convention_gives_less_friction():
     assert np.all(pres.friction_variable < 0.8 * full.friction_variable)
 
 
-# Raimondi & Boyd (1958) L/D = 1, full bearing, Reynolds condition (as reproduced in Shigley).
-RB_LD1 = {  # eps: (S, phi_deg, (R/c) f, Q/(RcNL), Qs/Q, P/pmax)
-    0.4: (0.264, 63.10, 5.79, 3.99, 0.497, 0.484),
-    0.6: (0.121, 50.58, 3.22, 4.33, 0.680, 0.415),
-    0.8: (0.0446, 36.24, 1.70, 4.62, 0.842, 0.313),
+# Raimondi, A. A. & Boyd, J. (1958), "A solution for the finite journal bearing and its application
+# to analysis and design", ASLE Transactions 1(1), parts I-III: the table of dimensionless performance
+# characteristics of the full (360 degree) journal bearing, Reynolds (Swift-Stieber) boundary condition,
+# film starting at the maximum film thickness (p = 0 there, the oil inlet), isoviscous, as reproduced
+# in Shigley's Mechanical Engineering Design (chapter 12, "Dimensionless performance parameters for
+# full journal bearings with side flow", Raimondi & Boyd).  Per L/D and eccentricity ratio
+# eps = 1 - h0/c (h0 the minimum film thickness), the columns are:
+#   S        Sommerfeld number (R/c)^2 mu N / P, N in rev/s, P = W / (2 R L) the load per projected area
+#   phi      attitude angle, degrees, from the load line to the line of centres
+#   (R/c) f  friction variable, f = friction force on the journal / W
+#   Q/(RcNL) flow variable, Q the flow entering the film at the inlet (circumferential flow at h_max)
+#   Qs/Q     side-flow ratio, Qs the leakage through both sides
+#   P/pmax   ratio of the mean load pressure to the peak film pressure
+RAIMONDI_BOYD = {
+    1.0: {  # h0/c = 0.9, 0.8, 0.6, 0.4, 0.2, 0.1
+        0.1: (1.33, 79.5, 26.4, 3.37, 0.150, 0.540),
+        0.2: (0.631, 74.02, 12.8, 3.59, 0.280, 0.529),
+        0.4: (0.264, 63.10, 5.79, 3.99, 0.497, 0.484),
+        0.6: (0.121, 50.58, 3.22, 4.33, 0.680, 0.415),
+        0.8: (0.0446, 36.24, 1.70, 4.62, 0.842, 0.313),
+        0.9: (0.0188, 26.45, 1.05, 4.74, 0.919, 0.247),
+    },
+    0.5: {
+        0.1: (4.31, 81.62, 85.6, 3.43, 0.173, 0.523),
+        0.2: (2.03, 74.94, 40.9, 3.72, 0.318, 0.506),
+        0.4: (0.779, 61.45, 17.0, 4.29, 0.552, 0.441),
+        0.6: (0.319, 48.14, 8.10, 4.85, 0.730, 0.365),
+        0.8: (0.0923, 33.31, 3.26, 5.41, 0.874, 0.267),
+        0.9: (0.0313, 23.66, 1.60, 5.69, 0.939, 0.206),
+    },
+    0.25: {
+        0.1: (16.2, 82.31, 322, 3.45, 0.180, 0.515),
+        0.2: (7.57, 75.18, 153, 3.76, 0.330, 0.489),
+        0.4: (2.83, 60.86, 61.1, 4.37, 0.567, 0.415),
+        0.6: (1.07, 46.72, 26.7, 4.99, 0.746, 0.334),
+        0.8: (0.261, 31.04, 8.80, 5.60, 0.884, 0.240),
+        0.9: (0.0736, 21.85, 3.50, 5.91, 0.945, 0.180),
+    },
 }
+#: Grid of the table test (n_theta x n_z over the full length), chosen by scripts/raimondi_boyd.py.
+TEST_GRID = (96, 25)
 
 
-def test_against_raimondi_boyd_l_over_d_1():
-    """Default grid (48 x 12) against the Raimondi & Boyd table at L/D = 1.  Measured: S within 1.6%,
-    (R/c) f within 1.8%, P/pmax within 1.8%, attitude 0.6-2.1 deg above the table.  Tolerances:
-    3% (S, friction, P/pmax): the default grid's own error (about 1%, grid study) plus the
-    table's (three figures from a coarse 1958 relaxation solution).  Attitude within 3 deg: the
-    complementarity (variational) Swift-Stieber solution lets the film start where the complementarity
-    puts it, while Raimondi & Boyd fixed p = 0 at the maximum film thickness; that shifts the pressure
-    zone and raises the attitude by 1-2 deg (more at eps < 0.4, e.g. +4 deg at 0.1), so attitude is not
-    a tight check of this model against that table."""
-    eps = np.array(sorted(RB_LD1))
+def test_raimondi_boyd_table_is_self_consistent():
+    """Checks of the transcribed table against physics, not against this model: Petroff's law
+    (R/c) f -> 2 pi^2 S at small eps (within 2% at eps = 0.1, where the pressure-gradient shear
+    adds O(eps^2)); S grows towards the short-bearing (D/L)^2 scaling (S(1/4)/S(1/2) between 2 and
+    4.1, larger at small eps); the attitude, Q/(RcNL) and Qs/Q grow monotonically with eps; Q/(RcNL)
+    lies between the Couette flow of the mean film, pi, and that of h_max, pi (1 + eps)."""
+    for ld, pts in RAIMONDI_BOYD.items():
+        eps = np.array(sorted(pts))
+        t = np.array([pts[e] for e in eps])
+        assert t[0, 2] / petroff_friction_variable(t[0, 0]) == pytest.approx(1.0, rel=0.02), ld
+        assert np.all(np.diff(t[:, 0]) < 0) and np.all(np.diff(t[:, 1]) < 0) and np.all(np.diff(t[:, 2]) < 0)
+        assert np.all(np.diff(t[:, 3]) > 0) and np.all(np.diff(t[:, 4]) > 0) and np.all(np.diff(t[:, 5]) < 0)
+        assert np.all((t[:, 3] > np.pi) & (t[:, 3] < np.pi * (1 + eps)))
+    r = np.array([RAIMONDI_BOYD[0.25][e][0] / RAIMONDI_BOYD[0.5][e][0] for e in sorted(RAIMONDI_BOYD[0.5])])
+    assert np.all((r > 2) & (r < 4.1)) and np.all(np.diff(r) < 0)
+
+
+@pytest.mark.parametrize("ld", [1.0, 0.5, 0.25])
+def test_max_film_inlet_reproduces_raimondi_boyd(ld):
+    """inlet="max_film" on the 96 x 25 grid against the whole table (six eccentricities per L/D).
+
+    Tolerances as specified for this comparison: S and (R/c) f within 2%, attitude within 1.5 deg,
+    Q/(RcNL) within 3%, Qs/Q within 0.02; P/pmax within 3% (it agrees as well: 2.5% is the largest
+    difference of the converged values).  Measured worst differences over the 18 points
+    (scripts/raimondi_boyd.py, results/raimondi_boyd.csv): S 1.1% (L/D = 1, eps = 0.4, where the
+    converged value is 1.4% below the table and the attitude 0.53 deg below, the largest attitude
+    difference), (R/c) f 0.9%, Q 0.1%, Qs/Q 0.002, P/pmax 2.2% (L/D = 1/2, eps = 0.8; converged
+    2.5% above the table, 2.1% at L/D = 1: a difference of the 1958 solution, not a grid error).
+    The test grid's own error against the Richardson estimate from 96 x 25, 192 x 49 and 384 x 97
+    is at most 0.33% in S, 0.27% in (R/c) f, 0.03 deg, 0.03% in Q, 0.0026 in Qs/Q and 0.36% in
+    P/pmax, so the test compares the model with the table, not the grid."""
+    pts = RAIMONDI_BOYD[ld]
+    eps = np.array(sorted(pts))
+    ref = np.array([pts[e] for e in eps])
+    r = plain_bearing_characteristics(ld, eps, n_theta=TEST_GRID[0], n_z=TEST_GRID[1], inlet="max_film")
+    assert r.inlet == "max_film" and r.grid == TEST_GRID
+    np.testing.assert_array_less(np.abs(r.sommerfeld / ref[:, 0] - 1), 0.02)
+    np.testing.assert_array_less(np.abs(r.attitude_deg - ref[:, 1]), 1.5)
+    np.testing.assert_array_less(np.abs(r.friction_variable / ref[:, 2] - 1), 0.02)
+    np.testing.assert_array_less(np.abs(r.flow_variable / ref[:, 3] - 1), 0.03)
+    np.testing.assert_array_less(np.abs(r.side_flow_ratio - ref[:, 4]), 0.02)
+    np.testing.assert_array_less(np.abs(r.pressure_ratio / ref[:, 5] - 1), 0.03)
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.8])
+def test_max_film_flows_in_the_short_bearing_limit(eps):
+    """Short-bearing limit of the flows with the film starting at h_max (independent of the table):
+    with no circumferential pressure flow the flow entering at h_max is the Couette flow there,
+    Q/(RcNL) = pi (1 + eps), the pressure zone is the converging half 0 < theta < pi, and its side
+    leakage is the Couette flow it loses, Qs = U L (h_max - h_min) / 2, so Qs/Q = 2 eps / (1 + eps).
+    The neglected circumferential pressure flow is O((L/D)^2): measured at L/D = 1/16 on 192 x 17
+    nodes, Q -0.03% / -0.06% and Qs/Q -0.0004 / -0.0004 at eps = 0.3 / 0.8, both about 4 times
+    smaller than at L/D = 1/8.  Tolerances 0.5% and 0.005 (about ten times the measured error);
+    the errors must fall by more than 3 from L/D = 1/8 to 1/16 (the limit is approached at the
+    order of the neglected term, not matched by chance)."""
+    errs = []
+    for ld in (1 / 8, 1 / 16):
+        r = plain_bearing_characteristics(ld, eps, n_theta=192, n_z=17, inlet="max_film")
+        errs.append((r.flow_variable[0] / (np.pi * (1 + eps)) - 1, r.side_flow_ratio[0] - 2 * eps / (1 + eps)))
+    (q8, s8), (q16, s16) = errs
+    assert abs(q16) < 0.005 and abs(s16) < 0.005
+    assert abs(q16) < abs(q8) / 3 and abs(s16) < abs(s8) / 3
+
+
+def test_side_leakage_converges_at_second_order():
+    """Qs/Q (second-order wall gradient, frbcas.plain.side_leakage) at L/D = 1, eps = 0.6 on grids
+    refined by 2: the differences between successive grids must fall by about 4 (observed ratio
+    measured 3.6; the film's cell-face side flux would fall by 2, first order).  Ratio > 3 asked."""
+    v = [plain_bearing_characteristics(1.0, 0.6, n_theta=g[0], n_z=g[1], inlet="max_film").side_flow_ratio[0]
+         for g in ((24, 7), (48, 13), (96, 25))]
+    assert (v[1] - v[0]) / (v[2] - v[1]) > 3.0
+
+
+def test_inlets_differ_as_expected():
+    """The complementarity film (default) reforms upstream of h_max, so at h_max it already carries a
+    pressure zone fed by more Couette flow than the max_film film: its attitude is higher, most at
+    small eps (measured +4.5 deg at eps = 0.1 and +0.6 deg at 0.8, L/D = 1, 48 x 12), and its
+    flow variable at h_max is higher (by 0.8% at eps = 0.1 and 8% at 0.8)."""
+    eps = [0.1, 0.8]
+    a = plain_bearing_characteristics(1.0, eps)
+    b = plain_bearing_characteristics(1.0, eps, inlet="max_film")
+    assert a.inlet == "complementarity"
+    assert np.all(a.attitude_deg > b.attitude_deg) and a.attitude_deg[0] - b.attitude_deg[0] > 3.0
+    assert np.all(a.flow_variable > b.flow_variable)
+
+
+def test_complementarity_inlet_near_raimondi_boyd_l_over_d_1():
+    """Default (complementarity) inlet on the default grid (48 x 12) against the Raimondi & Boyd
+    table at L/D = 1, eps = 0.4-0.8.  Measured: S within 1.6%, (R/c) f within 1.8%, P/pmax within
+    1.8%, attitude 0.6-2.1 deg above the table.  Tolerances: 3% (S, friction, P/pmax): the default
+    grid's own error (about 1%, grid study) plus the table's.  Attitude within 3 deg: without an
+    inlet the complementarity lets the film start where it puts it, upstream of h_max, which raises
+    the attitude (see test_inlets_differ_as_expected); the flows are not compared (their definition
+    assumes the inlet at h_max: inlet="max_film" reproduces them)."""
+    pts = RAIMONDI_BOYD[1.0]
+    eps = np.array([0.4, 0.6, 0.8])
     r = plain_bearing_characteristics(1.0, eps)
-    ref = np.array([RB_LD1[e] for e in eps])
+    ref = np.array([pts[e] for e in eps])
     assert np.all(np.abs(r.sommerfeld / ref[:, 0] - 1) < 0.03)
     assert np.all(np.abs(r.friction_variable / ref[:, 2] - 1) < 0.03)
     assert np.all(np.abs(r.pressure_ratio / ref[:, 5] - 1) < 0.03)
     assert np.all(np.abs(r.attitude_deg - ref[:, 1]) < 3.0)
-
-
-def test_side_flow_ratio_against_raimondi_boyd_on_a_fine_grid():
-    """Side-flow ratio Q_s/Q at L/D = 1, eps = 0.6 on a fine grid (96 x 33) against Raimondi & Boyd's
-    0.680.  Measured 0.691 (+1.6%); on the default 48 x 12 grid 0.645 (-5%): the side leakage, a
-    pressure gradient at the edge, converges slowly.  Tolerance 3% on the fine grid (its own error,
-    about 1.5% by the 48x12 -> 96x33 trend, plus the table's three figures).  The flow variable Q/(RcNL)
-    itself is not compared: Raimondi & Boyd fixed p = 0 at the maximum film thickness, where this
-    model's Q is taken, and that inlet condition changes Q by 5-8%."""
-    r = plain_bearing_characteristics(1.0, [0.6], n_theta=96, n_z=33)
-    assert abs(r.side_flow_ratio[0] / RB_LD1[0.6][4] - 1) < 0.03
 
 
 def test_bad_arguments_raise_value_errors():
@@ -117,3 +227,5 @@ def test_bad_arguments_raise_value_errors():
         plain_bearing_characteristics(1.0, 0.5, viscosity_pa_s=-1.0)
     with pytest.raises(ValueError, match="n_theta must be an integer >= 8"):
         plain_bearing_characteristics(1.0, 0.5, n_theta=6)
+    with pytest.raises(ValueError, match="inlet must be one of 'complementarity', 'max_film'"):
+        plain_bearing_characteristics(1.0, 0.5, inlet="groove")
