@@ -3,21 +3,31 @@
 A full 360 degree plain bearing with no feed and ambient sides is one :class:`~frbcas.film.FilmModel`
 with the journal turning at speed omega (N = omega / 2 pi rev/s) and the bush fixed.  The journal
 sits at eccentricity ratio eps along +X; the film force then fixes the load W = |F| and the
-classic dimensionless design variables
+classic dimensionless design variables of Raimondi & Boyd (1958)
 
 * Sommerfeld number      S = (R/c)^2 mu N / P,  P = W / (2 R L)
 * attitude angle         phi, from the load line to the line of centres (degrees)
 * friction variable      (R/c) f,  f = F_friction / W,  F_friction = -T_journal / R
 * flow variable          Q / (R c N L), Q the circumferential flow entering the film at the
   position of maximum film thickness
-* side-flow ratio        Q_s / Q, Q_s the leakage through both sides
+* side-flow ratio        Q_s / Q, Q_s the leakage through both sides (:func:`side_leakage`)
 * pressure ratio         P / p_max
 
-With no feed, the exact (complementarity) Swift-Stieber solution reforms the film where the
-complementarity puts it, not at the maximum film thickness where Raimondi & Boyd fixed p = 0 (their
-oil inlet).  At L/D <= 1 the side leakage keeps the two close (S, (R/c) f, P/p_max within 2.5% of
-their L/D = 1 table) but the attitude is 0.4-4 degrees higher (most at small eps), and for long
-films (L/D > 2) the difference grows (see ``scripts/design_chart.py``).
+Two inlet conventions (``inlet=``):
+
+* ``"max_film"``: the film starts at the maximum film thickness (p = 0 along the axial line
+  there, Swift-Stieber cavitation elsewhere), as Raimondi & Boyd assumed (their oil inlet).  This
+  reproduces their tables for L/D = 1, 1/2, 1/4 and eps = 0.1-0.9: S and (R/c) f within 1.4%,
+  attitude within 0.53 deg, Q within 0.1%, Q_s/Q within 0.003, P/p_max within 2.5% (converged
+  values; ``scripts/raimondi_boyd.py``, ``tests/test_plain.py``).
+* ``"complementarity"`` (default): no inlet; the exact Swift-Stieber complementarity on the whole
+  film puts both ends of the pressure zone, and the film reforms upstream of h_max.  Against the
+  table on 96 x 25 nodes, S, (R/c) f and P/p_max stay within 2.1% at L/D <= 1, but at L/D = 1 the
+  attitude is 0.3-4.3 deg higher (most at small eps), Q at h_max 1-9% higher and Q_s/Q 0.01-0.04
+  higher; at L/D = 1/2 and 1/4 the side leakage drains the film before it reforms far upstream and
+  the conventions differ less (attitude within 1.5 deg, Q within 1.8%).  For long films (L/D > 2)
+  the difference grows (see ``scripts/design_chart.py``).  This is the film that a plain film
+  with no feed gives in the rest of the package.
 
 Every one of them is independent of the (arbitrary) R, c, mu and N used to evaluate it; the
 keyword arguments ``radius_m``, ``clearance_m``, ``viscosity_pa_s`` and ``speed_rev_s`` exist only
@@ -40,6 +50,8 @@ from .reynolds import IDX
 __all__ = [
     "PlainBearingCharacteristics",
     "plain_bearing_characteristics",
+    "max_film_grid",
+    "side_leakage",
     "long_bearing_gumbel",
     "short_bearing_ocvirk",
     "sommerfeld_pressure",
@@ -80,6 +92,21 @@ class PlainBearingCharacteristics:
 INLETS = ("complementarity", "max_film")
 
 
+def max_film_grid(l_over_d: float) -> tuple[int, int]:
+    """Default (n_theta, n_z) of ``plain_bearing_characteristics(..., inlet="max_film")``.
+
+    96 x 25 nodes for L/D <= 1, from the convergence study of ``scripts/raimondi_boyd.py``
+    (``results/raimondi_boyd.csv``; grids 48 x 13 ... 384 x 97, observed order 2): against the
+    Richardson estimate its error is at most 0.33% in S, 0.27% in (R/c) f, 0.03 deg in attitude,
+    0.03% in Q/(RcNL), 0.0026 in Q_s/Q and 0.36% in P/p_max for L/D = 1, 1/2, 1/4 and
+    eps = 0.1-0.9 (48 x 13: 1.8%, 1.6%, 0.21 deg, 0.1%, 0.010, 1.7%).  One L/D with six
+    eccentricities takes about a second.  Longer films get proportionally more axial nodes (same
+    axial spacing; not covered by the study).
+    """
+    n_z = 25 if l_over_d <= 1.0 else 1 + int(np.ceil(24 * l_over_d))
+    return 96, n_z
+
+
 def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None = None, n_z: int | None = None,
                                   cavitation: str = "reynolds", friction_convention: str = "full",
                                   inlet: str = "complementarity",
@@ -102,8 +129,8 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
         Richardson-extrapolated values is at most 1.4% in S (S systematically high), 0.25 degree in
         attitude and 1.2% in (R/c) f for 1/4 <= L/D <= 1 and eps <= 0.8
         (``results/grid_study.csv``); at eps = 0.9 up to 2.1% in S.  The flows converge more
-        slowly; for ``inlet="max_film"`` see :data:`RAIMONDI_BOYD_GRID` and
-        ``scripts/raimondi_boyd.py``.
+        slowly.  With ``inlet="max_film"`` the default is :func:`max_film_grid` (96 x 25 for
+        L/D <= 1), which resolves the flows as well (see there).
     cavitation:
         ``"reynolds"`` (Swift-Stieber, as Raimondi & Boyd) or ``"gumbel"`` (half-Sommerfeld).
     friction_convention:
@@ -146,7 +173,7 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
                     ("speed_rev_s", speed_rev_s)):
         if not (np.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-    nt_d, nz_d = default_grid(ld)
+    nt_d, nz_d = max_film_grid(ld) if inlet == "max_film" else default_grid(ld)
     nt = nt_d if n_theta is None else n_theta
     nz = nz_d if n_z is None else n_z
     R, c = float(radius_m), float(clearance_m)

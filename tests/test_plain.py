@@ -104,7 +104,8 @@ RAIMONDI_BOYD = {
         0.9: (0.0736, 21.85, 3.50, 5.91, 0.945, 0.180),
     },
 }
-#: Grid of the table test (n_theta x n_z over the full length), chosen by scripts/raimondi_boyd.py.
+#: Grid of the table test (n_theta x n_z over the full length), chosen by scripts/raimondi_boyd.py;
+#: the default grid of inlet="max_film" (frbcas.plain.max_film_grid) for L/D <= 1.
 TEST_GRID = (96, 25)
 
 
@@ -127,7 +128,7 @@ def test_raimondi_boyd_table_is_self_consistent():
 
 @pytest.mark.parametrize("ld", [1.0, 0.5, 0.25])
 def test_max_film_inlet_reproduces_raimondi_boyd(ld):
-    """inlet="max_film" on the 96 x 25 grid against the whole table (six eccentricities per L/D).
+    """inlet="max_film" on its default grid (96 x 25) against the whole table (six eccentricities per L/D).
 
     Tolerances as specified for this comparison: S and (R/c) f within 2%, attitude within 1.5 deg,
     Q/(RcNL) within 3%, Qs/Q within 0.02; P/pmax within 3% (it agrees as well: 2.5% is the largest
@@ -142,7 +143,7 @@ def test_max_film_inlet_reproduces_raimondi_boyd(ld):
     pts = RAIMONDI_BOYD[ld]
     eps = np.array(sorted(pts))
     ref = np.array([pts[e] for e in eps])
-    r = plain_bearing_characteristics(ld, eps, n_theta=TEST_GRID[0], n_z=TEST_GRID[1], inlet="max_film")
+    r = plain_bearing_characteristics(ld, eps, inlet="max_film")  # default grid of this inlet: TEST_GRID
     assert r.inlet == "max_film" and r.grid == TEST_GRID
     np.testing.assert_array_less(np.abs(r.sommerfeld / ref[:, 0] - 1), 0.02)
     np.testing.assert_array_less(np.abs(r.attitude_deg - ref[:, 1]), 1.5)
