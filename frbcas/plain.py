@@ -128,9 +128,9 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
         With Reynolds cavitation and the complementarity inlet its error against the
         Richardson-extrapolated values is at most 1.4% in S (S systematically high), 0.25 degree in
         attitude and 1.2% in (R/c) f for 1/4 <= L/D <= 1 and eps <= 0.8
-        (``results/grid_study.csv``); at eps = 0.9 up to 2.1% in S.  The flows converge more
-        slowly.  With ``inlet="max_film"`` the default is :func:`max_film_grid` (96 x 25 for
-        L/D <= 1), which resolves the flows as well (see there).
+        (``results/grid_study.csv``); at eps = 0.9 up to 2.1% in S.  With ``inlet="max_film"``
+        the default is :func:`max_film_grid` (96 x 25 for L/D <= 1), chosen for the flows as well
+        (see there).
     cavitation:
         ``"reynolds"`` (Swift-Stieber, as Raimondi & Boyd) or ``"gumbel"`` (half-Sommerfeld).
     friction_convention:
@@ -148,9 +148,9 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
           grid frame is rotated so that its column 0 lies there, and that column is a
           :class:`~frbcas.grid.FilmGrid` ``ambient_columns`` line), Swift-Stieber cavitation
           elsewhere.  Q is the flow that enters the film at that line: the circumferential flow
-          through the cell faces just downstream of it (midway between columns 0 and 1; the
-          column-0 nodes lose nothing through the sides, so Q = Q_s + the flow leaving the
-          pressure zone at the film rupture, exactly in the discrete balance).
+          through the cell faces just downstream of it (midway between columns 0 and 1).  The
+          line's own nodes are at ambient pressure and lose nothing through the sides, so this
+          differs from the flow at the line by the side leakage of half a cell, O(dtheta^2).
     radius_m, clearance_m, viscosity_pa_s, speed_rev_s:
         Dimensional values used for the evaluation; the results do not depend on them.
 
@@ -202,7 +202,7 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
         out["phi"][k] = s.attitude_deg
         out["f"][k] = (R / c) * (-s.torque_a / R) / W
         out["q"][k] = Q / (R * c * N * L)
-        out["qs"][k] = side_leakage(s, mu) / Q
+        out["qs"][k] = side_leakage(s) / Q
         out["pr"][k] = P / s.pmax
     return PlainBearingCharacteristics(
         l_over_d=ld, eccentricity=eps, sommerfeld=out["S"], attitude_deg=out["phi"],
@@ -211,8 +211,8 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
         friction_convention=friction_convention, inlet=inlet)
 
 
-def side_leakage(solution, mu: float) -> float:
-    """Side leakage Q_s (m^3/s, both sides) of a plain-bearing film solution, second order.
+def side_leakage(solution) -> float:
+    """Side leakage Q_s (m^3/s, both sides) of a film solution with ambient sides, second order.
 
     Q_s = sum over both sides of  int h^3 / (12 mu) |dp/dz| R dtheta,  with the wall gradient from
     the one-sided three-point formula dp/dz(0) = (-3 p_0 + 4 p_1 - p_2) / (2 dz) (likewise at
@@ -232,6 +232,7 @@ def side_leakage(solution, mu: float) -> float:
     dz = solution.u[IDX["length"]] / (g.n_z - 1)
     grad0 = (-3 * p[:, 0] + 4 * p[:, 1] - p[:, 2]) / (2 * dz)        # outward flow at z = 0
     grad1 = (-3 * p[:, -1] + 4 * p[:, -2] - p[:, -3]) / (2 * dz)     # at z = L
+    mu = solution.u[IDX["mu"]]
     return float(np.sum(h**3 / (12 * mu) * (grad0 + grad1)) * solution.u[IDX["radius"]] * g.dtheta)
 
 
