@@ -268,7 +268,10 @@ class FilmGrid:
         ``None`` (default) keeps the half domain when the feed is symmetric about the mid-plane,
         ``False`` always solves the full film, ``True`` demands the half domain.
     ambient_columns:
-        Indices of node columns held at ambient pressure (an inlet line; default none).
+        Grid column indices i (0 <= i < n_theta: the axial lines at theta_i of the grid frame) whose
+        nodes are all held at ambient pressure (status AMBIENT, p = 0 gauge), over the whole length;
+        they override feed nodes.  Used for an oil inlet line along the bearing, e.g. Raimondi &
+        Boyd's p = 0 at the maximum film thickness.
 
     Arrays (kept rows only): ``theta`` (n_theta), ``theta_face`` (theta_{i+1/2}), ``dtheta_cv``
     (control-volume widths), ``dtheta_face`` (theta_{i+1} - theta_i); ``zeta`` (z/L of the rows),
@@ -294,10 +297,12 @@ class FilmGrid:
             raise ValueError(f"radius_m must be > 0, got {self.radius_m!r}")
         if not self.length_m > 0:
             raise ValueError(f"length_m must be > 0, got {self.length_m!r}")
-        object.__setattr__(self, "ambient_columns", tuple(int(c) for c in self.ambient_columns))
-        for c in self.ambient_columns:
-            if not 0 <= c < self.n_theta:
-                raise ValueError(f"grid ambient_columns: column {c} is outside [0, {self.n_theta - 1}]")
+        cols = tuple(self.ambient_columns)
+        if not all(isinstance(i, (int, np.integer)) and not isinstance(i, bool) and 0 <= i < self.n_theta
+                   for i in cols):
+            raise ValueError(f"grid ambient_columns must be column indices in [0, n_theta={self.n_theta}), "
+                             f"got {self.ambient_columns!r}")
+        object.__setattr__(self, "ambient_columns", tuple(sorted(set(int(i) for i in cols))))
         self.feed.validate(self.radius_m, self.length_m)
         sym = self.feed.symmetric() if self.symmetric is None else bool(self.symmetric)
         if sym and not self.feed.symmetric():
