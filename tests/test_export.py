@@ -30,8 +30,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 import export_jacobian  # noqa: E402
 
-GRID = (8, 5)
-GRID_ARG = "8x5"
+GRID = (16, 5)
+GRID_ARG = "16x5"
 
 
 def _cc_available() -> bool:

@@ -1,0 +1,101 @@
+"""Feed grooves and holes on the film grid, and the film integrals on the lands.
+
+The checks compare with results the film code does not produce: two separate plain lands, the
+Petroff torque of the lands, the film's angular-momentum balance, and grid convergence on the
+geometry the turbocharger uses (the Table 1 bearings' groove-fed outer and hole-fed inner films).
+"""
+
+import numpy as np
+import pytest
+
+from frbcas.config import load_preset
+from frbcas.film import FilmGeometry, FilmModel
+from frbcas.grid import FilmGrid, Groove, Holes, NoFeed
+from frbcas.ring import film_geometry
+
+R, C, MU = 0.011, 40e-6, 0.012
+OMEGA = 2 * np.pi * 110000 / 60 * 0.28
+
+
+@pytest.mark.parametrize("n_z", [9, 17])
+def test_groove_at_ambient_pressure_is_two_separate_lands(n_z):
+    """A centred groove held at ambient pressure splits the film into two independent plain lands:
+    load, torques and power equal twice those of one plain film of the land's length with ambient
+    sides on the same mesh (to round-off).  A groove smeared over grid rows, or shear counted over
+    the groove, fails this by tens of per cent."""
+    L, w = 10.2e-3, 2e-3
+    land = 0.5 * (L - w)
+    fed = FilmModel(FilmGeometry(R, L, C, Groove(w)), (32, n_z), cavitation="gumbel")
+    n_land = (n_z - 1) // 2          # axial intervals of each land
+    plain = FilmModel(FilmGeometry(R, land, C), FilmGrid(32, n_land + 1, NoFeed(), R, land, symmetric=False),
+                      cavitation="gumbel")
+    kw = dict(x=0.4 * C, y=-0.1 * C, xdot=0.2, ydot=0.1, omega_a=OMEGA, mu=MU, p_feed=0.0, p_cav=0.0)
+    a = fed.solve(**kw)
+    b = plain.solve(**{**kw, "length": land})
+    assert np.allclose(a.force, 2 * b.force, rtol=1e-10, atol=1e-10 * a.load)
+    for k in ("torque_a", "torque_b", "power"):
+        assert getattr(a, k) == pytest.approx(2 * getattr(b, k), rel=1e-10)
+    # side leakage of the fed film = what the plain lands lose through their outer sides
+    assert a.flow_side0 == pytest.approx(b.flow_side0, rel=1e-9)
+
+
+@pytest.mark.parametrize("feed", [Groove(2e-3), Groove(2e-3, depth_m=0.5e-3), Holes.equally_spaced(4, 1.5e-3)])
+def test_concentric_petroff_torque_on_the_lands(feed):
+    """Concentric film, no pressure gradient (p_feed = 0): the torque is Petroff's
+    mu U 2 pi R^2 A_land / (2 pi R c) on the land area only, plus mu U / (c + depth) over a groove of
+    finite depth; exact on every grid (the integrand is constant)."""
+    L = 10.2e-3
+    fm = FilmModel(FilmGeometry(R, L, C, feed), (24, 9), cavitation="gumbel")
+    s = fm.solve(omega_a=OMEGA, mu=MU, p_feed=0.0)
+    U = OMEGA * R
+    if isinstance(feed, Groove):
+        land_area = 2 * np.pi * R * (L - feed.width_m)
+        groove = 0.0 if not np.isfinite(feed.depth_m) else MU * U / (C + feed.depth_m) * 2 * np.pi * R * feed.width_m * R
+    else:
+        land_area = 2 * np.pi * R * L - len(feed.angles_deg) * np.pi * feed.diameter_m ** 2 / 4
+        groove = 0.0
+    petroff = MU * U / C * land_area * R + groove
+    assert -s.torque_a == pytest.approx(petroff, rel=1e-12)
+    assert s.torque_b == pytest.approx(petroff, rel=1e-12)
+
+
+@pytest.mark.parametrize("feed", [NoFeed(), Groove(2e-3), Groove(2e-3, 0.35), Holes.equally_spaced(4, 1.5e-3)])
+def test_moment_balance_of_the_film(feed):
+    """The film carries no net moment: T_a + T_b + (x F_y - y F_x) = 0 (the pressure's moment about
+    the outer centre balances the two shear torques).  Holds on the grid to round-off, with squeeze,
+    a rotating grid frame and a cavitated (Gumbel) film."""
+    L = 10.2e-3
+    fm = FilmModel(FilmGeometry(R, L, C, feed), (32, 9), cavitation="gumbel")
+    s = fm.solve(x=0.5 * C, y=-0.3 * C, xdot=0.3, ydot=-0.5, omega_a=OMEGA, omega_b=0.2 * OMEGA, phi=0.7,
+                 omega_frame=0.2 * OMEGA, mu=MU, p_feed=2e5, p_cav=0.0)
+    x, y = s.u[0], s.u[1]
+    assert abs(s.torque_a + s.torque_b + x * s.force_y - y * s.force_x) < 1e-12 * abs(s.torque_a)
+    assert abs(x * s.force_y - y * s.force_x) > 1e-3 * abs(s.torque_a)   # the balance is not trivial
+
+
+def _table1_films():
+    tc = load_preset("table1")
+    b = tc.bearings[1]
+    return film_geometry(b, "outer"), film_geometry(b, "inner")
+
+
+@pytest.mark.parametrize("which,eps,p_feed", [("outer", 0.3, 3e5), ("outer", 0.7, 3e5), ("inner", 0.4, 1e5),
+                                             ("inner", 0.4, 0.0)])
+def test_default_grid_converged_on_the_table1_films(which, eps, p_feed):
+    """Grid convergence on the product's films (regression of a convergence study): the coupled
+    default grid 32 x 9 against 128 x 65 (within 0.03 % of 128 x 129 for these quantities).  Load
+    within 1 %, attitude within 1 deg, supply flow within 1.5 %, torques within 0.3 %.  Outer film:
+    groove-fed at 3 bar, ring speed ratio 0.25 at 110,000 rpm; inner film: hole-fed at 1 bar and
+    starved (feed at the cavitation pressure)."""
+    go, gi = _table1_films()
+    g = go if which == "outer" else gi
+    w = 2 * np.pi * 110000 / 60
+    kw = dict(x=eps * g.clearance_m, omega_a=(0.25 if which == "outer" else 1.0) * w,
+              omega_b=0.0 if which == "outer" else 0.25 * w, mu=MU, p_feed=p_feed, p_cav=0.0)
+    coarse = FilmModel(g, (32, 9), cavitation="gumbel").solve(**kw)
+    fine = FilmModel(g, (128, 65), cavitation="gumbel").solve(**kw)
+    assert coarse.load == pytest.approx(fine.load, rel=0.01)
+    assert abs(coarse.attitude_deg - fine.attitude_deg) < 1.0
+    assert coarse.flow_supply == pytest.approx(fine.flow_supply, rel=0.015, abs=1e-3 * abs(fine.flow_side0))
+    assert coarse.torque_a == pytest.approx(fine.torque_a, rel=3e-3)
+    assert coarse.torque_b == pytest.approx(fine.torque_b, rel=3e-3)
