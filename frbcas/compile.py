@@ -31,6 +31,10 @@ class CompileError(RuntimeError):
     """The C compiler is missing or failed."""
 
 
+class CompilerFallbackWarning(UserWarning):
+    """No working C compiler: the model runs in CasADi's virtual machine (slower, same results)."""
+
+
 def cache_dir() -> Path:
     """Directory of the compiled libraries (created on demand)."""
     d = Path(os.environ.get("FRBCAS_CACHE", Path.home() / ".cache" / "frbcas"))
@@ -39,9 +43,14 @@ def cache_dir() -> Path:
 
 
 def _compiler() -> str:
-    cc = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc") or shutil.which("clang")
+    env = os.environ.get("CC")
+    if env:
+        if not shutil.which(env.split()[0]):
+            raise CompileError(f"$CC = {env!r} is not an executable on PATH")
+        return env
+    cc = shutil.which("gcc") or shutil.which("cc") or shutil.which("clang")
     if not cc:
-        raise CompileError("compiled=True needs a C compiler (gcc, cc or clang on PATH, or $CC)")
+        raise CompileError("no C compiler found (gcc, cc or clang on PATH, or $CC)")
     return cc
 
 

@@ -68,6 +68,8 @@ __all__ = [
 TEMPERATURE_RANGE_C = (-40.0, 250.0)
 #: the largest clearance-to-radius ratio accepted (the thin-film Reynolds equation needs c/R << 1)
 MAX_CLEARANCE_RATIO = 0.05
+#: allowed rotor speeds (rpm, both ends included): operation.speed_rpm and the scripts' --speed
+SPEED_RPM_RANGE = (0.0, 1e6)
 #: relative tolerance on the journal diameter (ring inner diameter - 2 x inner clearance)
 JOURNAL_DIAMETER_RTOL = 1e-6
 #: relative tolerance (on the shaft length) for sections tiling [0, length]
@@ -699,7 +701,7 @@ class OperationConfig(_Node):
     gravity_mps2: float = 9.81
 
     def __post_init__(self):
-        _check("speed_rpm", self.speed_rpm, 0.0, 1e6, True, True)
+        _check("speed_rpm", self.speed_rpm, *SPEED_RPM_RANGE, True, True)
         _check("gravity_mps2", self.gravity_mps2, 0.0, 100.0, True, True)
 
     @property

@@ -54,22 +54,34 @@ MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 def use_compiled(compiled, model):
     """Resolve ``compiled="auto"|True|False|"full"``: auto compiles the right-hand side when a C
     compiler is available and the model has no algebraic states; "full" also compiles the exact
-    Jacobian (tens of seconds of compilation once, worth it for short-bearing films and long runs)."""
+    Jacobian (tens of seconds of compilation once, worth it for short-bearing films and long runs).
+
+    The compilation happens here (once per model, cached on disk), so that a run's wall time
+    excludes it.  With "auto" a missing or failing compiler gives one
+    :class:`frbcas.compile.CompilerFallbackWarning` and the CasADi virtual machine (about 3.5x
+    slower); with True or "full" it raises :class:`frbcas.compile.CompileError`."""
+    from .compile import CompileError, CompilerFallbackWarning
     if compiled == "full":
         if model.n_z:
             raise ValueError("compiled='full' needs formulation='eliminated' (no algebraic states)")
+        compiled_functions(model, full=True)
         return "full"
     if compiled == "auto":
-        if model.n_z:
+        if model.n_z or model.__dict__.get("_compile_failed"):
             return False
-        from .compile import CompileError, _compiler
         try:
-            _compiler()
-        except CompileError:
+            compiled_functions(model)
+        except CompileError as err:
+            import warnings
+            model.__dict__["_compile_failed"] = str(err)   # warn once per model
+            warnings.warn(f"{str(err).splitlines()[0]}; running in CasADi's virtual machine instead, about "
+                          "3.5x slower (install gcc or set $CC)", CompilerFallbackWarning, stacklevel=3)
             return False
         return True
     if compiled and model.n_z:
         raise ValueError("compiled=True needs formulation='eliminated' (no algebraic states)")
+    if compiled:
+        compiled_functions(model)
     return bool(compiled)
 
 

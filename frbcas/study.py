@@ -63,6 +63,7 @@ from .config import Turbocharger
 #: the design ratios of the paper and their study columns
 RATIOS = ("diameter", "length", "clearance")
 RATIO_COLUMN = {r: f"{r}_ratio" for r in RATIOS}
+RATIO_LABEL = {"diameter": "D_o/D_i", "length": "L_o/L_i", "clearance": "C_o/C_i"}
 
 #: default ranges of the one-at-a-time sweeps: they span the paper's discussion (clearance ratio
 #: incl. its 1.87-2.57 band, length ratio incl. its recommended 1.2-1.6, diameter ratio around 1.52)
@@ -457,7 +458,10 @@ def evaluate_point(spec: ModelSpec, point: StudyPoint, options: PointOptions = P
 
 
 def _worker_init(spec: ModelSpec):
-    """Process-pool initializer: build the model and its solver functions once."""
+    """Process-pool initializer: build the model and its solver functions once.  Workers ignore
+    SIGINT (a Ctrl-C reaches the whole process group): the parent stops the study and the pool."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     model = cached_model(spec)
     from .steady import _functions, linearise, equilibrium
     _functions(model)
@@ -526,6 +530,54 @@ class StudyResult:
     wall_time_s: float
     csv_path: Path | None = None
     failures: list = field(default_factory=list)
+    interrupted: bool = False
+
+
+def check_csv(spec: ModelSpec, csv_path) -> dict:
+    """Rows already in ``csv_path`` by input key (empty when there is none); ValueError when it
+    holds a study of other columns or another film model."""
+    cols = columns([b.name for b in spec.tc.bearings])
+    film_tag = f"{spec.film}{spec.grid[0]}x{spec.grid[1]}" if spec.film == "fd" else spec.film
+    done: dict = {}
+    if csv_path is not None and Path(csv_path).exists() and Path(csv_path).stat().st_size > 0:
+        with open(csv_path, newline="") as fh:
+            header = next(csv.reader(fh), [])
+        if header != cols:
+            raise ValueError(f"csv_path = {str(csv_path)!r}: holds a study with other columns; use another output file")
+        for row in read_csv(csv_path):
+            if row["film"] != film_tag:
+                raise ValueError(f"csv_path = {str(csv_path)!r}: holds results of the film model {row['film']!r}, "
+                                 f"this study uses {film_tag!r}; use another output file")
+            done[_row_key(row)] = row
+    return done
+
+
+class _Interrupt:
+    """SIGINT while a study runs in this process: remember it and raise KeyboardInterrupt.
+
+    CasADi turns a KeyboardInterrupt raised inside IDAS or Newton into a solver error, so the
+    point being computed would come back as a ``solver_failure`` row; :attr:`seen` lets the
+    study drop that row instead (the point is computed again on resume)."""
+
+    def __init__(self):
+        self.seen = False
+        self._old = None
+
+    def _handler(self, signum, frame):
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def __enter__(self):
+        import signal
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
 
 
 def run_study(spec: ModelSpec, points: Sequence[StudyPoint], csv_path=None, *, workers: int | None = 1,
@@ -540,23 +592,17 @@ def run_study(spec: ModelSpec, points: Sequence[StudyPoint], csv_path=None, *, w
     ``retry_failed``); every finished row is appended at once, so an interrupted study keeps its
     work; at the end the CSV is rewritten sorted by the input columns.  ``max_points`` computes
     only the first that many missing points (used to interrupt a study deterministically).
+
+    Ctrl-C (SIGINT, KeyboardInterrupt) stops the study: the rows finished so far are kept, the
+    point in progress is dropped (never stored as a failure), the CSV is rewritten sorted and the
+    result has ``interrupted=True``; rerunning the same study computes the rest, and the CSV then
+    equals that of an uninterrupted run byte for byte.
     """
     t0 = time.perf_counter()
     cols = columns([b.name for b in spec.tc.bearings])
-    done: dict = {}
-    film_tag = f"{spec.film}{spec.grid[0]}x{spec.grid[1]}" if spec.film == "fd" else spec.film
-    if csv_path is not None and Path(csv_path).exists() and Path(csv_path).stat().st_size > 0:
-        with open(csv_path, newline="") as fh:
-            header = next(csv.reader(fh), [])
-        if header != cols:
-            raise ValueError(f"csv_path = {str(csv_path)!r}: holds a study with other columns; use another output file")
-        for row in read_csv(csv_path):
-            if row["film"] != film_tag:
-                raise ValueError(f"csv_path = {str(csv_path)!r}: holds results of the film model {row['film']!r}, "
-                                 f"this study uses {film_tag!r}; use another output file")
-            if retry_failed and row["status"] != "ok":
-                continue
-            done[_row_key(row)] = row
+    done = check_csv(spec, csv_path)
+    if retry_failed:
+        done = {k: r for k, r in done.items() if r["status"] == "ok"}
     todo = [p for p in points if p.key() not in done]
     skipped = len(points) - len(todo)
     if max_points is not None:
@@ -585,15 +631,23 @@ def run_study(spec: ModelSpec, points: Sequence[StudyPoint], csv_path=None, *, w
             bar.update(1)
             bar.set_postfix_str(f"{row['status']}", refresh=False)
 
+    interrupted = False
     try:
-        if todo:
-            if scheduler is not None:
-                _run_dask(spec, todo, options, scheduler, take)
-            elif workers == 1:
-                for p in todo:
-                    take(evaluate_point(spec, p, options))
-            else:
-                _run_pool(spec, todo, options, workers, take)
+        with _Interrupt() as sigint:
+            try:
+                if todo:
+                    if scheduler is not None:
+                        _run_dask(spec, todo, options, scheduler, take)
+                    elif workers == 1:
+                        for p in todo:
+                            row = evaluate_point(spec, p, options)
+                            if sigint.seen:   # the point was cut short: not a result
+                                raise KeyboardInterrupt
+                            take(row)
+                    else:
+                        _run_pool(spec, todo, options, workers, take)
+            except KeyboardInterrupt:
+                interrupted = True
     finally:
         if bar is not None:
             bar.close()
@@ -605,7 +659,7 @@ def run_study(spec: ModelSpec, points: Sequence[StudyPoint], csv_path=None, *, w
     rows = sorted(rows, key=_sort_key)
     failures = [r for r in new_rows if r["status"] != "ok"]
     return StudyResult(rows, len(new_rows), skipped, time.perf_counter() - t0,
-                       Path(csv_path) if csv_path is not None else None, failures)
+                       Path(csv_path) if csv_path is not None else None, failures, interrupted)
 
 
 def _single_thread_env():
@@ -620,14 +674,21 @@ def make_pool(spec: ModelSpec, workers: int | None):
     n = (os.cpu_count() or 1) if workers is None else int(workers)
     if n < 1:
         raise ValueError(f"workers = {workers!r}: allowed an integer >= 1 or None (all cores)")
+    import signal
     old = {k: os.environ.get(k) for k in _single_thread_env()}
     os.environ.update(_single_thread_env())
+    # the workers start with SIGINT ignored (inherited through exec), so a Ctrl-C to the process
+    # group during their start-up cannot print tracebacks from them; the parent handles it
+    main = threading.current_thread() is threading.main_thread()
+    old_int = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
         pool = ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"), initializer=_worker_init,
                                    initargs=(spec,))
         # start the workers now (spawn copies the environment at process start)
         list(pool.map(_noop, range(n)))
     finally:
+        if main:
+            signal.signal(signal.SIGINT, old_int)
         for k, v in old.items():
             if v is None:
                 os.environ.pop(k, None)
@@ -657,6 +718,7 @@ def _run_pool(spec, todo, options, workers, take, pool=None):
     from concurrent.futures import as_completed
     own = pool is None
     pool = make_pool(spec, workers) if own else pool
+    futs: dict = {}
     try:
         n = pool._max_workers
         chunks = _tasks(todo, n)
@@ -668,6 +730,19 @@ def _run_pool(spec, todo, options, workers, take, pool=None):
                 rows = [_failed_row(spec, p, err) for p in futs[f]]
             for r in rows:
                 take(r)
+    except KeyboardInterrupt:
+        # stop now: drop the queued tasks and end the workers computing (their points are redone on resume)
+        for f in futs:
+            f.cancel()
+        if own:
+            procs = list(getattr(pool, "_processes", {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+            for proc in procs:
+                proc.join(5)
+            own = False
+        raise
     finally:
         if own:
             pool.shutdown()
@@ -1014,10 +1089,21 @@ def _transient_note(claim, st, tr, quantity) -> str:
             "concerns the dynamic film, not the static equilibrium.")
 
 
+def computed_ratios(rows, base, speed_rpm=WORKING_SPEED_RPM, mode="steady") -> list[str]:
+    """The design ratios whose sweep at ``speed_rpm`` has at least 3 converged points (what a
+    trend needs), in the order of :data:`RATIOS`."""
+    return [r for r in RATIOS
+            if sum(x["status"] == "ok" for x in ratio_curve(rows, base, r, speed_rpm, mode)) >= 3]
+
+
 def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKING_SPEED_RPM, bearing="compressor",
                         source="") -> str:
-    """``results/paper_comparison.md``: each claim beside what the study computed."""
+    """``results/paper_comparison.md``: each claim beside what the study computed.  Only the
+    claims about ratios the study swept (:func:`computed_ratios`) are judged; the conclusion
+    comparing the ratios needs at least two of them."""
     b = bearing
+    studied = computed_ratios(steady_rows, base, speed_rpm, "steady")
+    missing = [r for r in RATIOS if r not in studied]
     names = sorted({k[: -len("_ring_speed_ratio")] for k in steady_rows[0] if k.endswith("_ring_speed_ratio")})
     other = next((n for n in names if n != b), b)
     L = ["# The paper's claims beside frbcas", "",
@@ -1038,6 +1124,8 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
          "| physical reading |",
          "|---|---|---|---|---|---|---|---|---|"]
     for c in CLAIMS:
+        if c.ratio not in studied:
+            continue
         q = c.quantity.format(b=b)
         st = trend(steady_rows, base, c.ratio, q, speed_rpm, "steady")
         tq = q.replace("_hmin_m", "_hmin_min_m")
@@ -1052,28 +1140,46 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
                  f"{_fmt_range(so, qo) if so else '-'} | **{_verdict(so, c.sign)}** | {trtxt} | "
                  f"**{_verdict(tr, c.sign) if transient_rows else '-'}** | {_explain(c, b, st, tr, steady_rows, base, speed_rpm)}"
                  f"{_transient_note(c, st, tr, tq)} |")
-    # --- the conclusion: which ratio matters most
+    if missing:
+        L += ["", f"Not computed in this study (no sweep of at least 3 converged points at {speed_rpm:.0f} rpm): "
+              + ", ".join(f"the {r} ratio" for r in missing) + "; the paper's claims about "
+              + ("it" if len(missing) == 1 else "them") + " are not judged here."]
+    if len(studied) < 2 or "clearance" not in studied:
+        L += ["", "## Conclusion: \"the most important factor is the clearance ratio\"", "",
+              "Not judged: comparing the ratios needs sweeps of the clearance ratio and at least one other ratio"
+              + (f" (this study swept only: {', '.join(studied)})." if studied else " (this study swept none).")]
+    else:
+        _conclusion(L, steady_rows, base, b, speed_rpm, studied)
+    _other_statements(L, steady_rows, base, transient_rows, b, speed_rpm)
+    return "\n".join(L) + "\n"
+
+
+def _conclusion(L, steady_rows, base, b, speed_rpm, studied):
+    # --- the conclusion: which ratio matters most (among the studied ratios)
     L += ["", "## Conclusion: \"the most important factor is the clearance ratio\"", "",
           "Elasticities d ln(y) / d ln(ratio) at the Table 1 design (steady; central differences on the sweep) "
           "and the change over each studied range:", "",
-          "| characteristic | D_o/D_i | L_o/L_i | C_o/C_i | largest |", "|---|---|---|---|---|"]
+          "| characteristic | " + " | ".join(RATIO_LABEL[r] for r in studied) + " | largest |",
+          "|---|" + "---|" * len(studied) + "---|"]
     votes = []
     for q, lab in ((f"{b}_flow_m3s", "bearing oil flow"), (f"{b}_outer_flow_m3s", "outer-film oil flow"),
                    (f"{b}_power_W", "total friction loss"), (f"{b}_outer_power_W", "outer-film friction loss"),
                    (f"{b}_outer_hmin_m", "outer minimum film thickness"),
                    (f"{b}_ring_speed_ratio", "ring speed ratio")):
-        ts = {r: trend(steady_rows, base, r, q, speed_rpm, "steady") for r in RATIOS}
+        ts = {r: trend(steady_rows, base, r, q, speed_rpm, "steady") for r in studied}
         el = {r: (abs(t["elasticity"]) if t else float("nan")) for r, t in ts.items()}
         best = max(el, key=lambda r: el[r] if math.isfinite(el[r]) else -1)
         votes.append(best)
         L.append(f"| {lab} | " + " | ".join(
-            f"{ts[r]['elasticity']:+.2f} ({ts[r]['rel']:+.0%})" if ts[r] else "-" for r in RATIOS) + f" | {best} |")
+            f"{ts[r]['elasticity']:+.2f} ({ts[r]['rel']:+.0%})" if ts[r] else "-" for r in studied) + f" | {best} |")
     n_c = votes.count("clearance")
     labels = ("bearing oil flow", "outer-film oil flow", "total friction loss", "outer-film friction loss",
               "outer minimum film thickness", "ring speed ratio")
     by_c = [lab for lab, v in zip(labels, votes) if v == "clearance"]
     not_c = [f"{lab} ({v})" for lab, v in zip(labels, votes) if v != "clearance"]
     verdict = ("**Agree**" if n_c == len(votes) else "**Partly agree**" if n_c >= len(votes) / 2 else "**Disagree**")
+    if len(studied) < len(RATIOS):
+        verdict += f" (among the {' and '.join(studied)} ratios only)"
     L += ["", f"The clearance ratio has the largest elasticity for {n_c} of {len(votes)} characteristics "
           f"({', '.join(by_c) or 'none'}); the others are led by {', '.join(not_c) or 'none'}. {verdict}: "
           "flow and film thickness follow the outer clearance directly (pressure-fed side flow ~ C_o^3, "
@@ -1083,12 +1189,15 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
           "", "The clearance is also the ratio that changes without changing the housing, the shaft or the ring's "
           "axial space (a different ring outer grind), which supports the paper's 'most convenient to change' "
           "(a design-practice statement that the model cannot test).", ""]
+
+
+def _other_statements(L, steady_rows, base, transient_rows, b, speed_rpm):
     # --- other statements of the conclusion
     at = [r for r in speed_curve(steady_rows, base, "steady") if _is(r["speed_rpm"], speed_rpm) and r["status"] == "ok"]
     if at:
         r0 = at[0]
         share = r0[f"{b}_inner_power_W"] / r0[f"{b}_power_W"]
-        L += ["## Other statements", "",
+        L += ["", "## Other statements", "",
               f"* \"The inner oilfilm gap is mainly related to temperature raise of oil by the fluid dynamical "
               f"friction\": the inner film dissipates {share:.0%} of the {b} bearing's "
               f"{r0[f'{b}_power_W']:.0f} W at {speed_rpm:.0f} rpm (steady) - **agree**.",
@@ -1096,10 +1205,13 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
     band = trend(steady_rows, base, "clearance", "max_real_1s", speed_rpm, "steady")
     if band is not None:
         inb = (band["x"] >= PAPER_CLEARANCE_BAND[0]) & (band["x"] <= PAPER_CLEARANCE_BAND[1])
+    if band is not None and inb.sum() >= 2:
         L.append(f"* The recommended clearance-ratio band {PAPER_CLEARANCE_BAND[0]}-{PAPER_CLEARANCE_BAND[1]}: "
                  f"the largest real part stays between {band['y'][inb].min():.0f} and {band['y'][inb].max():.0f} 1/s "
-                 f"(vs {band['y'].min():.0f}-{band['y'].max():.0f} 1/s over the whole sweep); the equilibrium is "
-                 "unstable in the whole band, so the band is not a linear-stability optimum in this model.")
+                 f"(vs {band['y'].min():.0f}-{band['y'].max():.0f} 1/s over the whole sweep)"
+                 + ("; the equilibrium is unstable at every studied point of the band, so the band is not a "
+                    "linear-stability optimum in this model." if band["y"][inb].min() > 0 else
+                    "; part of the band is linearly stable."))
     if transient_rows:
         fails = [r for r in transient_rows if r["status"] != "ok"]
         if fails:
@@ -1121,11 +1233,11 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
         else:
             L.append("* The transient study had no film breakdown.")
     rs = speed_curve(steady_rows, base, "steady")
-    if rs:
-        ok = [r for r in rs if r["status"] == "ok"]
+    ok = [r for r in rs if r["status"] == "ok"]
+    if len(ok) >= 3:
         n = np.array([r["speed_rpm"] for r in ok])
         pw = np.array([r[f"{b}_power_W"] for r in ok])
-        slope = np.polyfit(np.log(n), np.log(pw), 1)[0] if len(ok) > 2 else float("nan")
+        slope = np.polyfit(np.log(n), np.log(pw), 1)[0]
         qi = np.array([r[f"{b}_inner_flow_m3s"] for r in ok])
         L += ["", "## Figure 5 (against speed)", "",
               f"* Friction loss grows as speed^{slope:.2f} over {n.min():.0f}-{n.max():.0f} rpm (Petroff: 2 with "
@@ -1138,4 +1250,3 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
               + (f"{n[np.argmax(qi < 1e-3 * qi[0])]:.0f} rpm" if np.any(qi < 1e-3 * qi[0]) else "the studied range")
               + " and the inner feed starves (hole losses neglected; the Gumbel film then still carries load with no "
                 "feed, a limit of the non-mass-conserving cavitation model).", ""]
-    return "\n".join(L) + "\n"

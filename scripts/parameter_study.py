@@ -5,87 +5,78 @@ design ratios D_o/D_i, L_o/L_i, C_o/C_i (Figure 6), with the comparison against 
     python scripts/parameter_study.py --ratio clearance --points 9 --workers 2
     python scripts/parameter_study.py --mode transient --revolutions 150
     python scripts/parameter_study.py --scheduler tcp://head:8786 --factorial --points 5
+    python scripts/parameter_study.py --results              # regenerate results/study/ (tracked)
 
-Writes into --out (default results/study/): ``study_<mode>.csv`` (one tidy row per design point
-and speed; resumable: rerunning skips the points already in it), ``figure5_<mode>.png``,
+Writes into --out (default output/study, git-ignored; --results: the repository's results/study):
+``study_<mode>.csv`` (one tidy row per design point and speed; resumable: rerunning the same
+command skips the points already in it, also after Ctrl-C), ``figure5_<mode>.png``,
 ``figure6_<mode>.png``, ``summary_<mode>.csv``; and the comparison with the paper
-(``results/paper_comparison.md`` for the default --out, else ``<out>/paper_comparison.md``) from
-the steady CSV and, when present, the transient one.  Held fixed when a ratio changes: journal
-diameter, ring bore, inner clearance, inner film length (see :mod:`frbcas.study`).
+(``<out>/paper_comparison.md``; with --results ``results/paper_comparison.md``) for the ratios
+the study computed, from the steady CSV and, when present, the transient one.  Held fixed when a
+ratio changes: journal diameter, ring bore, inner clearance, inner film length (see
+:mod:`frbcas.study`).
 """
 
 from __future__ import annotations
 
-import argparse
+import socket
 import sys
 from pathlib import Path
+from urllib.parse import urlparse
 
-from frbcas import study
-from frbcas.config import Turbocharger, load_preset
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
-DEFAULT_OUT = Path("results/study")
+from frbcas import cli, study  # noqa: E402
 
-
-def _speeds(text):
-    if text.strip().lower() == "none":
-        return ()
-    if ":" in text:   # start:stop:step
-        a, b, s = (float(v) for v in text.split(":"))
-        if not s > 0 or not b >= a:
-            raise argparse.ArgumentTypeError(f"speeds {text!r}: expected start:stop:step with step > 0, stop >= start")
-        n = int(round((b - a) / s)) + 1
-        return tuple(a + k * s for k in range(n))
-    try:
-        vals = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"speeds {text!r}: expected rpm values 'a,b,c', 'start:stop:step' or 'none'")
-    if any(not v > 0 for v in vals):
-        raise argparse.ArgumentTypeError(f"speeds {text!r}: every speed must be > 0 rpm")
-    return vals
-
-
-def _grid(text):
-    try:
-        a, b = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"grid {text!r}: expected N_THETAxN_Z, e.g. 32x9")
-    return a, b
+RESULTS = Path("results/study")
+RESULTS_COMPARISON = Path("results/paper_comparison.md")
 
 
 def parse_args(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = cli.parser(__doc__)
     ap.add_argument("--ratio", default="all", choices=("clearance", "length", "diameter", "all", "none"),
-                    help="ratio swept one at a time around the configuration (default all three)")
-    ap.add_argument("--speeds", type=_speeds, default=(study.WORKING_SPEED_RPM,),
-                    help="speeds (rpm) of the ratio sweeps: 'a,b,c' or 'start:stop:step' (default 110000)")
-    ap.add_argument("--curve-speeds", type=_speeds, default=study.DEFAULT_CURVE_SPEEDS_RPM,
-                    help="speeds (rpm) of the speed curve of the configured design, Figure 5 "
-                         "(default 20000:160000:10000; 'none' to skip)")
-    ap.add_argument("--points", type=int, default=7, help="values per ratio range (plus the configured value)")
+                    help="ratio swept one at a time around the configuration (all: the three)")
+    cli.add_speed(ap, default=(study.WORKING_SPEED_RPM,), several=True, positive=True,
+                  help="speeds (rpm) of the ratio sweeps: 'a b', 'a,b,c' or 'start:stop:step'")
+    ap.add_argument("--curve-speeds", nargs="+", action=cli._Speeds, positive=True, allow_none=True,
+                    default=study.DEFAULT_CURVE_SPEEDS_RPM, metavar="RPM",
+                    help="speeds (rpm) of the speed curve of the configured design, Figure 5; 'none' to skip "
+                         "(default 20000:160000:10000)")
+    ap.add_argument("--points", type=cli.number(2, 1000, integer=True), default=7,
+                    help="values per ratio range (plus the configured value), allowed [2, 1000]")
     ap.add_argument("--factorial", action="store_true", help="full factorial of the selected ratios")
-    ap.add_argument("--mode", default="steady", choices=study.MODES)
-    ap.add_argument("--workers", type=int, default=None, help="local processes (default: all cores; 1 = serial)")
-    ap.add_argument("--scheduler", default=None, help="address of a Dask distributed scheduler (tcp://host:port)")
-    ap.add_argument("--out", type=Path, default=DEFAULT_OUT)
-    ap.add_argument("--preset", default="table1")
-    ap.add_argument("--config", type=Path, default=None, help="TOML configuration instead of --preset")
-    ap.add_argument("--film", default="fd", choices=("fd", "short"))
-    ap.add_argument("--grid", type=_grid, default=(32, 9), help="film grid N_THETAxN_Z (default 32x9)")
-    ap.add_argument("--revolutions", type=float, default=150.0, help="transient length (shaft revolutions)")
-    ap.add_argument("--average-fraction", type=float, default=0.5, help="final fraction averaged (transient)")
+    ap.add_argument("--mode", default="steady", choices=study.MODES, help="working-point mode")
+    ap.add_argument("--workers", type=cli.number(1, 1024, integer=True), default=None,
+                    help="local processes, 1 = serial (default: all cores)")
+    ap.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                    help="address of a Dask distributed scheduler (default: none, local processes)")
+    cli.add_out(ap, "output/study", results=str(RESULTS), what="output folder")
+    cli.add_config(ap)
+    ap.add_argument("--film", default="fd", choices=("fd", "short"), help="film model")
+    cli.add_grid(ap)
+    ap.add_argument("--revolutions", type=cli.number(0.0, 1e5, False, True), default=150.0,
+                    help="transient length, shaft revolutions, allowed (0, 1e5]")
+    ap.add_argument("--average-fraction", type=cli.number(0.0, 1.0, False, True), default=0.5,
+                    help="final fraction averaged (transient), allowed (0, 1]")
     ap.add_argument("--retry-failed", action="store_true", help="recompute points whose row has a failure status")
-    ap.add_argument("--no-progress", action="store_true")
-    ap.add_argument("--comparison", type=Path, default=None, help="path of the comparison with the paper")
-    args = ap.parse_args(argv)
-    if args.points < 2:
-        ap.error(f"--points {args.points}: allowed an integer >= 2")
-    if args.workers is not None and args.workers < 1:
-        ap.error(f"--workers {args.workers}: allowed an integer >= 1")
-    if not args.revolutions > 0:
-        ap.error(f"--revolutions {args.revolutions}: allowed > 0")
-    if not 0 < args.average_fraction <= 1:
-        ap.error(f"--average-fraction {args.average_fraction}: allowed (0, 1]")
-    return args
+    cli.add_progress(ap)
+    ap.add_argument("--comparison", default=None, metavar="FILE",
+                    help="path of the comparison with the paper (default: <out>/paper_comparison.md; with "
+                         "--results results/paper_comparison.md)")
+    return ap.parse_args(argv)
+
+
+def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
+    """A TCP connection to the scheduler, before any work (UsageError naming --scheduler)."""
+    u = urlparse(address if "://" in address else f"tcp://{address}")
+    if u.scheme not in ("tcp", "tls") or not u.hostname or not u.port:
+        raise cli.UsageError("--scheduler", f"{address!r}: expected tcp://HOST:PORT")
+    try:
+        with socket.create_connection((u.hostname, u.port), timeout=timeout_s):
+            pass
+    except OSError as err:
+        raise cli.UsageError("--scheduler", f"cannot reach {u.hostname}:{u.port} within {timeout_s:g} s "
+                                            f"({err.strerror or err}); start the scheduler or drop --scheduler") from None
 
 
 def figures_and_comparison(out: Path, tc, mode, speeds, comparison: Path | None):
@@ -102,29 +93,46 @@ def figures_and_comparison(out: Path, tc, mode, speeds, comparison: Path | None)
     if comparison is not None and steady_csv.exists():
         srows = study.read_csv(steady_csv)
         trows = study.read_csv(trans_csv) if trans_csv.exists() else None
-        comparison.parent.mkdir(parents=True, exist_ok=True)
-        src = ", ".join(str(p) for p in (steady_csv, trans_csv) if p.exists())
-        comparison.write_text(study.comparison_markdown(srows, base, trows, speed_rpm=speed, source=src))
-        written.append(comparison)
+        if study.computed_ratios(srows, base, speed):
+            comparison.parent.mkdir(parents=True, exist_ok=True)
+            src = ", ".join(str(p) for p in (steady_csv, trans_csv) if p.exists())
+            comparison.write_text(study.comparison_markdown(srows, base, trows, speed_rpm=speed, source=src))
+            written.append(comparison)
+        else:
+            print(f"no comparison with the paper: the steady study has no ratio sweep at {speed:.0f} rpm",
+                  file=sys.stderr)
     return [w for w in written if w is not None]
 
 
 def main(argv=None):
     args = parse_args(argv)
+    # every input checked before any computation
+    tc = cli.load_config(args.config)
+    out = cli.resolve_out(args, RESULTS)
+    if args.comparison is not None:
+        comparison = Path(args.comparison)
+        if comparison.is_dir():
+            raise cli.UsageError("--comparison", f"{str(comparison)!r} is a folder; give a file name")
+        cli.check_out_dir(comparison.parent, "--comparison")
+    else:
+        comparison = RESULTS_COMPARISON if args.results else out / "paper_comparison.md"
+    if args.scheduler:
+        check_scheduler(args.scheduler)
+    if args.ratio == "none" and not args.curve_speeds:
+        raise cli.UsageError("--ratio", "'none' with --curve-speeds none leaves no point to compute")
+    csv_path = out / f"study_{args.mode}.csv"
+    spec = study.ModelSpec(tc, film=args.film, grid=args.grid)
     try:
-        if args.config is not None and not Path(args.config).is_file():
-            raise ValueError(f"--config: no such file {str(args.config)!r}")
-        tc = Turbocharger.from_toml(args.config) if args.config else load_preset(args.preset)
-        spec = study.ModelSpec(tc, film=args.film, grid=args.grid)
+        study.check_csv(spec, csv_path)
+    except ValueError as err:
+        raise cli.UsageError("--out", str(err)) from None
+    try:
         study.cached_model(spec)  # builds (and so validates) the model once, before any worker starts
     except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    points = study.study_points(tc, ratio=args.ratio, speeds=args.speeds, points=args.points,
+        raise cli.UsageError("", str(err)) from None
+    points = study.study_points(tc, ratio=args.ratio, speeds=args.speed, points=args.points,
                                 curve_speeds=args.curve_speeds, factorial=args.factorial, mode=args.mode)
-    out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    csv_path = out / f"study_{args.mode}.csv"
     options = study.PointOptions(revolutions=args.revolutions, average_fraction=args.average_fraction)
     where = (f"Dask scheduler {args.scheduler}" if args.scheduler else
              "serial" if args.workers == 1 else f"{args.workers or 'all'} local processes")
@@ -136,13 +144,14 @@ def main(argv=None):
     for r in res.failures:
         print(f"  D {r['diameter_ratio']:.4g} L {r['length_ratio']:.4g} C {r['clearance_ratio']:.4g} "
               f"{r['speed_rpm']:.0f} rpm: {r['status']}: {r['reason'][:160]}", file=sys.stderr)
-    comparison = args.comparison
-    if comparison is None:
-        comparison = Path("results/paper_comparison.md") if out == DEFAULT_OUT else out / "paper_comparison.md"
-    for p in figures_and_comparison(out, tc, args.mode, args.speeds, comparison):
+    if res.interrupted:
+        print(f"interrupted: {res.computed} new points saved in {csv_path}; run the same command again to resume",
+              file=sys.stderr)
+        return cli.EXIT_INTERRUPTED
+    for p in figures_and_comparison(out, tc, args.mode, args.speed, comparison):
         print(f"wrote {p}", file=sys.stderr)
-    return 0
+    return cli.EXIT_OK
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

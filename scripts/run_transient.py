@@ -1,7 +1,14 @@
 #!/usr/bin/env python
 """Transient of a turbocharger on floating ring bearings (default: the Table 1 turbocharger at
-110,000 rpm).  Writes timeseries.csv, summary.json and the figures (orbits = the paper's Figure 4,
-histories, spectrum with labelled synchronous/sub-synchronous peaks, waterfall for a run-up)."""
+110,000 rpm for 0.08 s).  Writes timeseries.csv, summary.json and the figures (orbits = the
+paper's Figure 4, histories, spectrum with labelled synchronous/sub-synchronous peaks, waterfall
+for a run-up) into --out (default output/transient, git-ignored); --results also writes the
+figures and summary.json into results/transient (the copy the repository keeps).
+
+    python scripts/run_transient.py                              # the default job
+    python scripts/run_transient.py --speed 80000 --duration 0.05 --out output/t80
+    python scripts/run_transient.py --runup 20000:110000:0.2
+"""
 
 from __future__ import annotations
 
@@ -10,90 +17,109 @@ import json
 import os
 import sys
 import time
+from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
-def parse_grid(s):
-    try:
-        a, b = s.lower().split("x")
-        return int(a), int(b)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--grid must look like 32x9 (n_theta x n_z), got {s!r}") from None
+from frbcas import cli  # noqa: E402
+
+RESULTS = "results/transient"
 
 
 def parse_runup(s):
-    try:
-        a, b, c = (float(v) for v in s.split(":"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--runup must be START:END:SECONDS (rpm, rpm, s), got {s!r}") from None
+    parts = s.split(":")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"{s!r}: expected START:END:SECONDS (rpm, rpm, s)")
+    a, b = (cli.speed_value(v) for v in parts[:2])
+    c = cli.in_range(parts[2], 0.0, None, False, unit="s", text=f"SECONDS {parts[2]}")
     return a, b, c
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--config", help="turbocharger TOML file or preset name (default: the Table 1 preset)")
+def parse_args(argv=None):
+    ap = cli.parser(__doc__)
+    cli.add_config(ap)
     g = ap.add_mutually_exclusive_group()
-    g.add_argument("--speed", type=float, help="constant speed, rpm (default: the config's)")
-    g.add_argument("--runup", type=parse_runup, help="START:END:SECONDS, rpm, rpm, s")
-    ap.add_argument("--duration", type=float, default=None, help="simulated time, s (default 0.08, or the run-up time)")
-    ap.add_argument("--grid", type=parse_grid, default=None, help="FD film grid NTHETAxNZ (default 32x9)")
-    ap.add_argument("--film", choices=("fd", "short"), default="fd")
-    ap.add_argument("--integrator", choices=("idas", "newmark"), default="idas")
-    ap.add_argument("--rtol", type=float, default=1e-5)
-    ap.add_argument("--out", default="output/transient",
-                    help="data folder: timeseries.csv, summary.json, figures (default output/transient, git-ignored)")
-    ap.add_argument("--figures", default=None,
-                    help="second folder for the figures and summary.json (default: results/transient for the "
-                         "default job, which the repository keeps; none for any other run)")
+    cli.add_speed(g, help="constant speed, rpm (default: the configuration's operation.speed_rpm)")
+    g.add_argument("--runup", type=parse_runup, metavar="START:END:SECONDS",
+                   help="linear run-up or run-down, rpm, rpm, s (default: none, constant speed)")
+    ap.add_argument("--duration", type=cli.number(0.0, 10.0, False, True, "s"), default=None,
+                    help="simulated time, s (default 0.08, or the run-up time)")
+    cli.add_grid(ap, default=(32, 9), help="FD film grid NTHETAxNZ (ignored by --film short)")
+    ap.add_argument("--film", choices=("fd", "short"), default="fd", help="film model")
+    ap.add_argument("--integrator", choices=("idas", "newmark"), default="idas", help="time integrator")
+    ap.add_argument("--rtol", type=cli.number(*cli.RTOL_RANGE), default=1e-5,
+                    help=f"IDAS relative and absolute tolerance on the scaled states, allowed "
+                         f"[{cli.RTOL_RANGE[0]:g}, {cli.RTOL_RANGE[1]:g}]")
     ap.add_argument("--compiled", choices=("auto", "yes", "no", "full"), default="auto",
-                    help="compile the model's right-hand side to C (auto: when a compiler exists; full: the "
-                         "Jacobian too)")
-    ap.add_argument("--no-progress", action="store_true")
-    args = ap.parse_args(argv)
-    default_job = all(getattr(args, k) is None for k in ("config", "speed", "runup", "duration", "grid")) and \
-        args.film == "fd" and args.integrator == "idas" and args.rtol == 1e-5
-    figures = args.figures if args.figures is not None else ("results/transient" if default_job else None)
+                    help="compile the model's right-hand side to C (auto: when a compiler works, else CasADi's "
+                         "virtual machine with a warning, ~3.5x slower; full: the Jacobian too)")
+    cli.add_out(ap, "output/transient", results=RESULTS,
+                what="data folder: timeseries.csv, summary.json, figures")
+    ap.add_argument("--figures", default=None, metavar="DIR",
+                    help="a second folder for the figures and summary.json (default: none)")
+    cli.add_progress(ap)
+    return ap.parse_args(argv)
 
-    from frbcas.config import ConfigError, Turbocharger, load_preset, preset_names
+
+def main(argv=None):
+    args = parse_args(argv)
+    # everything checked before any computation: configuration, output folders
+    tc = cli.load_config(args.config)
+    out = cli.check_out_dir(Path(args.out), "--out")
+    figures = None
+    if args.results:
+        figures = cli.check_out_dir(Path(RESULTS), "--results")
+    if args.figures is not None:
+        if args.results:
+            raise cli.UsageError("--figures", "give either --figures DIR or --results, not both")
+        figures = cli.check_out_dir(Path(args.figures), "--figures")
+
     from frbcas.integrate import TransientError, simulate
     from frbcas.plots import transient_figures
     from frbcas.system import TurbochargerModel
 
+    if args.film == "fd":
+        est = cli.build_estimate_s(args.grid)
+        print(f"building the model: 4 FD films {args.grid[0]}x{args.grid[1]} (about {max(est, 1):.0f} s"
+              + (", then compiling the right-hand side to C once" if args.compiled != "no" else "") + ")",
+              file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
     try:
-        if args.config is None:
-            tc = load_preset("table1")
-        elif args.config in preset_names():
-            tc = load_preset(args.config)
-        else:
-            if not os.path.isfile(args.config):
-                raise ValueError(f"--config: no such file or preset {args.config!r} (presets: {', '.join(preset_names())})")
-            tc = Turbocharger.from_toml(args.config)
-        t0 = time.perf_counter()
-        model = TurbochargerModel(tc, film=args.film, grid=args.grid)
-    except (ConfigError, ValueError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
+        model = TurbochargerModel(tc, film=args.film, grid=args.grid if args.film == "fd" else None)
+    except ValueError as err:
+        raise cli.UsageError("", str(err)) from None
+    build_s = time.perf_counter() - t0
     if args.film == "short":
         print("note: short-bearing theory is meant for L/D <~ 0.25; these films have L/D = "
               + ", ".join(f"{f.geometry.length_m / (2 * f.geometry.radius_m):.2f}" for f in model.films[:2]))
-    build_s = time.perf_counter() - t0
     print(model.describe(), f"(built in {build_s:.1f} s)")
+    compiled, compile_s = (False, 0.0) if args.integrator == "newmark" else cli.resolve_compiled(model, args.compiled)
+    if compiled:
+        print(f"compiled to C in {compile_s:.1f} s (cached for later runs)")
     duration = args.duration if args.duration is not None else (args.runup[2] if args.runup else 0.08)
-    compiled = {"auto": "auto", "yes": True, "no": False, "full": "full"}[args.compiled]
+    out.mkdir(parents=True, exist_ok=True)
+    code = cli.EXIT_OK
     try:
         sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
                        integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
-                       progress=not args.no_progress, out_dir=args.out, compiled=compiled)
-        code = 0
+                       progress=not args.no_progress, out_dir=str(out), compiled=compiled)
     except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
+        raise cli.UsageError("", str(err)) from None
     except TransientError as err:
-        print(f"stopped: {err}", file=sys.stderr)
         sol = err.solution
-        code = 2
+        if cli.interrupted() or err.reason == "interrupted":
+            sol.status = "interrupted"
+            sol.message = "interrupted by the user (SIGINT); results saved up to the last completed chunk"
+            sol.save(str(out))
+            code = cli.EXIT_INTERRUPTED
+        else:
+            code = cli.EXIT_BREAKDOWN if err.reason == "film_breakdown" else cli.EXIT_SOLVER
+        print(f"stopped: {sol.message}", file=sys.stderr)
     s = sol.summary()
     s["build_s"] = build_s
-    if args.runup is None:
+    s["compile_s"] = compile_s
+    s["wall_time_note"] = "wall_time_s and revs_per_wall_s: the integration only (build_s and compile_s excluded)"
+    if args.runup is None and code != cli.EXIT_INTERRUPTED:
         # linear stability of the static equilibrium at this speed (exact Jacobian, pressures eliminated)
         from frbcas.steady import EquilibriumError, equilibrium, linearise
         try:
@@ -104,12 +130,14 @@ def main(argv=None):
                   + ", ".join(f"{w:.3f}x (zeta {z:+.3f})" for w, z, _, _ in lin.table()[:4]))
         except EquilibriumError as err:
             s["linearised_modes"] = f"no equilibrium: {err}"
-    for folder in dict.fromkeys([f for f in (args.out, figures) if f]):
-        transient_figures(sol, folder, runup=args.runup is not None)
+    for folder in dict.fromkeys([f for f in (out, figures) if f]):
+        transient_figures(sol, str(folder), runup=args.runup is not None)
         with open(os.path.join(folder, "summary.json"), "w") as fh:
             json.dump(s, fh, indent=2, default=str)
     print(f"{sol.revolutions:.0f} revolutions in {sol.wall_time:.1f} s wall "
-          f"({s['revs_per_wall_s'] or 0:.1f} rev/s, {sol.solver_steps} steps); results in {args.out}/")
+          f"({s['revs_per_wall_s'] or 0:.1f} rev/s, {sol.solver_steps} steps; build {build_s:.1f} s and "
+          f"compile {compile_s:.1f} s not counted); results in {out}/"
+          + (f" and {figures}/" if figures else ""))
     for b, e in s["bearings"].items():
         doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"]
                          if d["shaft_multiple"] is not None) or "none"
@@ -119,4 +147,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

@@ -1,0 +1,464 @@
+"""Command-line conventions shared by every script in ``scripts/``.
+
+One option spelling for one thing, every option checked before any computation starts, one table
+of exit codes:
+
+=====  ==========================================================================================
+code   meaning
+=====  ==========================================================================================
+0      success
+1      an unexpected error inside frbcas (a bug: the traceback is printed)
+2      bad input: an option, the configuration (TOML key named) or the output folder; one line
+       naming the option and the allowed values, nothing computed, nothing written
+3      film breakdown: a film's minimum thickness fell below the breakdown fraction; what was
+       computed up to there is saved
+4      solver failure: IDAS, the Newton equilibrium or Ipopt did not converge; what was computed
+       is saved
+5      C compiler missing or failing where compiled code was explicitly requested
+       (``--compiled yes|full``, ``export_jacobian.py`` without ``--no-compile``); every other file
+       is written.  With ``--compiled auto`` a missing compiler is one warning line, not an error
+6      the optimisation's limits cannot all be met within the design bounds (report written)
+130    interrupted (Ctrl-C / SIGINT): the work done so far is saved; a study resumes where it
+       stopped when rerun with the same options
+=====  ==========================================================================================
+
+Common options: ``--config FILE|PRESET``, ``--speed RPM`` (several values where a script takes
+several), ``--grid NTHETAxNZ``, ``--out DIR``, ``--no-progress``; ``--help`` shows every default.
+The older spellings ``--preset``, ``--speed-rpm``, ``--speeds``, ``--outdir`` and ``--grid 32 9``
+are accepted with a one-line deprecation note.  Ranges are those of the TOML validation of
+:mod:`frbcas.config` (e.g. a speed in [0, 1e6] rpm, :data:`frbcas.config.SPEED_RPM_RANGE`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+
+from .config import SPEED_RPM_RANGE, ConfigError
+
+EXIT_OK = 0
+EXIT_BUG = 1
+EXIT_BAD_INPUT = 2
+EXIT_BREAKDOWN = 3
+EXIT_SOLVER = 4
+EXIT_COMPILER = 5
+EXIT_INFEASIBLE = 6
+EXIT_INTERRUPTED = 130
+
+#: exit code -> meaning (the table of the module docstring and the README)
+EXIT_CODES = {
+    EXIT_OK: "success",
+    EXIT_BUG: "unexpected error inside frbcas (traceback printed)",
+    EXIT_BAD_INPUT: "bad option, configuration or output folder (one line naming it; nothing computed)",
+    EXIT_BREAKDOWN: "film breakdown (results saved up to it)",
+    EXIT_SOLVER: "solver failure: IDAS, Newton equilibrium or Ipopt (what was computed is saved)",
+    EXIT_COMPILER: "C compiler missing or failing where compiled code was explicitly requested",
+    EXIT_INFEASIBLE: "optimisation limits cannot be met within the design bounds (report written)",
+    EXIT_INTERRUPTED: "interrupted by Ctrl-C / SIGINT (work done so far saved; a study resumes)",
+}
+
+EPILOG = "exit status: " + "; ".join(f"{k} {v}" for k, v in EXIT_CODES.items())
+
+#: Largest FD film grid (nodes per film) the scripts accept.  The symbolic model build grows about
+#: as N^2 in the nodes N of a film (measured, 2-core machine: 0.9 s at 32x9, 2.8 s at 48x13,
+#: 8.3 s at 64x17), so 4096 nodes (e.g. 128x32) take about two minutes before any solve.
+MAX_GRID_NODES = 4096
+MIN_N_THETA, MIN_N_Z = 8, 3   # those of frbcas.grid.FilmGrid
+
+#: Relative tolerance range of IDAS accepted by the scripts: below 1e-12 the scaled states carry
+#: no more digits; above 1e-2 the orbits are not resolved.
+RTOL_RANGE = (1e-12, 1e-2)
+
+
+class UsageError(ValueError):
+    """A bad command-line value; ``str()`` is one line naming the option and the allowed values."""
+
+    def __init__(self, option: str, message: str):
+        self.option = option
+        super().__init__(f"{option}: {message}" if option else message)
+
+
+class CompilerMissing(RuntimeError):
+    """Compiled code was explicitly requested and no working C compiler is available."""
+
+
+# ------------------------------------------------------------------------------------------------
+# parser
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Every option's default in --help (written by the option itself where the default is None or
+    needs words, e.g. "default: the configuration's speed"); the description kept as written."""
+
+    def _get_help_string(self, action):
+        h = action.help or ""
+        if "%(default)" in h or "default" in h.lower() or action.default in (None, argparse.SUPPRESS):
+            return h
+        if isinstance(action, (argparse._StoreTrueAction, argparse._HelpAction)):
+            return h
+        d = action.default
+        if isinstance(d, (tuple, list)):
+            d = " ".join(str(v) for v in d)
+        return h + f" (default: {d})"
+
+
+class Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors are one line (option and allowed values) with exit status 2."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        print(f"{self.prog}: error: {message} (see --help)", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def parser(doc: str | None, prog: str | None = None) -> Parser:
+    return Parser(prog=prog, description=doc, formatter_class=HelpFormatter, epilog=EPILOG)
+
+
+_NOTED: set = set()
+
+
+def deprecated(old: str, new: str) -> None:
+    """One line on stderr, once per spelling: ``old`` still works, ``new`` is the spelling to use."""
+    if old not in _NOTED:
+        _NOTED.add(old)
+        print(f"note: {old} is deprecated; use {new}", file=sys.stderr)
+
+
+class _Alias(argparse.Action):
+    """A deprecated spelling of another option (hidden from --help)."""
+
+    def __init__(self, option_strings, dest, new=None, inner=None, **kw):
+        self.new = new
+        self.inner = inner
+        super().__init__(option_strings, dest, **kw)
+
+    def __call__(self, ap, ns, values, option_string=None):
+        deprecated(option_string, self.new)
+        if self.inner is not None:
+            self.inner(ap, ns, values, self.new)
+        else:
+            setattr(ns, self.dest, values)
+
+
+def add_alias(ap, old: str, new_action: argparse.Action, new_spelling: str | None = None):
+    """Accept ``old`` as a deprecated spelling of ``new_action`` (same values)."""
+    ap.add_argument(old, dest=new_action.dest, action=_Alias, new=new_spelling or new_action.option_strings[0],
+                    inner=new_action if not isinstance(new_action, argparse._StoreAction) else None,
+                    nargs=new_action.nargs, type=new_action.type, metavar=new_action.metavar,
+                    default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+
+
+# ------------------------------------------------------------------------------------------------
+# value types (each raises ArgumentTypeError: argparse names the option)
+
+
+def _range_text(lo, hi, lo_incl, hi_incl, unit=""):
+    a, b = ("[" if lo_incl and lo is not None else "("), ("]" if hi_incl and hi is not None else ")")
+    s = f"{a}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{b}"
+    return s + (f" {unit}" if unit else "")
+
+
+def in_range(v, lo=None, hi=None, lo_incl=True, hi_incl=True, unit="", text=None):
+    """``v`` as a float inside the interval, or ArgumentTypeError naming the allowed range."""
+    allowed = _range_text(lo, hi, lo_incl, hi_incl, unit)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"{text or v!r} is not a number; allowed {allowed}") from None
+    bad = not math.isfinite(x) or (lo is not None and (x < lo or (x == lo and not lo_incl))) \
+        or (hi is not None and (x > hi or (x == hi and not hi_incl)))
+    if bad:
+        raise argparse.ArgumentTypeError(f"value {text or v} is out of range; allowed {allowed}")
+    return x
+
+
+def number(lo=None, hi=None, lo_incl=True, hi_incl=True, unit="", integer=False, none_ok=False):
+    """argparse ``type`` of a number in an interval (``integer``: a whole number; ``none_ok``:
+    the word ``none`` gives None)."""
+
+    def conv(s):
+        if none_ok and str(s).strip().lower() == "none":
+            return None
+        x = in_range(s, lo, hi, lo_incl, hi_incl, unit)
+        if integer:
+            if x != int(x):
+                raise argparse.ArgumentTypeError(f"value {s} is not a whole number; allowed integers in "
+                                                 f"{_range_text(lo, hi, lo_incl, hi_incl, unit)}")
+            return int(x)
+        return x
+
+    conv.__name__ = "number"
+    return conv
+
+
+def speed_value(s, lo_incl=True):
+    """One speed in rpm inside the configuration's range [0, 1e6] ((0, 1e6] with ``lo_incl=False``)."""
+    return in_range(s, SPEED_RPM_RANGE[0], SPEED_RPM_RANGE[1], lo_incl, True, "rpm")
+
+
+def speed_list(text, positive=True, allow_none=False):
+    """Speeds in rpm: ``a,b,c`` or ``start:stop:step``; ``none`` (when allowed) for none."""
+    t = str(text).strip()
+    if allow_none and t.lower() == "none":
+        return ()
+    if ":" in t:
+        parts = t.split(":")
+        if len(parts) != 3:
+            raise argparse.ArgumentTypeError(f"{t!r}: expected START:STOP:STEP in rpm")
+        a, b = (speed_value(v, not positive) for v in parts[:2])
+        s = in_range(parts[2], 0.0, None, False, unit="rpm", text=f"step {parts[2]}")
+        if b < a:
+            raise argparse.ArgumentTypeError(f"{t!r}: STOP must be >= START")
+        n = int(round((b - a) / s)) + 1
+        if n > 10000:
+            raise argparse.ArgumentTypeError(f"{t!r}: {n} speeds; allowed at most 10000")
+        return tuple(a + k * s for k in range(n))
+    vals = tuple(speed_value(v, not positive) for v in t.split(",") if v.strip())
+    if not vals:
+        raise argparse.ArgumentTypeError(f"{t!r}: expected speeds in rpm")
+    return vals
+
+
+class _Speeds(argparse.Action):
+    """``--speed a b``, ``--speed a,b``, ``--speed start:stop:step`` -> a flat tuple."""
+
+    def __init__(self, *a, positive=True, allow_none=False, **kw):
+        self.positive, self.allow_none = positive, allow_none
+        super().__init__(*a, **kw)
+
+    def __call__(self, ap, ns, values, option_string=None):
+        out = []
+        for v in values:
+            try:
+                out += speed_list(v, self.positive, self.allow_none)
+            except argparse.ArgumentTypeError as err:
+                raise argparse.ArgumentError(self, str(err)) from None
+        setattr(ns, self.dest, tuple(out))
+
+
+def grid_value(words, option="--grid"):
+    """``32x9`` (or the deprecated two numbers ``32 9``) -> (n_theta, n_z), checked against the
+    grid's minimum and :data:`MAX_GRID_NODES`."""
+    if isinstance(words, str):
+        words = [words]
+    if len(words) == 1:
+        parts = words[0].lower().replace(" ", "").split("x")
+    elif len(words) == 2:
+        deprecated(f"{option} {words[0]} {words[1]}", f"{option} {words[0]}x{words[1]}")
+        parts = list(words)
+    else:
+        parts = []
+    try:
+        nt, nz = (int(v) for v in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: expected NTHETAxNZ, e.g. 32x9") from None
+    if nt < MIN_N_THETA or nz < MIN_N_Z:
+        raise argparse.ArgumentTypeError(f"{nt}x{nz}: allowed n_theta >= {MIN_N_THETA} and n_z >= {MIN_N_Z}")
+    if nt * nz > MAX_GRID_NODES:
+        raise argparse.ArgumentTypeError(
+            f"{nt}x{nz} = {nt * nz} nodes per film; allowed at most {MAX_GRID_NODES} (e.g. 128x32): the model "
+            f"build grows as N^2 (~{build_estimate_s((nt, nz)):.0f} s at this size)")
+    return nt, nz
+
+
+class _Grid(argparse.Action):
+    def __call__(self, ap, ns, values, option_string=None):
+        try:
+            setattr(ns, self.dest, grid_value(values, option_string or "--grid"))
+        except argparse.ArgumentTypeError as err:
+            raise argparse.ArgumentError(self, str(err)) from None
+
+
+def build_estimate_s(grid) -> float:
+    """Rough wall time (s) of building the four-film FD model at ``grid`` (see MAX_GRID_NODES)."""
+    n = grid[0] * grid[1]
+    return 0.9 * (n / 288.0) ** 1.7 if n <= 1088 else 8.3 * (n / 1088.0) ** 2
+
+
+# ------------------------------------------------------------------------------------------------
+# the common options
+
+
+def add_config(ap, default="table1"):
+    a = ap.add_argument("--config", default=default, metavar="FILE|PRESET",
+                        help="turbocharger TOML file or preset name (%(default)s)")
+    add_alias(ap, "--preset", a)
+    return a
+
+
+def add_speed(ap, default=None, several=False, help=None, positive=False, allow_none=False,
+              aliases=("--speed-rpm", "--speeds"), name="--speed"):
+    """``--speed RPM`` (one value), or with ``several`` a list (space/comma separated or
+    START:STOP:STEP).  ``positive``: 0 rpm not allowed."""
+    if several:
+        a = ap.add_argument(name, nargs="+", action=_Speeds, positive=positive, allow_none=allow_none,
+                            default=default, metavar="RPM", help=help)
+    else:
+        a = ap.add_argument(name, type=lambda s: speed_value(s, not positive), default=default, metavar="RPM",
+                            help=help)
+    for old in aliases:
+        if several:
+            ap.add_argument(old, dest=a.dest, nargs="+", action=_DeprecatedSpeeds, new=name, positive=positive,
+                            allow_none=allow_none, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+        else:
+            add_alias(ap, old, a, name)
+    return a
+
+
+class _DeprecatedSpeeds(_Speeds):
+    def __init__(self, *a, new=None, **kw):
+        self.new = new
+        super().__init__(*a, **kw)
+
+    def __call__(self, ap, ns, values, option_string=None):
+        deprecated(option_string, self.new)
+        super().__call__(ap, ns, values, option_string)
+
+
+def add_grid(ap, default=(32, 9), help="FD film grid NTHETAxNZ"):
+    d = f"{default[0]}x{default[1]}" if default else "the model's"
+    return ap.add_argument("--grid", nargs="+", action=_Grid, default=tuple(default) if default else None,
+                           metavar="NTHETAxNZ",
+                           help=f"{help}; at most {MAX_GRID_NODES} nodes per film (default {d})")
+
+
+def add_out(ap, default, results=None, what="output folder"):
+    """``--out DIR`` (deprecated ``--outdir``); with ``results`` also ``--results``: write into
+    that folder of the repository (which keeps the published results under git)."""
+    a = ap.add_argument("--out", default=str(default), metavar="DIR", help=f"{what} (default {default})")
+    add_alias(ap, "--outdir", a)
+    if results is not None:
+        ap.add_argument("--results", action="store_true",
+                        help=f"write into the repository's {results} instead (regenerates tracked files)")
+    return a
+
+
+def add_progress(ap):
+    return ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def resolve_out(args, results=None, option="--out") -> Path:
+    """The output folder: ``--results`` (the repository's folder) or ``--out``; checked."""
+    if results is not None and getattr(args, "results", False):
+        if "--out" in sys.argv[1:] or any(a.startswith("--out=") for a in sys.argv[1:]):
+            raise UsageError("--results", "give either --results or --out, not both")
+        path = Path(results)
+        option = "--results"
+    else:
+        path = Path(args.out)
+    check_out_dir(path, option)
+    return path
+
+
+def check_out_dir(path, option="--out") -> Path:
+    """Check that ``path`` is a directory that exists or can be created, and is writable; create
+    nothing.  Raises UsageError naming ``option``."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(option, f"{str(p)!r} exists and is not a directory; give a folder")
+    probe = p
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        raise UsageError(option, f"{str(p)!r} cannot be created: {str(probe)!r} is not a directory")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".frbcas-write-test-", dir=probe)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as err:
+        what = "is not writable" if probe == p else f"cannot be created ({str(probe)!r} is not writable)"
+        raise UsageError(option, f"{str(p)!r} {what}: {err.strerror}") from None
+    return p
+
+
+def load_config(spec, option="--config"):
+    """Preset name or TOML file -> Turbocharger; UsageError/ConfigError naming the option or key."""
+    from .config import Turbocharger, load_preset, preset_names
+    if spec in preset_names():
+        return load_preset(spec)
+    path = Path(spec)
+    if not path.is_file():
+        raise UsageError(option, f"{str(spec)!r} is neither a preset ({', '.join(preset_names())}) nor a TOML file")
+    try:
+        return Turbocharger.from_toml(path)
+    except ConfigError as err:
+        raise UsageError("", f"{option} {path}: {err}") from None
+    except (OSError, ValueError) as err:   # unreadable file, TOML syntax
+        raise UsageError(option, f"{path}: {err}") from None
+
+
+# ------------------------------------------------------------------------------------------------
+# compiled code
+
+
+def resolve_compiled(model, compiled, option="--compiled"):
+    """Resolve ``auto|yes|no|full`` for ``model`` and compile now (so the run's wall time excludes
+    it).  Returns (value for :func:`frbcas.integrate.simulate`, compile seconds).  ``auto`` with a
+    missing or broken compiler falls back to CasADi's virtual machine with one warning line; an
+    explicit ``yes``/``full`` raises :class:`CompilerMissing`."""
+    import time
+    from .compile import CompileError
+    from .integrate import use_compiled
+    value = {"auto": "auto", "yes": True, "no": False, "full": "full"}.get(compiled, compiled)
+    t0 = time.perf_counter()
+    try:
+        res = use_compiled(value, model)
+    except CompileError as err:
+        raise CompilerMissing(f"{option} {compiled}: {str(err).splitlines()[0]}; use {option} auto to fall back "
+                              "to CasADi's virtual machine (about 3.5x slower)") from None
+    except ValueError as err:
+        raise UsageError(option, str(err)) from None
+    return res, time.perf_counter() - t0
+
+
+def _one_line_warning(message, category, filename, lineno, line=None):
+    return f"warning: {message}\n"
+
+
+# ------------------------------------------------------------------------------------------------
+# running a script
+
+
+_INTERRUPTED = [False]
+
+
+def interrupted() -> bool:
+    """True once SIGINT was received in this process (CasADi may have turned the interrupt into a
+    solver error: callers check this before recording a failure)."""
+    return _INTERRUPTED[0]
+
+
+def _on_sigint(signum, frame):
+    _INTERRUPTED[0] = True
+    raise KeyboardInterrupt
+
+
+def run(main, argv=None) -> int:
+    """Run a script's ``main(argv)`` with the conventions: SIGINT -> exit 130 after the script
+    saved its work, UsageError/ConfigError -> one line and exit 2, CompilerMissing -> exit 5."""
+    warnings.formatwarning = _one_line_warning
+    if hasattr(signal, "SIGINT"):
+        try:
+            signal.signal(signal.SIGINT, _on_sigint)
+        except ValueError:   # not the main thread
+            pass
+    prog = Path(sys.argv[0]).name
+    try:
+        return int(main(argv) or 0)
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (UsageError, ConfigError) as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except CompilerMissing as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return EXIT_COMPILER
