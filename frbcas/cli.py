@@ -442,15 +442,18 @@ def _on_sigint(signum, frame):
 
 
 def run(main, argv=None) -> int:
-    """Run a script's ``main(argv)`` with the conventions: SIGINT -> exit 130 after the script
-    saved its work, UsageError/ConfigError -> one line and exit 2, CompilerMissing -> exit 5."""
+    """Run a script's ``main(argv)`` with the conventions and return its exit status: SIGINT ->
+    130 after the script saved its work, UsageError/ConfigError -> one line and 2,
+    CompilerMissing -> 5.  The SIGINT handler and the warning format are restored afterwards (so
+    tests can call scripts in-process)."""
+    old_fmt = warnings.formatwarning
     warnings.formatwarning = _one_line_warning
-    if hasattr(signal, "SIGINT"):
-        try:
-            signal.signal(signal.SIGINT, _on_sigint)
-        except ValueError:   # not the main thread
-            pass
-    prog = Path(sys.argv[0]).name
+    old_int = None
+    try:
+        old_int = signal.signal(signal.SIGINT, _on_sigint)
+    except ValueError:   # not the main thread
+        pass
+    prog = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "frbcas"
     try:
         return int(main(argv) or 0)
     except KeyboardInterrupt:
@@ -462,3 +465,8 @@ def run(main, argv=None) -> int:
     except CompilerMissing as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
         return EXIT_COMPILER
+    finally:
+        warnings.formatwarning = old_fmt
+        if old_int is not None:
+            signal.signal(signal.SIGINT, old_int)
+        _INTERRUPTED[0] = False

@@ -1,4 +1,6 @@
-"""Figures of transients: orbits (the paper's Figure 4), time histories, spectra, waterfalls."""
+"""Figures of transients: orbits (the paper's Figure 4), time histories, spectra, waterfalls.
+
+Units in labels: µm, ms, Hz; one colour per bearing and one line style per film throughout."""
 
 from __future__ import annotations
 
@@ -11,83 +13,164 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def orbits(sol, path, fraction=0.3):
-    """Journal and ring orbits at every bearing over the final ``fraction`` of the run (um)."""
+UM = "\u00b5m"   # micrometre sign for axis labels
+#: one colour per bearing, one line style per film, kept in every panel of every figure
+BEARING_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
+FILM_STYLES = {"inner": "-", "outer": "--"}
+
+
+def _bearing_colour(k):
+    return BEARING_COLOURS[k % len(BEARING_COLOURS)]
+
+
+def _whirl_sense(x, y):
+    """+1 counter-clockwise (forward, the shaft's sense of rotation: +X towards +Y), -1 clockwise,
+    from the mean signed area swept about the orbit's centre."""
+    xc, yc = x - x.mean(), y - y.mean()
+    area = 0.5 * np.sum(xc[:-1] * yc[1:] - xc[1:] * yc[:-1])
+    return 1 if area > 0 else -1
+
+
+def orbits(sol, path, fraction=0.3, equilibrium=None):
+    """Journal and ring centre orbits at every bearing over the final ``fraction`` of the run (µm,
+    housing frame, +X towards +Y is the shaft's sense of rotation; gravity along -Y): the start and
+    end of the plotted window, the whirl direction (arrow; forward = with the shaft), the static
+    equilibrium (``equilibrium``: the model outputs there, e.g. ``Equilibrium.outputs``) and the
+    clearance circle that bounds the centre.  When the orbit is much smaller than the clearance
+    circle (a run-up's final part, a stable rotor) the axes zoom onto the orbit and say so."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(2, len(names), figsize=(4.2 * len(names), 8), squeeze=False)
+    fig, axes = plt.subplots(2, len(names), figsize=(4.6 * len(names), 8.6), squeeze=False)
     m = sol.final(fraction)
+    t = sol.t[m]
+    th = np.linspace(0, 2 * np.pi, 300)
     for j, (b, brg) in enumerate(zip(names, sol.model.bearings)):
         ci, co = brg.inner.geometry.clearance_m * 1e6, brg.outer.geometry.clearance_m * 1e6
         for i, part in enumerate(("journal", "ring")):
             ax = axes[i, j]
             x, y = sol[f"{b}_{part}_x_m"][m] * 1e6, sol[f"{b}_{part}_y_m"][m] * 1e6
-            ax.plot(x, y, lw=0.7)
-            th = np.linspace(0, 2 * np.pi, 200)
             r = co + ci if part == "journal" else co
-            ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.6,
-                    label="outer + inner clearance" if part == "journal" else "outer clearance")
+            circle = "C_o + C_i" if part == "journal" else "C_o"
+            ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label="orbit")
+            ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.6, label="clearance circle (centre limit)")
+            if x.size:
+                ax.plot(x[0], y[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[0] * 1e3:.1f} ms)")
+                ax.plot(x[-1], y[-1], "s", color="k", ms=5, label=f"end (t = {t[-1] * 1e3:.1f} ms)")
+            if x.size > 8:
+                k = int(np.argmax(x))   # arrow at the rightmost point, along the motion
+                k = min(max(k, 1), x.size - 2)
+                sense = _whirl_sense(x, y)
+                ax.annotate("", xy=(x[k + 1], y[k + 1]), xytext=(x[k - 1], y[k - 1]),
+                            arrowprops=dict(arrowstyle="-|>", color="k", lw=1.0, mutation_scale=16))
+                whirl = "forward (with the shaft)" if sense > 0 else "backward (against the shaft)"
+            else:
+                whirl = "-"
+            if equilibrium is not None and f"{b}_{part}_x_m" in equilibrium:
+                ex, ey = equilibrium[f"{b}_{part}_x_m"] * 1e6, equilibrium[f"{b}_{part}_y_m"] * 1e6
+                ax.plot(ex, ey, "+", color="tab:green", ms=11, mew=2, label="static equilibrium")
             ax.set_aspect("equal")
-            ax.set_title(f"{b} {part}")
-            ax.set_xlabel("X (um)")
-            ax.set_ylabel("Y (um)")
-            ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle(f"Orbits, final {fraction:.0%} of the run ({sol.revolutions:.0f} revolutions)")
-    fig.tight_layout()
+            ext = max(np.max(np.abs(np.r_[x - x.mean(), y - y.mean()])) if x.size else 0.0, 1e-9)
+            cx, cy = (x.mean(), y.mean()) if x.size else (0.0, 0.0)
+            if ext < 0.2 * r:
+                h = 1.5 * ext
+                ax.set_xlim(cx - h, cx + h)
+                ax.set_ylim(cy - h, cy + h)
+                ax.text(0.02, 0.02, f"zoomed: orbit \u00b1{ext:.2g} {UM};\nclearance circle r = {r:.1f} {UM} off scale",
+                        transform=ax.transAxes, fontsize=7, va="bottom")
+            else:
+                ax.set_xlim(-1.1 * r, 1.1 * r)
+                ax.set_ylim(-1.1 * r, 1.1 * r)
+            ax.set_title(f"{b} bearing: {part} centre\nwhirl {whirl}; circle {circle} = {r:.1f} {UM}", fontsize=9)
+            ax.set_xlabel(f"X ({UM})")
+            ax.set_ylabel(f"Y ({UM}), gravity along -Y")
+            ax.grid(alpha=0.25)
+    fig.suptitle(f"Orbits in the housing frame: final {fraction:.0%} of the run "
+                 f"({t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms of {sol.revolutions:.0f} shaft revolutions); "
+                 "the shaft turns from +X to +Y", fontsize=10)
+    h, lab = axes[0, 0].get_legend_handles_labels()
+    h.append(plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=12))
+    lab.append("whirl direction")
+    fig.legend(h, lab, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
 def histories(sol, path):
+    """Eccentricity ratio, ring speed ratio, minimum film thickness and friction power against
+    time; one colour per bearing and one line style per film in every panel, one legend above."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10.5), sharex=True)
     t = sol.t * 1e3
-    for b in names:
-        axes[0].plot(t, sol[f"{b}_eps_inner"], lw=0.7, label=f"{b} inner")
-        axes[0].plot(t, sol[f"{b}_eps_outer"], lw=0.7, label=f"{b} outer")
-        axes[1].plot(t, sol[f"{b}_ring_speed_ratio"], lw=0.8, label=b)
-        axes[2].plot(t, sol[f"{b}_hmin_inner_m"] * 1e6, lw=0.7, label=f"{b} inner")
-        axes[2].plot(t, sol[f"{b}_hmin_outer_m"] * 1e6, lw=0.7, label=f"{b} outer")
-        axes[3].plot(t, sol[f"{b}_power_inner_W"], lw=0.7, label=f"{b} inner")
-        axes[3].plot(t, sol[f"{b}_power_outer_W"], lw=0.7, label=f"{b} outer")
-    for ax, lab in zip(axes, ("eccentricity ratio", "ring speed ratio", "min. film thickness (um)",
-                              "friction power (W)")):
+    for k, b in enumerate(names):
+        c = _bearing_colour(k)
+        for f, ls in FILM_STYLES.items():
+            axes[0].plot(t, sol[f"{b}_eps_{f}"], ls, color=c, lw=0.8, label=f"{b} {f} film")
+            axes[2].plot(t, sol[f"{b}_hmin_{f}_m"] * 1e6, ls, color=c, lw=0.8)
+            axes[3].plot(t, sol[f"{b}_power_{f}_W"], ls, color=c, lw=0.8)
+        axes[1].plot(t, sol[f"{b}_ring_speed_ratio"], "-", color=c, lw=1.0)
+    for ax, lab in zip(axes, ("eccentricity ratio", "ring speed ratio\n(ring / shaft)",
+                              f"minimum film\nthickness ({UM})", "friction power (W)")):
         ax.set_ylabel(lab)
-        ax.legend(fontsize=7, ncol=2)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t (ms)")
-    fig.tight_layout()
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="upper center", ncol=len(names), fontsize=8, frameon=False,
+               title="colour: bearing; solid: inner film, dashed: outer film (ring speed ratio: one line per bearing)",
+               title_fontsize=8)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
 def spectrum(sol, path, fraction=0.5):
-    """Amplitude spectra of the journal X motion (log scale) with the synchronous (1x) peak and the
-    largest sub-synchronous peaks labelled."""
+    """Amplitude spectra (Hann window, log scale) of the journal centre's X and Y motion at every
+    bearing over the final ``fraction`` of the run: 1x drawn at the exact running frequency, the
+    largest sub-synchronous peaks labelled (interpolated frequency), the bin width stated; the
+    frequency axis reaches 3x running speed (or the Nyquist frequency)."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 3.4 * len(names)), squeeze=False)
-    shaft_hz = np.mean(sol["speed_rpm"][sol.final(fraction)]) / 60.0
-    for ax, b in zip(axes[:, 0], names):
-        f, A = sol.spectrum(f"{b}_journal_x_m", fraction)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8.5, 3.6 * len(names)), squeeze=False)
+    m = sol.final(fraction)
+    shaft_hz = float(np.mean(sol["speed_rpm"][m]) / 60.0) if m.any() else 0.0
+    for k, (ax, b) in enumerate(zip(axes[:, 0], names)):
+        f, Ax = sol.spectrum(f"{b}_journal_x_m", fraction)
+        _, Ay = sol.spectrum(f"{b}_journal_y_m", fraction)
         if f.size == 0:
+            ax.text(0.5, 0.5, "too few output points for a spectrum", transform=ax.transAxes, ha="center")
             continue
-        ax.semilogy(f, np.maximum(A * 1e6, 1e-6), lw=0.8)
-        labels = []
-        k1 = int(np.argmin(np.abs(f - shaft_hz)))
-        lo, hi = max(k1 - 2, 0), min(k1 + 3, len(A))
-        k1 = lo + int(np.argmax(A[lo:hi]))
-        labels.append((f[k1], A[k1], f"{f[k1]:.0f} Hz = 1x (synchronous, unbalance)"))
-        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction):
-            if ratio < 0.97 and len(labels) < 4:
-                labels.append((fi, a, f"{fi:.0f} Hz = {ratio:.3f}x (sub-synchronous)"))
-        for n, (fi, a, text) in enumerate(labels):
-            ax.annotate(text, (fi, a * 1e6), fontsize=7, xytext=(30, -12 * n + 10), textcoords="offset points",
+        df = f[1] - f[0]
+        c = _bearing_colour(k)
+        ax.semilogy(f, np.maximum(Ax * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
+        ax.semilogy(f, np.maximum(Ay * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
+        fmax = min(3.0 * shaft_hz, f[-1]) if shaft_hz > 0 else f[-1]
+        shown = f <= fmax
+        A = np.maximum(Ax, Ay) * 1e6
+        top = A[shown].max()
+        pos = A[shown][A[shown] > 0]
+        floor = max(np.percentile(pos, 2) * 0.5 if pos.size else top * 1e-8, top * 1e-8)
+        if shaft_hz > 0:
+            ax.axvline(shaft_hz, color="k", ls=":", lw=0.8)
+            k1 = int(np.argmin(np.abs(f - shaft_hz)))
+            a1 = A[max(k1 - 1, 0):k1 + 2].max()
+            ax.annotate(f"1x = {shaft_hz:.0f} Hz (running speed; unbalance)\npeak {a1:.2g} {UM}",
+                        (shaft_hz, a1), xytext=(12, 8), textcoords="offset points", fontsize=7,
                         arrowprops=dict(arrowstyle="-", lw=0.5))
-        ax.axvline(shaft_hz, color="k", ls=":", lw=0.7)
-        ax.set_xlim(0, 2.2 * shaft_hz if shaft_hz > 0 else None)
-        ax.set_ylim(bottom=max(1e-5, 1e-4 * A.max() * 1e6))
-        ax.set_title(f"{b} journal X spectrum (final {fraction:.0%} of the run)")
+            ax.axvline(2 * shaft_hz, color="0.6", ls=":", lw=0.6)
+            ax.text(2 * shaft_hz, top * 2, " 2x", fontsize=7, color="0.4", va="bottom")
+        n = 0
+        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction):
+            if ratio is not None and ratio < 0.97 and n < 3:
+                ax.annotate(f"{fi:.0f} Hz = {ratio:.3f}x (sub-synchronous)", (fi, a * 1e6), fontsize=7,
+                            xytext=(25, -14 * n - 4), textcoords="offset points",
+                            arrowprops=dict(arrowstyle="-", lw=0.5))
+                n += 1
+        ax.set_xlim(0, fmax)
+        ax.set_ylim(floor, top * 6)
+        ax.set_title(f"{b} journal centre: amplitude spectrum, final {fraction:.0%} of the run "
+                     f"({1 / df * 1e3:.1f} ms, Hann window, bin width {df:.1f} Hz)", fontsize=9)
         ax.set_xlabel("frequency (Hz)")
-        ax.set_ylabel("amplitude (um)")
+        ax.set_ylabel(f"amplitude ({UM})")
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.25)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -127,9 +210,11 @@ def waterfall(sol, path, name=None, window_revs=16):
     plt.close(fig)
 
 
-def transient_figures(sol, out_dir, runup=False):
+def transient_figures(sol, out_dir, runup=False, equilibrium=None):
+    """orbits.png, histories.png, spectrum.png (waterfall.png for a run-up) in ``out_dir``;
+    ``equilibrium``: model outputs at the static equilibrium, marked in the orbits."""
     os.makedirs(out_dir, exist_ok=True)
-    orbits(sol, os.path.join(out_dir, "orbits.png"))
+    orbits(sol, os.path.join(out_dir, "orbits.png"), equilibrium=equilibrium)
     histories(sol, os.path.join(out_dir, "histories.png"))
     spectrum(sol, os.path.join(out_dir, "spectrum.png"))
     if runup:

@@ -1,116 +1,157 @@
 #!/usr/bin/env python
 """Clearance-ratio optimisation with Ipopt (frbcas.optimise): optimum, working characteristics,
-active constraints and their prices.  Writes results/optimisation/<name>.json and <name>.png.
+active constraints and their prices.  Writes <out>/<name>.json and <name>.png (default
+output/optimisation, git-ignored; --results: the repository's results/optimisation).
 
 Examples::
 
     python scripts/optimise_clearance.py                       # defaults (grid 32x9, 50/80/110 krpm)
-    python scripts/optimise_clearance.py --grid 24 7 --speeds 60000 110000 --weights 1 2
+    python scripts/optimise_clearance.py --grid 24x7 --speed 60000 110000 --weights 1 2
     python scripts/optimise_clearance.py --flow-max 1.5 --hmin-outer-frac none
     python scripts/optimise_clearance.py --design clearance_ratio inner_clearance --bounds inner_clearance 12e-6 25e-6
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from frbcas.optimise import (DEFAULT_SPEEDS_RPM, DESIGN_VARIABLES, L_PER_MIN, ClearanceOptimisation,
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+from frbcas import cli  # noqa: E402
+from frbcas.optimise import (DEFAULT_SPEEDS_RPM, DESIGN_VARIABLES, L_PER_MIN, ClearanceOptimisation,  # noqa: E402
                              InfeasibleLimits, Limits, OptimisationError, result_json)
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _opt_float(s):
-    return None if s.lower() == "none" else float(s)
+RESULTS = "results/optimisation"
+#: speeds the optimisation accepts (rpm), those of ClearanceOptimisation
+SPEED_MAX_RPM = 3e5
 
 
 def parse(argv=None):
     d = Limits()
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--preset", default="table1")
-    ap.add_argument("--config", default=None, help="turbocharger TOML file (instead of --preset)")
-    ap.add_argument("--grid", nargs="+", default=["32x9"], metavar="NTHETAxNZ",
-                    help="film grid, e.g. 32x9 (or two numbers: 32 9)")
-    ap.add_argument("--speeds", nargs="+", default=[",".join(str(v) for v in DEFAULT_SPEEDS_RPM)],
-                    help="rpm, comma- or space-separated (e.g. 50000,80000,110000)")
-    ap.add_argument("--weights", type=float, nargs="+", default=None, help="objective weight per speed")
-    ap.add_argument("--hmin-abs", type=_opt_float, default=d.hmin_abs_m * 1e6, help="um, every film ('none' off)")
-    ap.add_argument("--hmin-inner-frac", type=_opt_float, default=d.hmin_inner_frac, help="fraction of C_i ('none' off)")
-    ap.add_argument("--hmin-outer-frac", type=_opt_float, default=d.hmin_outer_frac, help="fraction of C_o ('none' off)")
-    ap.add_argument("--flow-max", type=_opt_float, default=d.flow_max_m3s / L_PER_MIN, help="L/min total supply limit")
-    ap.add_argument("--flow-min", type=_opt_float, default=d.flow_min_m3s / L_PER_MIN, help="L/min total cooling limit")
-    ap.add_argument("--ring-ratio-min", type=_opt_float, default=None)
-    ap.add_argument("--ring-ratio-max", type=_opt_float, default=None)
-    ap.add_argument("--design", nargs="+", default=["clearance_ratio"], choices=list(DESIGN_VARIABLES))
+    ap = cli.parser(__doc__)
+    cli.add_config(ap)
+    cli.add_grid(ap, default=(32, 9))
+    cli.add_speed(ap, default=DEFAULT_SPEEDS_RPM, several=True, positive=True,
+                  help=f"operating speeds, rpm, space- or comma-separated, each in (0, {SPEED_MAX_RPM:g}]")
+    ap.add_argument("--weights", type=cli.number(0.0, None), nargs="+", default=None,
+                    help="objective weight per speed, >= 0, not all zero (default: equal weights)")
+    ap.add_argument("--hmin-abs", type=cli.number(0.0, 1000.0, True, False, "um", none_ok=True),
+                    default=d.hmin_abs_m * 1e6, help="minimum film thickness of every film, um, [0, 1000) ('none': off)")
+    ap.add_argument("--hmin-inner-frac", type=cli.number(0.0, 1.0, True, False, none_ok=True),
+                    default=d.hmin_inner_frac, help="inner h_min as a fraction of C_i, [0, 1) ('none': off; default none)")
+    ap.add_argument("--hmin-outer-frac", type=cli.number(0.0, 1.0, True, False, none_ok=True),
+                    default=d.hmin_outer_frac, help="outer h_min as a fraction of C_o, [0, 1) ('none': off)")
+    ap.add_argument("--flow-max", type=cli.number(0.0, 6e4, True, False, "L/min", none_ok=True),
+                    default=round(d.flow_max_m3s / L_PER_MIN, 12), help="total oil supply limit, L/min ('none': off)")
+    ap.add_argument("--flow-min", type=cli.number(0.0, 6e4, True, False, "L/min", none_ok=True),
+                    default=round(d.flow_min_m3s / L_PER_MIN, 12),
+                    help="total flow needed for cooling, L/min, below --flow-max ('none': off)")
+    ap.add_argument("--ring-ratio-min", type=cli.number(0.0, 1.0, True, False, none_ok=True), default=None,
+                    help="lower limit of the ring speed ratio, [0, 1) (default: none)")
+    ap.add_argument("--ring-ratio-max", type=cli.number(0.0, 1.0, True, False, none_ok=True), default=None,
+                    help="upper limit of the ring speed ratio, [0, 1) (default: none)")
+    ap.add_argument("--design", nargs="+", default=["clearance_ratio"], choices=list(DESIGN_VARIABLES),
+                    help="design variables")
     ap.add_argument("--bounds", nargs=3, action="append", default=[], metavar=("NAME", "LOWER", "UPPER"),
-                    help="bounds of a design variable (SI; repeatable)")
+                    help="bounds of a design variable (SI; repeatable; default: "
+                         + ", ".join(f"{k} [{lo:g}, {hi:g}]" for k, (lo, hi) in DESIGN_VARIABLES.items()) + ")")
     ap.add_argument("--per-bearing", action="store_true", help="one design value per bearing")
-    ap.add_argument("--start", type=float, nargs="+", default=None, help="start value(s) of the design variables")
-    ap.add_argument("--sweep-points", type=int, default=25, help="plain-solver sweep points for the plot (0: none)")
-    ap.add_argument("--name", default="clearance_ratio")
-    ap.add_argument("--out", "--outdir", dest="outdir", default=str(ROOT / "results" / "optimisation"))
+    ap.add_argument("--start", type=cli.number(), nargs="+", default=None,
+                    help="start value(s) of the design variables, inside their bounds (default: the configuration's)")
+    ap.add_argument("--sweep-points", type=cli.number(0, 1000, integer=True), default=25,
+                    help="plain-solver sweep points for the plot, [0, 1000] (0: none)")
+    ap.add_argument("--name", default="clearance_ratio", help="file name stem of the outputs")
+    cli.add_out(ap, "output/optimisation", results=RESULTS)
     return ap.parse_args(argv)
 
 
-def _grid(words):
-    try:
-        vals = words[0].lower().split("x") if len(words) == 1 else words
-        n_theta, n_z = (int(v) for v in vals)
-        return n_theta, n_z
-    except ValueError:
-        raise SystemExit(f"error: --grid must look like 32x9 (n_theta x n_z), got {' '.join(words)!r}") from None
+def _limits(a) -> Limits:
+    """The limits in SI, checked in the user's units and option names first."""
+    if a.flow_min is not None and a.flow_max is not None and not a.flow_min < a.flow_max:
+        raise cli.UsageError("--flow-min", f"{a.flow_min:g} L/min must be below --flow-max {a.flow_max:g} L/min "
+                                           "(or give --flow-max none)")
+    if a.ring_ratio_min is not None and a.ring_ratio_max is not None and not a.ring_ratio_min < a.ring_ratio_max:
+        raise cli.UsageError("--ring-ratio-min", f"{a.ring_ratio_min:g} must be below --ring-ratio-max "
+                                                 f"{a.ring_ratio_max:g}")
+    return Limits(hmin_abs_m=None if a.hmin_abs is None else a.hmin_abs * 1e-6,
+                  hmin_inner_frac=a.hmin_inner_frac, hmin_outer_frac=a.hmin_outer_frac,
+                  flow_max_m3s=None if a.flow_max is None else a.flow_max * L_PER_MIN,
+                  flow_min_m3s=None if a.flow_min is None else a.flow_min * L_PER_MIN,
+                  ring_speed_ratio_min=a.ring_ratio_min, ring_speed_ratio_max=a.ring_ratio_max)
 
 
-def main(argv=None):
-    a = parse(argv)
-    try:
-        return _main(a)
-    except ValueError as err:  # bad options or configuration: a clear message, exit 2
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-
-
-def _main(a):
-    from frbcas.config import Turbocharger, load_preset
-    limits = Limits(hmin_abs_m=None if a.hmin_abs is None else a.hmin_abs * 1e-6,
-                    hmin_inner_frac=a.hmin_inner_frac, hmin_outer_frac=a.hmin_outer_frac,
-                    flow_max_m3s=None if a.flow_max is None else a.flow_max * L_PER_MIN,
-                    flow_min_m3s=None if a.flow_min is None else a.flow_min * L_PER_MIN,
-                    ring_speed_ratio_min=a.ring_ratio_min, ring_speed_ratio_max=a.ring_ratio_max)
+def _design(a) -> dict:
     design = {n: (None, None) for n in a.design}
     for n, lo, hi in a.bounds:
         if n not in design:
-            raise SystemExit(f"--bounds {n}: not a chosen design variable ({', '.join(design)})")
-        design[n] = (float(lo), float(hi))
+            raise cli.UsageError("--bounds", f"{n!r} is not a chosen design variable (--design: {', '.join(design)})")
+        try:
+            lo_v, hi_v = float(lo), float(hi)
+        except ValueError:
+            raise cli.UsageError("--bounds", f"{n} {lo} {hi}: LOWER and UPPER must be numbers (SI)") from None
+        if not (np.isfinite(lo_v) and np.isfinite(hi_v) and 0 < lo_v < hi_v):
+            raise cli.UsageError("--bounds", f"{n} {lo} {hi}: allowed 0 < LOWER < UPPER")
+        design[n] = (lo_v, hi_v)
+    return design
+
+
+def _start(a, design, per_bearing, n_bearings):
+    if a.start is None:
+        return None
+    names = [n for n in design for _ in range(n_bearings if per_bearing else 1)]
+    if len(a.start) != len(names):
+        raise cli.UsageError("--start", f"needs {len(names)} value(s), one per design variable"
+                                        f"{' and bearing' if per_bearing else ''} ({', '.join(names)}); "
+                                        f"got {len(a.start)}")
+    for n, v in zip(names, a.start):
+        lo, hi = (DESIGN_VARIABLES[n] if design[n] == (None, None) else design[n])
+        if not lo <= v <= hi:
+            raise cli.UsageError("--start", f"{n} = {v:g} is outside its bounds [{lo:g}, {hi:g}]")
+    return list(a.start)
+
+
+def _main(argv=None):
+    a = parse(argv)
+    # every option checked before any computation
+    tc = cli.load_config(a.config)
+    out = cli.resolve_out(a, RESULTS)
+    limits = _limits(a)
+    design = _design(a)
+    if any(v > SPEED_MAX_RPM for v in a.speed):
+        raise cli.UsageError("--speed", f"each speed must be in (0, {SPEED_MAX_RPM:g}] rpm, got "
+                                        f"{', '.join(f'{v:g}' for v in a.speed)}")
+    if a.weights is not None and (len(a.weights) != len(a.speed) or not sum(a.weights) > 0):
+        raise cli.UsageError("--weights", f"give {len(a.speed)} weights >= 0 (one per --speed), not all zero; "
+                                          f"got {len(a.weights)}")
+    start_vals = _start(a, design, a.per_bearing, len(tc.bearings))
+    print(f"building the optimisation problem: {len(a.speed)} speeds, FD films {a.grid[0]}x{a.grid[1]} "
+          f"(about {max(1, 3 * cli.build_estimate_s(a.grid)):.0f} s)", file=sys.stderr, flush=True)
     try:
-        speeds = [float(v) for w in a.speeds for v in w.split(",") if v.strip()]
-    except ValueError:
-        raise ValueError(f"--speeds must be numbers in rpm, got {' '.join(a.speeds)!r}") from None
-    tc = Turbocharger.from_toml(a.config) if a.config else load_preset(a.preset)
-    prob = ClearanceOptimisation(tc, speeds_rpm=speeds, weights=a.weights, limits=limits,
-                                 design=design, per_bearing=a.per_bearing, grid=_grid(a.grid))
-    start = None
-    if a.start is not None:
-        if len(a.start) != prob.n_d:
-            raise SystemExit(f"--start needs {prob.n_d} values ({', '.join(prob.design_names)})")
-        start = dict(zip(prob.design_names, a.start))
-    out = Path(a.outdir)
+        prob = ClearanceOptimisation(tc, speeds_rpm=list(a.speed), weights=a.weights, limits=limits,
+                                     design=design, per_bearing=a.per_bearing, grid=a.grid)
+    except ValueError as err:
+        raise cli.UsageError("", str(err)) from None
+    start = None if start_vals is None else dict(zip(prob.design_names, start_vals))
     out.mkdir(parents=True, exist_ok=True)
     try:
         res = prob.solve(start)
     except InfeasibleLimits as e:
-        print(str(e))
+        print(_user_units(str(e)))
         (out / f"{a.name}_infeasible.json").write_text(json.dumps(
             {"infeasible": True, "report": str(e), "violations": e.violations, "design": e.design}, indent=2))
-        return 2
+        print(f"wrote {out / (a.name + '_infeasible.json')}")
+        return cli.EXIT_INFEASIBLE
     except OptimisationError as e:
-        print(f"optimisation failed: {e}")
-        return 3
+        if cli.interrupted():
+            raise KeyboardInterrupt from None
+        print(f"optimisation failed: {e}", file=sys.stderr)
+        return cli.EXIT_SOLVER
+    if cli.interrupted():   # Ipopt stopped by the user: not an optimum
+        raise KeyboardInterrupt
     print(prob.model_alg.describe())
     print(res.summary())
     print_points(prob, res)
@@ -131,7 +172,13 @@ def _main(a):
     (out / f"{a.name}.json").write_text(json.dumps(rec, indent=1))
     plot(prob, res, sweep, out / f"{a.name}.png")
     print(f"wrote {out / (a.name + '.json')} and {out / (a.name + '.png')}")
-    return 0
+    return cli.EXIT_OK
+
+
+def _user_units(report: str) -> str:
+    """The infeasibility report with the constraint names in the options' words."""
+    return (report.replace("flow_total>=", "total flow >= (--flow-min) ").replace("flow_total<=", "total flow <= (--flow-max) ")
+            .replace("_hmin_inner", " inner h_min").replace("_hmin_outer", " outer h_min"))
 
 
 def print_points(prob, res):
@@ -215,6 +262,10 @@ def plot(prob, res, sweep, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
 
 
 if __name__ == "__main__":

@@ -104,7 +104,7 @@ def figures_and_comparison(out: Path, tc, mode, speeds, comparison: Path | None)
     return [w for w in written if w is not None]
 
 
-def main(argv=None):
+def _main(argv=None):
     args = parse_args(argv)
     # every input checked before any computation
     tc = cli.load_config(args.config)
@@ -153,5 +153,9 @@ def main(argv=None):
     return cli.EXIT_OK
 
 
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
+
+
 if __name__ == "__main__":
-    sys.exit(cli.run(main))
+    sys.exit(main())

@@ -61,7 +61,7 @@ def parse_args(argv=None):
     return ap.parse_args(argv)
 
 
-def main(argv=None):
+def _main(argv=None):
     args = parse_args(argv)
     # everything checked before any computation: configuration, output folders
     tc = cli.load_config(args.config)
@@ -119,11 +119,14 @@ def main(argv=None):
     s["build_s"] = build_s
     s["compile_s"] = compile_s
     s["wall_time_note"] = "wall_time_s and revs_per_wall_s: the integration only (build_s and compile_s excluded)"
+    eq_out = None
     if args.runup is None and code != cli.EXIT_INTERRUPTED:
         # linear stability of the static equilibrium at this speed (exact Jacobian, pressures eliminated)
         from frbcas.steady import EquilibriumError, equilibrium, linearise
         try:
-            lin = linearise(model, equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0)))
+            eq = equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0))
+            eq_out = eq.outputs
+            lin = linearise(model, eq)
             s["linearised_modes"] = [{"whirl_ratio": w, "damping_ratio": z, "real_1s": re, "imag_rad_s": im}
                                      for w, z, re, im in lin.table()[:8]]
             print("linearised at the equilibrium (least stable first): "
@@ -131,7 +134,7 @@ def main(argv=None):
         except EquilibriumError as err:
             s["linearised_modes"] = f"no equilibrium: {err}"
     for folder in dict.fromkeys([f for f in (out, figures) if f]):
-        transient_figures(sol, str(folder), runup=args.runup is not None)
+        transient_figures(sol, str(folder), runup=args.runup is not None, equilibrium=eq_out)
         with open(os.path.join(folder, "summary.json"), "w") as fh:
             json.dump(s, fh, indent=2, default=str)
     print(f"{sol.revolutions:.0f} revolutions in {sol.wall_time:.1f} s wall "
@@ -146,5 +149,9 @@ def main(argv=None):
     return code
 
 
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
+
+
 if __name__ == "__main__":
-    sys.exit(cli.run(main))
+    sys.exit(main())
