@@ -807,9 +807,50 @@ def _col(rows, name, scale=1.0):
     return np.array([r[name] * scale if r["status"] == "ok" else np.nan for r in rows], float)
 
 
+_UM = "\u00b5m"
+_BEARING_COLOURS = {"compressor": "tab:blue", "turbine": "tab:red"}
+#: line style and marker of each quantity in Figures 5 and 6 (colour: the bearing)
+_QSTYLE = {"outer": dict(ls="--", marker="s"), "inner": dict(ls="-", marker="^"),
+           "total": dict(ls="-", marker="o", lw=2.0)}
+
+
+def _bcolour(b, k=0):
+    return _BEARING_COLOURS.get(b, f"C{k}")
+
+
+def _flat_axis(a, y, unit, rel=1e-3):
+    """A curve whose variation is below ``rel`` of its mean is drawn on an axis of +-5% around the
+    mean and labelled constant (instead of stretching round-off into a trend)."""
+    y = np.asarray(y, float)
+    y = y[np.isfinite(y)]
+    if y.size < 2:
+        return
+    mean = float(np.mean(y))
+    span = float(y.max() - y.min())
+    if mean != 0 and span <= rel * abs(mean):
+        a.set_ylim(mean - 0.05 * abs(mean), mean + 0.05 * abs(mean))
+        a.text(0.5, 0.55, f"constant: {mean:.4g} {unit}\n(varies by {span / abs(mean):.1e} of its value)",
+               transform=a.transAxes, ha="center", fontsize=8, color="0.3")
+
+
+def _mark_failed(a, x, rows, label=True):
+    """Failed points (no value) as red crosses on the bottom of the axis, by status."""
+    bad = [(xi, r["status"]) for xi, r in zip(x, rows) if r["status"] != "ok"]
+    if not bad:
+        return
+    import matplotlib.transforms as mtransforms
+    tr = mtransforms.blended_transform_factory(a.transData, a.transAxes)
+    for st in sorted({s_ for _, s_ in bad}):
+        xs = [xi for xi, s_ in bad if s_ == st]
+        a.plot(xs, [0.04] * len(xs), "x", color="crimson", ms=8, mew=2, transform=tr, clip_on=False,
+               label=f"no result: {st.replace('_', ' ')}" if label else None)
+
+
 def plot_speed_curves(rows, base, path, bearing="compressor", mode="steady"):
     """The paper's Figure 5 for ``bearing``: flow out of the bearing, friction loss, minimum film
-    thickness, mean outer and inner film pressure against speed (plus the stability margin)."""
+    thickness, mean outer and inner film pressure against speed (plus the linear stability:
+    the largest real part of the eigenvalues, > 0 = unstable).  Failed points are marked; a
+    quantity that does not change is drawn flat and labelled constant."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -817,45 +858,50 @@ def plot_speed_curves(rows, base, path, bearing="compressor", mode="steady"):
     if not cur:
         return None
     n = np.array([r["speed_rpm"] for r in cur]) / 1e3
-    fig, ax = plt.subplots(2, 3, figsize=(12, 6.6))
+    fig, ax = plt.subplots(2, 3, figsize=(12.5, 7.2))
     ax = ax.ravel()
     b = bearing
-    ax[0].plot(n, _col(cur, f"{b}_flow_m3s", 6e4), "k-o", ms=3, label="bearing (both films)")
-    ax[0].plot(n, _col(cur, f"{b}_outer_flow_m3s", 6e4), "-s", ms=3, label="outer film")
-    ax[0].plot(n, _col(cur, f"{b}_inner_flow_m3s", 6e4), "-^", ms=3, label="inner film")
+    c = _bcolour(b)
+    ax[0].plot(n, _col(cur, f"{b}_flow_m3s", 6e4), color="k", ms=4, label="bearing total (both films)", **_QSTYLE["total"])
+    ax[0].plot(n, _col(cur, f"{b}_outer_flow_m3s", 6e4), color=c, ms=4, label="outer film", **_QSTYLE["outer"])
+    ax[0].plot(n, _col(cur, f"{b}_inner_flow_m3s", 6e4), color=c, ms=4, label="inner film", **_QSTYLE["inner"])
     ax[0].set_ylabel("oil flow (L/min)")
-    ax[0].set_title("(a) oil flow out of bearing")
-    ax[1].plot(n, _col(cur, f"{b}_power_W"), "k-o", ms=3, label="total")
-    ax[1].plot(n, _col(cur, f"{b}_outer_power_W"), "-s", ms=3, label="outer film")
-    ax[1].plot(n, _col(cur, f"{b}_inner_power_W"), "-^", ms=3, label="inner film")
+    ax[0].set_title("(a) oil flow out of the bearing")
+    ax[1].plot(n, _col(cur, f"{b}_power_W"), color="k", ms=4, **_QSTYLE["total"])
+    ax[1].plot(n, _col(cur, f"{b}_outer_power_W"), color=c, ms=4, **_QSTYLE["outer"])
+    ax[1].plot(n, _col(cur, f"{b}_inner_power_W"), color=c, ms=4, **_QSTYLE["inner"])
     ax[1].set_ylabel("friction loss (W)")
     ax[1].set_title("(b) friction loss")
-    for f, mk in (("outer", "-s"), ("inner", "-^")):
-        ax[2].plot(n, _col(cur, f"{b}_{f}_hmin_m", 1e6), mk, ms=3, label=f"{f} film" + (" (mean)" if mode == "transient" else ""))
-        if mode == "transient":
-            ax[2].plot(n, _col(cur, f"{b}_{f}_hmin_min_m", 1e6), ":", label=f"{f} film (minimum)")
-    ax[2].set_ylabel("min. film thickness (um)")
-    ax[2].set_title("(c) minimum film thickness")
-    ax[3].plot(n, _col(cur, f"{b}_outer_pmean_Pa", 1e-3), "-s", ms=3)
+    key = "hmin_min_m" if mode == "transient" else "hmin_m"
+    for f in ("outer", "inner"):
+        ax[2].plot(n, _col(cur, f"{b}_{f}_{key}", 1e6), color=c, ms=4, **_QSTYLE[f])
+    ax[2].set_ylabel(f"minimum film thickness ({_UM})")
+    ax[2].set_title("(c) minimum film thickness" + (" (minimum over the orbit)" if mode == "transient" else ""))
+    y = _col(cur, f"{b}_outer_pmean_Pa", 1e-3)
+    ax[3].plot(n, y, color=c, ms=4, **_QSTYLE["outer"])
+    _flat_axis(ax[3], y, "kPa")
     ax[3].set_ylabel("mean pressure (kPa)")
     ax[3].set_title("(d) total average pressure, outer film")
-    ax[4].plot(n, _col(cur, f"{b}_inner_pmean_Pa", 1e-3), "-^", ms=3)
+    y = _col(cur, f"{b}_inner_pmean_Pa", 1e-3)
+    ax[4].plot(n, y, color=c, ms=4, **_QSTYLE["inner"])
+    _flat_axis(ax[4], y, "kPa")
     ax[4].set_ylabel("mean pressure (kPa)")
     ax[4].set_title("(e) total average pressure, inner film")
-    ax[5].plot(n, _col(cur, "max_real_1s"), "r-o", ms=3)
+    ax[5].plot(n, _col(cur, "max_real_1s"), "-o", color="k", ms=4)
     ax[5].axhline(0, color="k", lw=0.6)
-    ax[5].set_ylabel("largest real part (1/s)")
-    ax[5].set_title("(f) stability margin (> 0: whirl)")
+    ax[5].set_ylabel("largest real part of the eigenvalues (1/s)")
+    ax[5].set_title("(f) linear stability: > 0 unstable (whirl grows)", fontsize=10)
     for a in ax:
         a.ticklabel_format(axis="y", useOffset=False)
-        a.set_xlabel("shaft speed (1000 rpm)")
+        a.set_xlabel("shaft speed (krpm)")
         a.grid(alpha=0.3)
-        if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize=7)
+        _mark_failed(a, n, cur, label=a is ax[0])
+    h, lab = ax[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=len(h), fontsize=8, frameon=False)
     r = base
     fig.suptitle(f"{b} FRB, {mode}: D_o/D_i = {r['diameter_ratio']:.3g}, L_o/L_i = {r['length_ratio']:.3g}, "
                  f"C_o/C_i = {r['clearance_ratio']:.3g}", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
@@ -864,45 +910,60 @@ def plot_speed_curves(rows, base, path, bearing="compressor", mode="steady"):
 def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="steady",
                       bearings=("compressor", "turbine")):
     """The paper's Figure 6: flow, friction loss and minimum film thickness against each ratio
-    (columns), one ratio at a time around ``base``; a fourth row gives the stability margin."""
+    (columns), one ratio at a time around ``base``; (d) the linear stability.  Colour: bearing;
+    line style and marker: film (outer dashed squares, inner solid triangles, bearing total thick
+    circles).  Failed points (e.g. film breakdown in a transient) are red crosses at the bottom;
+    a ratio the study did not sweep says so."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(4, 3, figsize=(12, 11), sharey="row")
-    styles = {bearings[0]: "-", **{b: "--" for b in bearings[1:]}}
+    fig, ax = plt.subplots(4, 3, figsize=(12.5, 11.5), sharey="row")
+    key = "hmin_min_m" if mode == "transient" else "hmin_m"
     for j, ratio in enumerate(RATIOS):
         cur = ratio_curve(rows, base, ratio, speed_rpm, mode)
         col = RATIO_COLUMN[ratio]
         x = np.array([r[col] for r in cur])
-        for b in bearings:
-            ls = styles[b]
-            ax[0, j].plot(x, _col(cur, f"{b}_outer_flow_m3s", 6e4), ls + "s", ms=3, label=f"{b} outer film")
-            ax[0, j].plot(x, _col(cur, f"{b}_flow_m3s", 6e4), ls + "o", ms=3, color="k", label=f"{b} bearing")
-            ax[1, j].plot(x, _col(cur, f"{b}_outer_power_W"), ls + "s", ms=3, label=f"{b} outer film")
-            ax[1, j].plot(x, _col(cur, f"{b}_inner_power_W"), ls + "^", ms=3, label=f"{b} inner film")
-            ax[1, j].plot(x, _col(cur, f"{b}_power_W"), ls + "o", ms=3, color="k", label=f"{b} total")
-            key = "hmin_min_m" if mode == "transient" else "hmin_m"
-            ax[2, j].plot(x, _col(cur, f"{b}_outer_{key}", 1e6), ls + "s", ms=3, label=f"{b} outer film")
-            ax[2, j].plot(x, _col(cur, f"{b}_inner_{key}", 1e6), ls + "^", ms=3, label=f"{b} inner film")
-        ax[3, j].plot(x, _col(cur, "max_real_1s"), "r-o", ms=3)
+        swept = len(cur) >= 2
+        for k, b in enumerate(bearings):
+            c = _bcolour(b, k)
+            ax[0, j].plot(x, _col(cur, f"{b}_outer_flow_m3s", 6e4), color=c, ms=4, **_QSTYLE["outer"])
+            ax[0, j].plot(x, _col(cur, f"{b}_flow_m3s", 6e4), color=c, ms=4, **_QSTYLE["total"])
+            ax[1, j].plot(x, _col(cur, f"{b}_outer_power_W"), color=c, ms=4, **_QSTYLE["outer"])
+            ax[1, j].plot(x, _col(cur, f"{b}_inner_power_W"), color=c, ms=4, **_QSTYLE["inner"])
+            ax[1, j].plot(x, _col(cur, f"{b}_power_W"), color=c, ms=4, **_QSTYLE["total"])
+            ax[2, j].plot(x, _col(cur, f"{b}_outer_{key}", 1e6), color=c, ms=4, **_QSTYLE["outer"])
+            ax[2, j].plot(x, _col(cur, f"{b}_inner_{key}", 1e6), color=c, ms=4, **_QSTYLE["inner"])
+        ax[3, j].plot(x, _col(cur, "max_real_1s"), "-o", color="k", ms=4)
         ax[3, j].axhline(0, color="k", lw=0.6)
         for i in range(4):
-            ax[i, j].axvline(base[col], color="g", lw=0.8, ls=":", label="Table 1" if i == 0 else None)
+            ax[i, j].axvline(base[col], color="g", lw=0.8, ls=":")
             ax[i, j].grid(alpha=0.3)
             if ratio == "clearance":
                 ax[i, j].axvspan(*PAPER_CLEARANCE_BAND, color="0.9", zorder=0)
             if ratio == "length":
                 ax[i, j].axvspan(*PAPER_LENGTH_BAND, color="0.9", zorder=0)
-        ax[3, j].set_xlabel({"diameter": "D_o/D_i", "length": "L_o/L_i", "clearance": "C_o/C_i"}[ratio])
+            _mark_failed(ax[i, j], x, cur)
+            if not swept:
+                ax[i, j].text(0.5, 0.5, f"{RATIO_LABEL[ratio]} not swept\nin this study", transform=ax[i, j].transAxes,
+                              ha="center", va="center", fontsize=9, color="0.4")
+        ax[3, j].set_xlabel(RATIO_LABEL[ratio])
     ax[0, 0].set_ylabel("(a) oil flow (L/min)")
     ax[1, 0].set_ylabel("(b) friction loss (W)")
-    ax[2, 0].set_ylabel("(c) min. film thickness (um)" + (" (minimum over orbit)" if mode == "transient" else ""))
-    ax[3, 0].set_ylabel("largest real part (1/s)")
-    for i in range(3):
-        ax[i, 2].legend(fontsize=6)
-    fig.suptitle(f"{mode} working characteristics at {speed_rpm:.0f} rpm; shaded: the paper's recommended bands",
-                 fontsize=10)
-    fig.tight_layout()
+    ax[2, 0].set_ylabel(f"(c) minimum film thickness ({_UM})" + ("\n(minimum over the orbit)" if mode == "transient" else ""))
+    ax[3, 0].set_ylabel("(d) largest real part of the\neigenvalues (1/s; > 0 unstable)")
+    # one legend for the figure: colours (bearings), styles (films), marks
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    h = [Line2D([], [], color=_bcolour(b, k), lw=2, label=f"{b} bearing") for k, b in enumerate(bearings)]
+    h += [Line2D([], [], color="0.3", ms=5, label=lab, **_QSTYLE[q]) for q, lab in
+          (("outer", "outer film"), ("inner", "inner film"), ("total", "bearing total (flow: both films)"))]
+    h += [Line2D([], [], color="g", ls=":", label="Table 1 design"), Patch(color="0.9", label="paper's recommended band"),
+          Line2D([], [], color="crimson", marker="x", ls="none", mew=2, label="no result (status named in the CSV)")]
+    fig.legend(handles=h, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fails = sorted({r["status"] for r in rows if r["mode"] == mode and _is(r["speed_rpm"], speed_rpm) and r["status"] != "ok"})
+    fig.suptitle(f"{mode} working characteristics at {speed_rpm / 1e3:.0f} krpm, one ratio at a time around Table 1"
+                 + (f"; failed points: {', '.join(f.replace('_', ' ') for f in fails)}" if fails else ""), fontsize=10)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(path, dpi=70)
     plt.close(fig)
     return path
