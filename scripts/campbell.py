@@ -1,86 +1,160 @@
 """Campbell diagram and free–free mode shapes of a turbocharger rotor.
 
-Writes ``<out>/campbell.png``, ``<out>/campbell.csv`` and ``<out>/modes.png``.  The bearings are
-replaced by linear isotropic supports (``--stiffness`` N/m, ``--damping`` N s/m) at the bearing
-stations; 1e6 N/m is representative of the series stiffness of an FRB's two films.
+Writes ``<out>/campbell.png``, ``<out>/campbell.csv`` and ``<out>/modes.png`` (default
+output/campbell, git-ignored; --results: the repository's results/).  The bearings are replaced
+by linear isotropic supports (``--stiffness`` N/m, ``--damping`` N s/m) at the bearing stations;
+1e6 N/m is representative of the series stiffness of an FRB's two films.
 
-    python scripts/campbell.py [--config PRESET_OR_TOML] [--stiffness 1e6] [--out results]
+Modes are followed from speed to speed by their shapes (the modal assurance criterion, MAC,
+between consecutive speeds, with an optimal one-to-one assignment), not by sorting frequencies,
+so a branch keeps its identity where two branches cross; the critical speeds are the
+intersections of the forward-whirl branches with the synchronous line 1x.
+
+    python scripts/campbell.py [--config PRESET_OR_TOML] [--stiffness 1e6] [--out DIR]
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import sys
 from pathlib import Path
 
-import matplotlib
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from scipy.optimize import linear_sum_assignment  # noqa: E402
 
-from frbcas.config import Turbocharger, load_preset, preset_names  # noqa: E402
-from frbcas.linear import BACKWARD, FORWARD, campbell, free_free_modes  # noqa: E402
+from frbcas import cli  # noqa: E402
+from frbcas.config import SPEED_RPM_RANGE  # noqa: E402
+from frbcas.linear import BACKWARD, FORWARD, free_free_modes, modes  # noqa: E402
 from frbcas.rotor import build_rotor  # noqa: E402
 
-
-def load_config(spec: str) -> Turbocharger:
-    if spec in preset_names():
-        return load_preset(spec)
-    path = Path(spec)
-    if not path.is_file():
-        raise SystemExit(f"--config {spec!r}: neither a preset {preset_names()} nor a TOML file")
-    return Turbocharger.from_toml(path)
+RESULTS = "results"
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--config", default="table1", help="preset name or TOML file (default: table1)")
-    ap.add_argument("--stiffness", type=float, default=1e6, help="support stiffness, N/m (default 1e6)")
-    ap.add_argument("--damping", type=float, default=0.0, help="support damping, N s/m (default 0)")
-    ap.add_argument("--max-rpm", type=float, default=None, help="top speed, rpm (default 1.2 x operation.speed_rpm)")
-    ap.add_argument("--speeds", type=int, default=61, help="number of speeds (default 61)")
-    ap.add_argument("--modes", type=int, default=8, help="number of modes per speed (default 8)")
-    ap.add_argument("--out", default="results", help="output folder (default results)")
+def mac(a, b):
+    """Modal assurance criterion |a^H b|^2 / (|a|^2 |b|^2) between the columns of a and b."""
+    num = np.abs(a.conj().T @ b) ** 2
+    return num / np.outer(np.sum(np.abs(a) ** 2, 0), np.sum(np.abs(b) ** 2, 0))
+
+
+def tracked_campbell(rotor, rpm, stiffness, damping, n_modes, spare=4):
+    """Frequencies, damping ratios, whirl senses and MAC of ``n_modes`` branches followed by shape.
+
+    At each speed ``n_modes + spare`` modes are computed; the branches of the previous speed are
+    assigned to them by maximising the total MAC (Hungarian algorithm).  Returns arrays
+    (n_speeds, n_modes) and the smallest MAC of each step (a low value flags an ambiguous step)."""
+    n_all = n_modes + spare
+    F = np.full((len(rpm), n_modes), np.nan)
+    Z, W, M = np.full_like(F, np.nan), np.zeros(F.shape, int), np.ones(F.shape)
+    prev = None
+    for i, n in enumerate(rpm):
+        m = modes(rotor, n * np.pi / 30.0, stiffness, damping, n_modes=n_all)
+        sh = m.shapes
+        if prev is None:
+            idx = np.arange(min(n_modes, sh.shape[1]))
+        else:
+            C = mac(prev, sh)
+            rows, cols = linear_sum_assignment(-C)
+            idx = cols[np.argsort(rows)]
+            M[i, :len(idx)] = C[np.arange(len(idx)), idx]
+        F[i, :len(idx)] = m.frequency_Hz[idx]
+        Z[i, :len(idx)] = m.damping_ratio[idx]
+        W[i, :len(idx)] = m.whirl[idx]
+        prev = sh[:, idx]
+    return F, Z, W, M
+
+
+def critical_speeds(rpm, F, W):
+    """(rpm, Hz, branch) where a forward-whirl branch crosses 1x (linear interpolation)."""
+    out = []
+    sync = rpm / 60.0
+    for k in range(F.shape[1]):
+        d = F[:, k] - sync
+        for i in range(len(rpm) - 1):
+            if np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] <= 0 and d[i] != d[i + 1] \
+                    and W[i, k] == FORWARD and W[i + 1, k] == FORWARD:
+                t = d[i] / (d[i] - d[i + 1])
+                n = rpm[i] + t * (rpm[i + 1] - rpm[i])
+                out.append((float(n), float(n / 60.0), k))
+    return out
+
+
+def _main(argv=None) -> int:
+    ap = cli.parser(__doc__)
+    cli.add_config(ap)
+    ap.add_argument("--stiffness", type=cli.number(0.0, 1e12, False, True, "N/m"), default=1e6,
+                    help="support stiffness, N/m, (0, 1e12]")
+    ap.add_argument("--damping", type=cli.number(0.0, 1e6, True, True, "N s/m"), default=0.0,
+                    help="support damping, N s/m, [0, 1e6]")
+    cli.add_speed(ap, name="--max-rpm", aliases=(), positive=True,
+                  help="top speed, rpm (default 1.2 x operation.speed_rpm)")
+    n_speeds = ap.add_argument("--n-speeds", type=cli.number(3, 2000, integer=True), default=61,
+                               help="number of speeds, [3, 2000]")
+    cli.add_alias(ap, "--speeds", n_speeds)
+    ap.add_argument("--modes", type=cli.number(1, 40, integer=True), default=8, help="number of mode branches, [1, 40]")
+    cli.add_out(ap, "output/campbell", results=RESULTS)
     args = ap.parse_args(argv)
-    if not args.stiffness > 0:
-        ap.error(f"--stiffness {args.stiffness!r}: must be > 0 N/m")
 
-    tc = load_config(args.config)
-    rotor = build_rotor(tc)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    tc = cli.load_config(args.config)
+    out = cli.resolve_out(args, RESULTS)
     max_rpm = args.max_rpm or 1.2 * tc.operation.speed_rpm
+    if not 0 < max_rpm <= SPEED_RPM_RANGE[1]:
+        raise cli.UsageError("--max-rpm", f"the top speed {max_rpm:g} rpm must be in (0, {SPEED_RPM_RANGE[1]:g}] "
+                                          "(operation.speed_rpm is 0: give --max-rpm)")
+    rotor = build_rotor(tc)
+    out.mkdir(parents=True, exist_ok=True)
     # start above zero: at rest the whirl pairs are degenerate and have no defined sense
-    rpm = np.linspace(0.01 * max_rpm, max_rpm, args.speeds)
-    res = campbell(rotor, rpm * np.pi / 30.0, args.stiffness, args.damping, n_modes=args.modes)
+    rpm = np.linspace(0.01 * max_rpm, max_rpm, args.n_speeds)
+    F, Z, W, M = tracked_campbell(rotor, rpm, args.stiffness, args.damping, args.modes)
+    crit = critical_speeds(rpm, F, W)
 
+    names = {FORWARD: "forward", BACKWARD: "backward", 0: "planar"}
     with open(out / "campbell.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["speed_rpm", "mode", "frequency_Hz", "damping_ratio", "whirl"])
-        names = {FORWARD: "forward", BACKWARD: "backward", 0: "planar"}
-        for i, s in enumerate(res.speed_rpm):
-            for k in range(res.frequency_Hz.shape[1]):
-                w.writerow([f"{s:.1f}", k, f"{res.frequency_Hz[i, k]:.3f}",
-                            f"{res.damping_ratio[i, k]:.5f}", names[int(res.whirl[i, k])]])
+        w.writerow(["speed_rpm", "branch", "frequency_Hz", "damping_ratio", "whirl", "mac_to_previous_speed"])
+        for i, s in enumerate(rpm):
+            for k in range(F.shape[1]):
+                w.writerow([f"{s:.1f}", k, f"{F[i, k]:.3f}", f"{Z[i, k]:.5f}", names[int(W[i, k])], f"{M[i, k]:.4f}"])
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
-    S = np.repeat(res.speed_rpm[:, None], res.frequency_Hz.shape[1], axis=1)
-    for sense, colour, label in ((FORWARD, "tab:red", "forward whirl"), (BACKWARD, "tab:blue", "backward whirl")):
-        sel = res.whirl == sense
-        ax.plot(S[sel] / 1e3, res.frequency_Hz[sel], ".", ms=3, color=colour, label=label)
-    ax.plot(res.speed_rpm / 1e3, res.speed_rpm / 60.0, "k--", lw=1, label="1X (synchronous)")
-    ax.axvline(tc.operation.speed_rpm / 1e3, color="0.5", lw=0.8, ls=":", label="working speed")
+    fig, ax = plt.subplots(figsize=(7.6, 5.4), dpi=110)
+    krpm = rpm / 1e3
+    for k in range(F.shape[1]):
+        sense = np.sign(np.nansum(W[:, k]))
+        colour = "tab:red" if sense > 0 else "tab:blue" if sense < 0 else "0.4"
+        ax.plot(krpm, F[:, k], "-", color=colour, lw=1.3)
+        j = int(np.nanargmax(F[:, k])) if np.isfinite(F[:, k]).any() else None
+        if j is not None:
+            ax.text(krpm[-1] * 1.01, F[-1, k], f"{k + 1}{'F' if sense > 0 else 'B' if sense < 0 else ''}",
+                    fontsize=7, va="center", color=colour)
+    ax.plot(krpm, rpm / 60.0, "k--", lw=1)
+    ax.text(krpm[-1] * 0.97, rpm[-1] / 60.0, "1x", ha="right", va="bottom", fontsize=8)
+    ax.axvline(tc.operation.speed_rpm / 1e3, color="0.5", lw=0.8, ls=":")
+    for n, f, k in crit:
+        ax.plot(n / 1e3, f, "o", mfc="none", mec="k", ms=9, mew=1.5)
+        ax.annotate(f"{n / 1e3:.1f} krpm", (n / 1e3, f), xytext=(6, -12), textcoords="offset points", fontsize=8)
+    from matplotlib.lines import Line2D
+    h = [Line2D([], [], color="tab:red", label="forward whirl (F)"), Line2D([], [], color="tab:blue", label="backward whirl (B)"),
+         Line2D([], [], color="k", ls="--", label="1x (synchronous)"),
+         Line2D([], [], color="k", marker="o", mfc="none", ls="none", label="critical speed (forward x 1x)"),
+         Line2D([], [], color="0.5", ls=":", label=f"working speed {tc.operation.speed_rpm / 1e3:.0f} krpm")]
+    ax.legend(handles=h, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
     ax.set_xlabel("rotor speed (krpm)")
     ax.set_ylabel("natural frequency (Hz)")
-    ax.set_title(f"{tc.name}: supports {args.stiffness:.3g} N/m at the bearings", fontsize=10)
-    ax.set_ylim(0, np.nanmax(res.frequency_Hz) * 1.05)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(f"{tc.name}: Campbell diagram, isotropic supports {args.stiffness:.3g} N/m at the bearings\n"
+                 f"branches followed by mode shape (smallest MAC between speed steps {np.nanmin(M):.3f})", fontsize=9)
+    ax.set_xlim(0, krpm[-1] * 1.06)
+    ax.set_ylim(0, np.nanmax(F) * 1.05)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "campbell.png")
     plt.close(fig)
+    for n, f, k in crit:
+        print(f"critical speed: {n:.0f} rpm ({f:.0f} Hz), branch {k + 1} (forward whirl)")
 
     ff = free_free_modes(rotor, n_modes=rotor.n_rigid_body_modes + 8)
     fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
@@ -105,13 +179,17 @@ def main(argv=None) -> int:
     ax.set_ylabel("lateral displacement (normalised)")
     ax.set_title(f"{tc.name}: free–free bending modes (bearings ▲, shaft outline grey)", fontsize=10)
     ax.set_ylim(-1.25, 1.2)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=4, frameon=False)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "modes.png")
     plt.close(fig)
     print(f"wrote {out / 'campbell.png'}, {out / 'campbell.csv'}, {out / 'modes.png'}")
-    return 0
+    return cli.EXIT_OK
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
 
 
 if __name__ == "__main__":
