@@ -193,25 +193,57 @@ def print_points(prob, res):
               + " ".join(f"{c:14.4f}" for c in cells))
 
 
+UM = "\u00b5m"
+BEARING_COLOURS = {"compressor": "tab:blue", "turbine": "tab:red"}
+FILM_STYLES = {"inner": "-", "outer": "--"}
+VARIABLE_LABELS = {"clearance_ratio": "clearance ratio C_o/C_i", "inner_clearance": f"inner clearance C_i (m)",
+                   "length_ratio": "length ratio L_o/L_i", "diameter_ratio": "diameter ratio D_o/D_i"}
+
+
+def pretty(name: str) -> str:
+    """A constraint or variable name in words: 'turbine_hmin_outer>=0.6C@50000rpm' ->
+    'turbine outer h_min >= 0.6 C_o at 50 krpm'."""
+    at = ""
+    if "@" in name:
+        name, sp = name.split("@", 1)
+        at = f" at {float(sp.replace('rpm', '')) / 1e3:.0f} krpm"
+    for b in BEARING_COLOURS:
+        if name.startswith(b + "_"):
+            name = b + " " + name[len(b) + 1:]
+    film = "outer" if "outer" in name else "inner"
+    name = (name.replace("hmin_inner", "inner h_min").replace("hmin_outer", "outer h_min")
+            .replace("flow_total", "total flow").replace("ring_speed_ratio", "ring speed ratio")
+            .replace(">=", " \u2265 ").replace("<=", " \u2264 ").replace("um", f" {UM}").replace("L/min", " L/min"))
+    if name.endswith("C"):
+        name = name[:-1] + (" C_o" if film == "outer" else " C_i")
+    return VARIABLE_LABELS.get(name, name) + at
+
+
 def plot(prob, res, sweep, path):
+    """Six panels: (a) objective of the plain-solver sweep and the Ipopt optimum, (b) the worst
+    relative margin of each constraint family over the sweep (symmetric-log axis, nothing
+    clipped), and at the optimum against speed (c) minimum film thicknesses with the limits,
+    (d) friction power, (e) ring speed ratios, (f) total oil flow with its limits."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     bn = prob.model_alg.bearing_names
-    fig, ax = plt.subplots(2, 2, figsize=(11, 8))
+    fig, ax = plt.subplots(2, 3, figsize=(15, 9))
     name = prob.design_names[0]
+    xlab = pretty(name)
     xopt = res.design[name]
     if sweep is not None:
-        v = sweep["values"]
-        ok = sweep["feasible"]
+        v = np.asarray(sweep["values"])
+        ok = np.asarray(sweep["feasible"])
         a = ax[0, 0]
-        a.plot(v, sweep["objective_W"], "k-", label="plain solver sweep")
-        a.plot(v[~ok], np.asarray(sweep["objective_W"])[~ok], "rx", label="infeasible")
-        a.axvline(xopt, color="C0", ls="--", label=f"Ipopt optimum {xopt:.4f}")
-        a.set_xlabel(name)
+        a.plot(v, sweep["objective_W"], "k-", label="plain steady solver (sweep)")
+        a.plot(v[~ok], np.asarray(sweep["objective_W"])[~ok], "x", color="crimson", ms=8, mew=2,
+               label="sweep point violating a limit")
+        a.axvline(xopt, color="tab:green", ls="--", label=f"Ipopt optimum {xopt:.4g}")
+        a.set_xlabel(xlab)
         a.set_ylabel("weighted friction power (W)")
-        a.legend(fontsize=8)
-        a.set_title("objective")
+        a.legend(fontsize=8, loc="best")
+        a.set_title("(a) objective")
         # worst relative margin of each constraint family across speeds
         a = ax[0, 1]
         fam = {}
@@ -224,43 +256,70 @@ def plot(prob, res, sweep, path):
                 fam.setdefault(key, np.full(len(v), np.inf))
                 fam[key][i] = min(fam[key][i], m)
         for key, m in fam.items():
-            a.plot(v, m, label=key)
+            b = next((bb for bb in bn if key.startswith(bb)), None)
+            style = dict(color=BEARING_COLOURS.get(b, "k"), ls=("-." if key.endswith("C") else
+                                                                 FILM_STYLES["outer" if "outer" in key else "inner"]))
+            if b is None:
+                style = dict(color="tab:green" if ">=" in key else "tab:purple", ls=":")
+            a.plot(v, m, lw=1.4, label=pretty(key), **style)
         a.axhline(0, color="k", lw=0.8)
-        a.axvline(xopt, color="C0", ls="--")
-        a.set_ylim(-1, 3)
-        a.set_xlabel(name)
-        a.set_ylabel("relative margin (margin / limit), worst speed")
-        a.legend(fontsize=6)
-        a.set_title("constraints (>= 0 is feasible)")
-    # working characteristics at the optimum
+        a.axvline(xopt, color="tab:green", ls="--")
+        a.set_yscale("symlog", linthresh=1.0)
+        a.set_xlabel(xlab)
+        a.set_ylabel("relative margin (margin / limit) at the worst speed")
+        a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+        a.set_title("(b) constraints: >= 0 feasible (symmetric log axis)")
+    else:
+        for a in ax[0, :2]:
+            a.text(0.5, 0.5, "no sweep (--sweep-points 0)", transform=a.transAxes, ha="center")
     sp = prob.speeds_rpm / 1e3
-    a = ax[1, 0]
+    a = ax[0, 2]
     for b in bn:
-        for f, ls in (("inner", "-"), ("outer", "--")):
-            a.plot(sp, [pt[f"{b}_hmin_{f}_m"] * 1e6 for pt in res.points], ls, marker="o", label=f"{b} {f} h_min")
+        for f in ("inner", "outer"):
+            a.plot(sp, [pt[f"{b}_hmin_{f}_m"] * 1e6 for pt in res.points], FILM_STYLES[f], marker="o",
+                   color=BEARING_COLOURS.get(b), label=f"{b} {f} film")
     for c in res.constraints:
         if c["quantity"].endswith("_m") and "_film_valid" not in c["name"] and c["active"]:
-            a.plot(c["speed_rpm"] / 1e3, c["limit"] * 1e6, "r*", ms=12, label=f"active: {c['name']}")
+            a.plot(c["speed_rpm"] / 1e3, c["limit"] * 1e6, "*", color="tab:green", ms=14, label=f"active: {pretty(c['name'])}")
+    if prob.limits.hmin_abs_m is not None:
+        a.axhline(prob.limits.hmin_abs_m * 1e6, color="k", lw=0.8, ls=":", label=f"limit {prob.limits.hmin_abs_m * 1e6:g} {UM}")
     a.set_xlabel("speed (krpm)")
-    a.set_ylabel("minimum film thickness (um)")
-    a.legend(fontsize=6)
-    a.set_title(f"at the optimum ({name} = {xopt:.4f})")
+    a.set_ylabel(f"minimum film thickness ({UM})")
+    a.set_ylim(bottom=0)
+    a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+    a.set_title(f"(c) at the optimum ({xlab} = {xopt:.4g})")
+    a = ax[1, 0]
+    a.plot(sp, [pt["friction_total_W"] for pt in res.points], "k-o")
+    a.set_xlabel("speed (krpm)")
+    a.set_ylabel("friction power, both bearings (W)")
+    a.set_title("(d) friction power at the optimum")
     a = ax[1, 1]
-    a.plot(sp, [pt["friction_total_W"] for pt in res.points], "k-o", label="friction (W)")
-    a.set_xlabel("speed (krpm)")
-    a.set_ylabel("friction power (W)")
-    a2 = a.twinx()
     for b in bn:
-        a2.plot(sp, [pt[f"{b}_ring_speed_ratio"] for pt in res.points], "--s", label=f"{b} ring speed ratio")
-    a2.plot(sp, [pt["flow_total_m3s"] / L_PER_MIN / 10 for pt in res.points], ":^", label="total flow / 10 (L/min)")
-    a2.set_ylabel("ring speed ratio, flow/10 (L/min)")
-    a.legend(loc="upper left", fontsize=7)
-    a2.legend(loc="lower right", fontsize=7)
-    act = "; ".join(f"{c['name']}: {c['price']:.3g} W/{c['price_unit']}" for c in res.active) or "none"
-    fig.suptitle(f"{prob.tc.name}: optimum {', '.join(f'{k}={v:.4g}' for k, v in res.design.items())}, "
-                 f"friction {res.objective_W:.1f} W\nactive (price): {act}", fontsize=9)
+        a.plot(sp, [pt[f"{b}_ring_speed_ratio"] for pt in res.points], "-s", color=BEARING_COLOURS.get(b), label=b)
+    for lim, lab in ((prob.limits.ring_speed_ratio_min, "lower limit"), (prob.limits.ring_speed_ratio_max, "upper limit")):
+        if lim is not None:
+            a.axhline(lim, color="k", ls=":", lw=0.8, label=lab)
+    a.set_xlabel("speed (krpm)")
+    a.set_ylabel("ring speed ratio (ring / shaft)")
+    a.legend(fontsize=8)
+    a.set_title("(e) ring speed ratio at the optimum")
+    a = ax[1, 2]
+    a.plot(sp, [pt["flow_total_m3s"] / L_PER_MIN for pt in res.points], "-^", color="tab:green", label="total flow")
+    for lim, lab in ((prob.limits.flow_min_m3s, "--flow-min"), (prob.limits.flow_max_m3s, "--flow-max")):
+        if lim is not None:
+            a.axhline(lim / L_PER_MIN, color="k", ls=":", lw=0.8)
+            a.text(sp[0], lim / L_PER_MIN, f" {lab} {lim / L_PER_MIN:g} L/min", fontsize=7, va="bottom")
+    a.set_ylim(bottom=0)
+    a.set_xlabel("speed (krpm)")
+    a.set_ylabel("total oil flow, all films (L/min)")
+    a.set_title("(f) oil flow at the optimum")
+    for a in ax.ravel():
+        a.grid(alpha=0.3)
+    act = "; ".join(f"{pretty(c['name'])}: {c['price']:.3g} W/{c['price_unit'].replace('um', UM)}" for c in res.active) or "none"
+    fig.suptitle(f"{prob.tc.name}: optimum {', '.join(f'{pretty(k)} = {v:.4g}' for k, v in res.design.items())}, "
+                 f"friction {res.objective_W:.1f} W\nactive limits (price): {act}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
