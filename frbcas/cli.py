@@ -287,7 +287,7 @@ def build_estimate_s(grid) -> float:
 
 def add_config(ap, default="table1"):
     a = ap.add_argument("--config", default=default, metavar="FILE|PRESET",
-                        help="turbocharger TOML file or preset name (%(default)s)")
+                        help="turbocharger TOML file or preset name (default: %(default)s)")
     add_alias(ap, "--preset", a)
     return a
 

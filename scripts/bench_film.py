@@ -125,7 +125,9 @@ def per_call(fn, min_time=0.25, repeats=5):
     return best
 
 
-def main():
+def main(argv=None):
+    from frbcas import cli
+    cli.parser(__doc__).parse_args(argv)   # --help; no options
     results = []
     for grid in [(30, 10), (48, 12)]:
         for feed in (NoFeed(), Groove(1.5e-3)):

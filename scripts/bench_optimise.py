@@ -14,7 +14,6 @@ Final line: JSON with nlp_s, sweep_s, speedup (sweep_s / nlp_s), optimum_clearan
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -23,11 +22,12 @@ import numpy as np
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--grid", type=int, nargs=2, default=(32, 9))
-    ap.add_argument("--spacing", type=float, default=0.01)
-    ap.add_argument("--lower", type=float, default=1.2)
-    ap.add_argument("--upper", type=float, default=4.0)
+    from frbcas import cli
+    ap = cli.parser(__doc__)
+    cli.add_grid(ap, default=(32, 9))
+    ap.add_argument("--spacing", type=cli.number(0.0, 1.0, False), default=0.01, help="sweep spacing of the clearance ratio")
+    ap.add_argument("--lower", type=cli.number(0.0, None, False), default=1.2, help="lower bound of the clearance ratio")
+    ap.add_argument("--upper", type=cli.number(0.0, None, False), default=4.0, help="upper bound of the clearance ratio")
     a = ap.parse_args(argv)
     from frbcas.config import load_preset
     from frbcas.optimise import ClearanceOptimisation

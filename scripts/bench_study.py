@@ -12,7 +12,6 @@ The last line is JSON: points_per_s_serial, points_per_s_parallel, parallel_effi
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -30,14 +29,15 @@ def bench_points(tc, n):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--points", type=int, default=40)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--grid", default="32x9")
+    from frbcas import cli
+    ap = cli.parser(__doc__)
+    ap.add_argument("--points", type=cli.number(1, 10000, integer=True), default=40, help="study points timed")
+    ap.add_argument("--workers", type=cli.number(1, 1024, integer=True), default=2, help="local processes")
+    cli.add_grid(ap, default=(32, 9))
     a = ap.parse_args(argv)
     if a.points < 2 or a.workers < 1:
         ap.error("--points must be >= 2 and --workers >= 1")
-    grid = tuple(int(v) for v in a.grid.split("x"))
+    grid = tuple(a.grid)
     tc = load_preset("table1")
     spec = study.ModelSpec(tc, grid=grid)
     pts = bench_points(tc, a.points)

@@ -20,7 +20,6 @@ line: revs_per_s, reference_revs_per_s, newmark_revs_per_s, speedup, orbit_error
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
@@ -70,13 +69,15 @@ def reference_run(model, x0, p, revs, outputs_per_rev, rtol):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--revs", type=float, default=10.0)
-    ap.add_argument("--rtol", type=float, default=1e-5)
-    ap.add_argument("--reference-rtol", type=float, default=1e-5)
-    ap.add_argument("--newmark-steps", type=int, default=64)
-    ap.add_argument("--grids", default="24x6,48x10,96x16")
-    ap.add_argument("--skip-scaling", action="store_true")
+    from frbcas import cli
+    ap = cli.parser(__doc__)
+    ap.add_argument("--revs", type=cli.number(0.0, 1e4, False), default=10.0, help="shaft revolutions timed")
+    ap.add_argument("--rtol", type=cli.number(*cli.RTOL_RANGE), default=1e-5, help="IDAS tolerance")
+    ap.add_argument("--reference-rtol", type=cli.number(*cli.RTOL_RANGE), default=1e-5,
+                    help="tolerance of the solve_ivp reference")
+    ap.add_argument("--newmark-steps", type=cli.number(4, 10000, integer=True), default=64, help="Newmark steps per revolution")
+    ap.add_argument("--grids", default="24x6,48x10,96x16", help="grids of the cost-scaling runs, comma-separated")
+    ap.add_argument("--skip-scaling", action="store_true", help="skip the cost-scaling runs")
     args = ap.parse_args(argv)
 
     from frbcas.config import load_preset

@@ -23,24 +23,29 @@ long-bearing friction curve is the closed form.  Raimondi & Boyd (1958) values a
 CSV for L/D = 1 only (the table as reproduced in Shigley's Mechanical Engineering Design), with
 the FD relative differences.
 
-Writes results/design_chart.csv and results/design_chart.png.
+Writes <out>/design_chart.csv and design_chart.png (default output/design_chart, git-ignored;
+--results: the repository's results/).
 """
 
 from __future__ import annotations
 
 import csv
 import pathlib
+import sys
 
-import matplotlib
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from frbcas import cli  # noqa: E402
 from frbcas.film import FilmGeometry, FilmModel  # noqa: E402
 from frbcas.plain import long_bearing_gumbel, plain_bearing_characteristics  # noqa: E402
 
-OUT = pathlib.Path(__file__).resolve().parents[1] / "results"
+RESULTS = "results"
 EPS = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
 LDS = (0.25, 0.5, 1.0)
 # Raimondi & Boyd, L/D = 1, full journal bearing: eps -> (S, phi, (R/c)f, Q/(RcNL), Qs/Q, P/pmax)
@@ -71,8 +76,12 @@ def midplane_long_bearing(eps, cavitation, l_over_d=8.0, grid=(72, 33)):
     return np.array(S), np.array(att)
 
 
-def main():
-    OUT.mkdir(exist_ok=True)
+def _main(argv=None):
+    ap = cli.parser(__doc__)
+    cli.add_out(ap, "output/design_chart", results=RESULTS)
+    args = ap.parse_args(argv)
+    OUT = cli.resolve_out(args, RESULTS)
+    OUT.mkdir(parents=True, exist_ok=True)
     rows = []
     fd = {ld: plain_bearing_characteristics(ld, EPS) for ld in LDS}
     fd4 = plain_bearing_characteristics(4.0, EPS)
@@ -105,11 +114,11 @@ def main():
         for r in rows:
             w.writerow({k: (f"{v:.5g}" if isinstance(v, (float, np.floating)) else v) for k, v in r.items()})
 
-    fig, axs = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, axs = plt.subplots(1, 3, figsize=(15, 5.8))
     colors = {0.25: "C0", 0.5: "C1", 1.0: "C2", 4.0: "0.5"}
     for ld, r in list(fd.items()) + [(4.0, fd4)]:
         ls = "--" if ld == 4.0 else "-"
-        lab = f"FD L/D={ld:g}" + (" (Reynolds)" if ld == 4.0 else "")
+        lab = f"FD, L/D = {ld:g}" + (" (Reynolds cavitation)" if ld == 4.0 else "")
         axs[0].semilogy(EPS, r.sommerfeld, ls, color=colors[ld], marker="o", ms=3, label=lab)
         axs[1].plot(EPS, r.attitude_deg, ls, color=colors[ld], marker="o", ms=3, label=lab)
         axs[2].loglog(r.sommerfeld, r.friction_variable, ls, color=colors[ld], marker="o", ms=3, label=lab)
@@ -127,15 +136,20 @@ def main():
     axs[1].plot(rb[:, 0], rb[:, 2], "s", mfc="none", color="C2", label="Raimondi & Boyd L/D=1")
     axs[2].loglog(rb[:, 1], rb[:, 3], "s", mfc="none", color="C2", label="Raimondi & Boyd L/D=1")
     axs[2].loglog(lbf["sommerfeld"], 2 * np.pi**2 * lbf["sommerfeld"], ":", color="k", lw=0.8, label="Petroff")
-    axs[0].set(xlabel="eccentricity ratio eps", ylabel="Sommerfeld number S", title="S vs eps")
-    axs[1].set(xlabel="eccentricity ratio eps", ylabel="attitude angle (deg)", title="attitude vs eps")
-    axs[2].set(xlabel="Sommerfeld number S", ylabel="friction variable (R/c) f", title="friction vs S")
+    axs[0].set(xlabel="eccentricity ratio \u03b5", ylabel="Sommerfeld number S", title="(a) load: S against \u03b5")
+    axs[1].set(xlabel="eccentricity ratio \u03b5", ylabel="attitude angle \u03c6 (deg)",
+               title="(b) attitude angle against \u03b5")
+    axs[2].set(xlabel="Sommerfeld number S", ylabel="friction variable (R/c) f", title="(c) friction against S")
     for ax in axs:
         ax.grid(True, which="both", alpha=0.3)
-    axs[0].legend(fontsize=7)
-    axs[2].legend(fontsize=7)
-    fig.suptitle("Full plain journal bearing, FD film (Reynolds cavitation, 48x12 nodes) and long-bearing limit")
-    fig.tight_layout()
+    # one legend below the three charts (every entry once)
+    seen = {}
+    for ax in axs:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(lab, h)
+    fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.suptitle("Full plain journal bearing, FD film (Reynolds cavitation, 48x12 nodes) and the long-bearing limit")
+    fig.tight_layout(rect=(0, 0.16, 1, 1))
     fig.savefig(OUT / "design_chart.png", dpi=80)
     print(f"wrote {OUT / 'design_chart.csv'} and {OUT / 'design_chart.png'}")
     d = [r for r in rows if r["l_over_d"] == 1.0 and "rb_sommerfeld" in r]
@@ -148,5 +162,12 @@ def main():
           "attitude", np.round(a_mg - lb["attitude_deg"], 3))
 
 
+    return cli.EXIT_OK
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

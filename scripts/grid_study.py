@@ -7,33 +7,45 @@ three finest grids: the observed order p = log2((f1 - f2) / (f2 - f3)) and the R
 f* = f3 + (f3 - f2) / (2^p_used - 1) (f3 the finest), with p_used = 2 (the formal order; the free cavitation
 boundary makes the observed order noisy, see the CSV) -- the error of every grid is given against f*.
 
-Writes results/grid_study.csv and results/grid_study.png.  Runtime about two minutes.
+Writes <out>/grid_study.csv and grid_study.png (default output/grid_study, git-ignored; --results:
+the repository's results/).  Runtime about two minutes.
 """
 
 from __future__ import annotations
 
 import csv
 import pathlib
+import sys
 import time
 
-import matplotlib
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from frbcas import cli  # noqa: E402
 from frbcas.film import default_grid  # noqa: E402
 from frbcas.plain import plain_bearing_characteristics  # noqa: E402
 
-OUT = pathlib.Path(__file__).resolve().parents[1] / "results"
+RESULTS = "results"
+QUANT_LABELS = {"sommerfeld": "Sommerfeld number S", "attitude_deg": "attitude angle \u03c6",
+                "friction_variable": "friction variable (R/c) f"}
 LDS = (0.25, 0.5, 1.0)
 EPS = np.array([0.6, 0.8, 0.9])
 SERIES = [(24, 7), (48, 13), (96, 25), (192, 49)]
 QUANTS = ("sommerfeld", "attitude_deg", "friction_variable")
 
 
-def main():
-    OUT.mkdir(exist_ok=True)
+def _main(argv=None):
+    ap = cli.parser(__doc__)
+    cli.add_out(ap, "output/grid_study", results=RESULTS)
+    cli.add_progress(ap)
+    args = ap.parse_args(argv)
+    OUT = cli.resolve_out(args, RESULTS)
+    OUT.mkdir(parents=True, exist_ok=True)
     rows = []
     t0 = time.time()
     results = {}
@@ -42,7 +54,8 @@ def main():
         for g in grids:
             r = plain_bearing_characteristics(ld, EPS, n_theta=g[0], n_z=g[1])
             results[(ld, g)] = r
-        print(f"L/D={ld}: done ({time.time() - t0:.1f} s)")
+        if not args.no_progress:
+            print(f"L/D={ld}: done ({time.time() - t0:.1f} s)", flush=True)
     for ld in LDS:
         dg = default_grid(ld)
         for k, e in enumerate(EPS):
@@ -73,7 +86,7 @@ def main():
                             f" (p_obs {r['observed_order']:.2f})" for r in sel)
             print(f"  L/D={ld:<5} eps={e:.1f}  {txt}")
     # figure: error vs grid spacing for each quantity
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4))
+    fig, axs = plt.subplots(1, 3, figsize=(13, 5.4))
     h = np.array([1.0 / (g[1] - 1) for g in SERIES])
     for ax, q in zip(axs, QUANTS):
         for ld in LDS:
@@ -81,22 +94,36 @@ def main():
                 sel = [r for r in rows if r["l_over_d"] == ld and r["eccentricity"] == e and r["quantity"] == q
                        and not r["is_default"]]
                 err = np.array([abs(r["rel_error"] * 100 if q != "attitude_deg" else r["error"]) for r in sel])
-                ax.loglog(h[:-1], err[:-1], marker=mk, label=f"L/D={ld}, eps={e}")
+                ax.loglog(h[:-1], err[:-1], marker=mk, color=f"C{LDS.index(ld)}",
+                          label=f"L/D = {ld:g}, \u03b5 = {e:g}")
                 d = [r for r in rows if r["l_over_d"] == ld and r["eccentricity"] == e and r["quantity"] == q
                      and r["is_default"]][0]
                 ax.plot(1.0 / (d["n_z"] - 1), abs(d["rel_error"] * 100 if q != "attitude_deg" else d["error"]),
                         marker=mk, color="k", ls="none", mfc="none")
         ax.loglog(h[:-1], 0.5 * (h[:-1] / h[1]) ** 2, "k--", lw=0.8, label="slope 2")
-        ax.set_xlabel("axial spacing dz / L (n_theta = 4 L / dz)")
-        ax.set_ylabel("|error| vs Richardson " + ("(deg)" if q == "attitude_deg" else "(%)"))
-        ax.set_title(q)
+        ax.set_xlabel("axial spacing \u0394z / L  (n_\u03b8 = 4 L / \u0394z)")
+        ax.set_ylabel("|error| against the Richardson estimate " + ("(deg)" if q == "attitude_deg" else "(%)"))
+        ax.set_title(QUANT_LABELS[q])
         ax.grid(True, which="both", alpha=0.3)
-    axs[0].legend(fontsize=6)
-    fig.suptitle("Grid convergence, Reynolds cavitation (open black: default grid)")
-    fig.tight_layout()
+    seen = {}
+    for h_, lab in zip(*axs[0].get_legend_handles_labels()):
+        seen.setdefault(lab, h_)
+    from matplotlib.lines import Line2D
+    seen["default grid (48x12 etc.)"] = Line2D([], [], marker="o", color="k", mfc="none", ls="none")
+    fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=6, fontsize=7, frameon=False)
+    fig.suptitle("Grid convergence of the plain-bearing film, Reynolds cavitation (colour: L/D; marker: \u03b5; "
+                 "open black: the default grid)", fontsize=10)
+    fig.tight_layout(rect=(0, 0.14, 1, 1))
     fig.savefig(OUT / "grid_study.png", dpi=90)
     print(f"wrote {OUT / 'grid_study.csv'} and {OUT / 'grid_study.png'} ({time.time() - t0:.1f} s)")
 
 
+    return cli.EXIT_OK
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
