@@ -114,7 +114,8 @@ def test_campbell_script(tmp_path):
     for name in ("campbell.png", "campbell.csv", "modes.png"):
         assert (out / name).is_file() and (out / name).stat().st_size < 300_000
     lines = (out / "campbell.csv").read_text().splitlines()
-    assert lines[0] == "speed_rpm,mode,frequency_Hz,damping_ratio,whirl" and len(lines) == 1 + 7 * 8
+    assert lines[0] == "speed_rpm,branch,frequency_Hz,damping_ratio,whirl,mac_to_previous_speed" \
+        and len(lines) == 1 + 7 * 8
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "campbell.py"), "--stiffness", "-1",
                           "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
     assert bad.returncode != 0 and "--stiffness" in bad.stderr

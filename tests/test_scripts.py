@@ -176,6 +176,33 @@ def test_check_out_dir_creates_nothing(tmp_path):
     assert not (tmp_path / "a").exists() and list(tmp_path.iterdir()) == []
 
 
+def test_campbell_branches_followed_by_shape():
+    """Tracking by MAC keeps each branch's whirl sense at every speed and gives the gyroscopic
+    trends the sorted frequencies hide where branches cross: every forward branch above 500 Hz
+    (bending) rises with speed, every backward one falls (the top forward branch does not turn
+    back near 92 krpm as the sorted Campbell suggested).  Critical speeds lie on 1x and on a
+    forward branch."""
+    import numpy as np
+
+    from frbcas.config import load_preset
+    from frbcas.linear import BACKWARD, FORWARD
+    from frbcas.rotor import build_rotor
+    camp = _load("campbell")
+    rpm = np.linspace(1320, 132000, 31)
+    F, Z, W, M = camp.tracked_campbell(build_rotor(load_preset("table1")), rpm, 1e6, 0.0, 8)
+    assert M.min() > 0.9, "consecutive speeds must have a clear shape match"
+    for k in range(8):
+        assert np.all(W[:, k] == W[0, k]), f"branch {k} changes its whirl sense"
+        if F[0, k] > 500:
+            d = np.diff(F[:, k])
+            assert np.all(d > 0) if W[0, k] == FORWARD else np.all(d < 0) if W[0, k] == BACKWARD else True
+    crit = camp.critical_speeds(rpm, F, W)
+    assert crit and all(abs(f - n / 60) < 1e-9 * n for n, f, _ in crit)
+    for n, f, k in crit:   # on the branch: between its values at the neighbouring speeds
+        i = np.searchsorted(rpm, n) - 1
+        assert min(F[i, k], F[i + 1, k]) - 1e-9 <= f <= max(F[i, k], F[i + 1, k]) + 1e-9
+
+
 # ------------------------------------------------------------------------------------------------
 # interrupt and resume
 
