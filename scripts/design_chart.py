@@ -34,7 +34,8 @@ The mid-plane friction is not computed (the film's torque is a whole-film integr
 long-bearing friction curve is the closed form.  The CSV has every FD value with the table value and
 the difference (relative; attitude and Q_s/Q absolute) where the table has the point.
 
-Writes results/design_chart.csv and results/design_chart.png.
+Writes <out>/design_chart.csv and design_chart.png (default output/design_chart, git-ignored;
+--results: the repository's results/).
 """
 
 from __future__ import annotations
@@ -42,18 +43,22 @@ from __future__ import annotations
 import csv
 import importlib.util
 import pathlib
+import sys
 
-import matplotlib
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from frbcas import cli  # noqa: E402
 from frbcas.film import FilmGeometry, FilmModel  # noqa: E402
 from frbcas.grid import FilmGrid, NoFeed  # noqa: E402
 from frbcas.plain import long_bearing_gumbel, plain_bearing_characteristics  # noqa: E402
 
-OUT = pathlib.Path(__file__).resolve().parents[1] / "results"
+RESULTS = "results"
 EPS = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
 LDS = (0.25, 0.5, 1.0)
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -91,8 +96,12 @@ def midplane_long_bearing(eps, cavitation, l_over_d=8.0, grid=(72, 33), inlet_at
     return np.array(S), np.array(att)
 
 
-def main():
-    OUT.mkdir(exist_ok=True)
+def _main(argv=None):
+    ap = cli.parser(__doc__)
+    cli.add_out(ap, "output/design_chart", results=RESULTS)
+    args = ap.parse_args(argv)
+    OUT = cli.resolve_out(args, RESULTS)
+    OUT.mkdir(parents=True, exist_ok=True)
     table = load_table()
     rows = []
     fdm = {ld: plain_bearing_characteristics(ld, EPS, inlet="max_film") for ld in LDS}
@@ -133,7 +142,7 @@ def main():
         for r in rows:
             w.writerow({k: (f"{v:.5g}" if isinstance(v, (float, np.floating)) else v) for k, v in r.items()})
 
-    fig, axs = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, axs = plt.subplots(1, 3, figsize=(15, 6.2))
     colors = {0.25: "C0", 0.5: "C1", 1.0: "C2", 4.0: "0.5"}
     for ld in LDS:
         r, rc = fdm[ld], fd[ld]
@@ -166,16 +175,21 @@ def main():
     axs[0].plot(EPS, S_mr, "k+", ms=9, label="FD mid-plane L/D=8, Reynolds, no inlet")
     axs[1].plot(EPS, a_mr, "k+", ms=9, label="FD mid-plane L/D=8, Reynolds, no inlet")
     axs[2].loglog(lbf["sommerfeld"], 2 * np.pi**2 * lbf["sommerfeld"], ":", color="k", lw=0.8, label="Petroff")
-    axs[0].set(xlabel="eccentricity ratio eps", ylabel="Sommerfeld number S", title="S vs eps")
-    axs[1].set(xlabel="eccentricity ratio eps", ylabel="attitude angle (deg)", title="attitude vs eps")
-    axs[2].set(xlabel="Sommerfeld number S", ylabel="friction variable (R/c) f", title="friction vs S")
+    axs[0].set(xlabel="eccentricity ratio \u03b5", ylabel="Sommerfeld number S", title="(a) load: S against \u03b5")
+    axs[1].set(xlabel="eccentricity ratio \u03b5", ylabel="attitude angle \u03c6 (deg)",
+               title="(b) attitude angle against \u03b5")
+    axs[2].set(xlabel="Sommerfeld number S", ylabel="friction variable (R/c) f", title="(c) friction against S")
     for ax in axs:
         ax.grid(True, which="both", alpha=0.3)
-    axs[0].legend(fontsize=5.5)
-    axs[2].legend(fontsize=5.5)
+    # one legend below the three charts (every entry once)
+    seen = {}
+    for ax in axs:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(lab, h)
+    fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=4, fontsize=7, frameon=False)
     fig.suptitle("Full plain journal bearing, FD film (Reynolds cavitation; inlet at h_max 96x25, no inlet 48x12) "
                  "and long-bearing limit")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.26, 1, 1))
     fig.savefig(OUT / "design_chart.png", dpi=80)
     print(f"wrote {OUT / 'design_chart.csv'} and {OUT / 'design_chart.png'}")
     for r in rows:
@@ -187,7 +201,12 @@ def main():
               f"P/pmax {100 * r['diff_pressure_ratio']:+.1f}%")
     print("mid-plane Guembel vs closed form: S", np.round(S_mg / lb["sommerfeld"] - 1, 4),
           "attitude", np.round(a_mg - lb["attitude_deg"], 3))
+    return cli.EXIT_OK
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

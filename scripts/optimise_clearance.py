@@ -1,116 +1,157 @@
 #!/usr/bin/env python
 """Clearance-ratio optimisation with Ipopt (frbcas.optimise): optimum, working characteristics,
-active constraints and their prices.  Writes results/optimisation/<name>.json and <name>.png.
+active constraints and their prices.  Writes <out>/<name>.json and <name>.png (default
+output/optimisation, git-ignored; --results: the repository's results/optimisation).
 
 Examples::
 
     python scripts/optimise_clearance.py                       # defaults (grid 32x9, 50/80/110 krpm)
-    python scripts/optimise_clearance.py --grid 24 7 --speeds 60000 110000 --weights 1 2
+    python scripts/optimise_clearance.py --grid 24x7 --speed 60000 110000 --weights 1 2
     python scripts/optimise_clearance.py --flow-max 1.5 --hmin-outer-frac none
     python scripts/optimise_clearance.py --design clearance_ratio inner_clearance --bounds inner_clearance 12e-6 25e-6
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from frbcas.optimise import (DEFAULT_SPEEDS_RPM, DESIGN_VARIABLES, L_PER_MIN, ClearanceOptimisation,
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+from frbcas import cli  # noqa: E402
+from frbcas.optimise import (DEFAULT_SPEEDS_RPM, DESIGN_VARIABLES, L_PER_MIN, ClearanceOptimisation,  # noqa: E402
                              InfeasibleLimits, Limits, OptimisationError, result_json)
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _opt_float(s):
-    return None if s.lower() == "none" else float(s)
+RESULTS = "results/optimisation"
+#: speeds the optimisation accepts (rpm), those of ClearanceOptimisation
+SPEED_MAX_RPM = 3e5
 
 
 def parse(argv=None):
     d = Limits()
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--preset", default="table1")
-    ap.add_argument("--config", default=None, help="turbocharger TOML file (instead of --preset)")
-    ap.add_argument("--grid", nargs="+", default=["32x9"], metavar="NTHETAxNZ",
-                    help="film grid, e.g. 32x9 (or two numbers: 32 9)")
-    ap.add_argument("--speeds", nargs="+", default=[",".join(str(v) for v in DEFAULT_SPEEDS_RPM)],
-                    help="rpm, comma- or space-separated (e.g. 50000,80000,110000)")
-    ap.add_argument("--weights", type=float, nargs="+", default=None, help="objective weight per speed")
-    ap.add_argument("--hmin-abs", type=_opt_float, default=d.hmin_abs_m * 1e6, help="um, every film ('none' off)")
-    ap.add_argument("--hmin-inner-frac", type=_opt_float, default=d.hmin_inner_frac, help="fraction of C_i ('none' off)")
-    ap.add_argument("--hmin-outer-frac", type=_opt_float, default=d.hmin_outer_frac, help="fraction of C_o ('none' off)")
-    ap.add_argument("--flow-max", type=_opt_float, default=d.flow_max_m3s / L_PER_MIN, help="L/min total supply limit")
-    ap.add_argument("--flow-min", type=_opt_float, default=d.flow_min_m3s / L_PER_MIN, help="L/min total cooling limit")
-    ap.add_argument("--ring-ratio-min", type=_opt_float, default=None)
-    ap.add_argument("--ring-ratio-max", type=_opt_float, default=None)
-    ap.add_argument("--design", nargs="+", default=["clearance_ratio"], choices=list(DESIGN_VARIABLES))
+    ap = cli.parser(__doc__)
+    cli.add_config(ap)
+    cli.add_grid(ap, default=(32, 9))
+    cli.add_speed(ap, default=DEFAULT_SPEEDS_RPM, several=True, positive=True,
+                  help=f"operating speeds, rpm, space- or comma-separated, each in (0, {SPEED_MAX_RPM:g}]")
+    ap.add_argument("--weights", type=cli.number(0.0, None), nargs="+", default=None,
+                    help="objective weight per speed, >= 0, not all zero (default: equal weights)")
+    ap.add_argument("--hmin-abs", type=cli.number(0.0, 1000.0, True, False, "um", none_ok=True),
+                    default=d.hmin_abs_m * 1e6, help="minimum film thickness of every film, um, [0, 1000) ('none': off)")
+    ap.add_argument("--hmin-inner-frac", type=cli.number(0.0, 1.0, True, False, none_ok=True),
+                    default=d.hmin_inner_frac, help="inner h_min as a fraction of C_i, [0, 1) ('none': off; default none)")
+    ap.add_argument("--hmin-outer-frac", type=cli.number(0.0, 1.0, True, False, none_ok=True),
+                    default=d.hmin_outer_frac, help="outer h_min as a fraction of C_o, [0, 1) ('none': off)")
+    ap.add_argument("--flow-max", type=cli.number(0.0, 6e4, True, False, "L/min", none_ok=True),
+                    default=round(d.flow_max_m3s / L_PER_MIN, 12), help="total oil supply limit, L/min ('none': off)")
+    ap.add_argument("--flow-min", type=cli.number(0.0, 6e4, True, False, "L/min", none_ok=True),
+                    default=round(d.flow_min_m3s / L_PER_MIN, 12),
+                    help="total flow needed for cooling, L/min, below --flow-max ('none': off)")
+    ap.add_argument("--ring-ratio-min", type=cli.number(0.0, 1.0, True, False, none_ok=True), default=None,
+                    help="lower limit of the ring speed ratio, [0, 1) (default: none)")
+    ap.add_argument("--ring-ratio-max", type=cli.number(0.0, 1.0, True, False, none_ok=True), default=None,
+                    help="upper limit of the ring speed ratio, [0, 1) (default: none)")
+    ap.add_argument("--design", nargs="+", default=["clearance_ratio"], choices=list(DESIGN_VARIABLES),
+                    help="design variables")
     ap.add_argument("--bounds", nargs=3, action="append", default=[], metavar=("NAME", "LOWER", "UPPER"),
-                    help="bounds of a design variable (SI; repeatable)")
+                    help="bounds of a design variable (SI; repeatable; default: "
+                         + ", ".join(f"{k} [{lo:g}, {hi:g}]" for k, (lo, hi) in DESIGN_VARIABLES.items()) + ")")
     ap.add_argument("--per-bearing", action="store_true", help="one design value per bearing")
-    ap.add_argument("--start", type=float, nargs="+", default=None, help="start value(s) of the design variables")
-    ap.add_argument("--sweep-points", type=int, default=25, help="plain-solver sweep points for the plot (0: none)")
-    ap.add_argument("--name", default="clearance_ratio")
-    ap.add_argument("--out", "--outdir", dest="outdir", default=str(ROOT / "results" / "optimisation"))
+    ap.add_argument("--start", type=cli.number(), nargs="+", default=None,
+                    help="start value(s) of the design variables, inside their bounds (default: the configuration's)")
+    ap.add_argument("--sweep-points", type=cli.number(0, 1000, integer=True), default=25,
+                    help="plain-solver sweep points for the plot, [0, 1000] (0: none)")
+    ap.add_argument("--name", default="clearance_ratio", help="file name stem of the outputs")
+    cli.add_out(ap, "output/optimisation", results=RESULTS)
     return ap.parse_args(argv)
 
 
-def _grid(words):
-    try:
-        vals = words[0].lower().split("x") if len(words) == 1 else words
-        n_theta, n_z = (int(v) for v in vals)
-        return n_theta, n_z
-    except ValueError:
-        raise SystemExit(f"error: --grid must look like 32x9 (n_theta x n_z), got {' '.join(words)!r}") from None
+def _limits(a) -> Limits:
+    """The limits in SI, checked in the user's units and option names first."""
+    if a.flow_min is not None and a.flow_max is not None and not a.flow_min < a.flow_max:
+        raise cli.UsageError("--flow-min", f"{a.flow_min:g} L/min must be below --flow-max {a.flow_max:g} L/min "
+                                           "(or give --flow-max none)")
+    if a.ring_ratio_min is not None and a.ring_ratio_max is not None and not a.ring_ratio_min < a.ring_ratio_max:
+        raise cli.UsageError("--ring-ratio-min", f"{a.ring_ratio_min:g} must be below --ring-ratio-max "
+                                                 f"{a.ring_ratio_max:g}")
+    return Limits(hmin_abs_m=None if a.hmin_abs is None else a.hmin_abs * 1e-6,
+                  hmin_inner_frac=a.hmin_inner_frac, hmin_outer_frac=a.hmin_outer_frac,
+                  flow_max_m3s=None if a.flow_max is None else a.flow_max * L_PER_MIN,
+                  flow_min_m3s=None if a.flow_min is None else a.flow_min * L_PER_MIN,
+                  ring_speed_ratio_min=a.ring_ratio_min, ring_speed_ratio_max=a.ring_ratio_max)
 
 
-def main(argv=None):
-    a = parse(argv)
-    try:
-        return _main(a)
-    except ValueError as err:  # bad options or configuration: a clear message, exit 2
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-
-
-def _main(a):
-    from frbcas.config import Turbocharger, load_preset
-    limits = Limits(hmin_abs_m=None if a.hmin_abs is None else a.hmin_abs * 1e-6,
-                    hmin_inner_frac=a.hmin_inner_frac, hmin_outer_frac=a.hmin_outer_frac,
-                    flow_max_m3s=None if a.flow_max is None else a.flow_max * L_PER_MIN,
-                    flow_min_m3s=None if a.flow_min is None else a.flow_min * L_PER_MIN,
-                    ring_speed_ratio_min=a.ring_ratio_min, ring_speed_ratio_max=a.ring_ratio_max)
+def _design(a) -> dict:
     design = {n: (None, None) for n in a.design}
     for n, lo, hi in a.bounds:
         if n not in design:
-            raise SystemExit(f"--bounds {n}: not a chosen design variable ({', '.join(design)})")
-        design[n] = (float(lo), float(hi))
+            raise cli.UsageError("--bounds", f"{n!r} is not a chosen design variable (--design: {', '.join(design)})")
+        try:
+            lo_v, hi_v = float(lo), float(hi)
+        except ValueError:
+            raise cli.UsageError("--bounds", f"{n} {lo} {hi}: LOWER and UPPER must be numbers (SI)") from None
+        if not (np.isfinite(lo_v) and np.isfinite(hi_v) and 0 < lo_v < hi_v):
+            raise cli.UsageError("--bounds", f"{n} {lo} {hi}: allowed 0 < LOWER < UPPER")
+        design[n] = (lo_v, hi_v)
+    return design
+
+
+def _start(a, design, per_bearing, n_bearings):
+    if a.start is None:
+        return None
+    names = [n for n in design for _ in range(n_bearings if per_bearing else 1)]
+    if len(a.start) != len(names):
+        raise cli.UsageError("--start", f"needs {len(names)} value(s), one per design variable"
+                                        f"{' and bearing' if per_bearing else ''} ({', '.join(names)}); "
+                                        f"got {len(a.start)}")
+    for n, v in zip(names, a.start):
+        lo, hi = (DESIGN_VARIABLES[n] if design[n] == (None, None) else design[n])
+        if not lo <= v <= hi:
+            raise cli.UsageError("--start", f"{n} = {v:g} is outside its bounds [{lo:g}, {hi:g}]")
+    return list(a.start)
+
+
+def _main(argv=None):
+    a = parse(argv)
+    # every option checked before any computation
+    tc = cli.load_config(a.config)
+    out = cli.resolve_out(a, RESULTS)
+    limits = _limits(a)
+    design = _design(a)
+    if any(v > SPEED_MAX_RPM for v in a.speed):
+        raise cli.UsageError("--speed", f"each speed must be in (0, {SPEED_MAX_RPM:g}] rpm, got "
+                                        f"{', '.join(f'{v:g}' for v in a.speed)}")
+    if a.weights is not None and (len(a.weights) != len(a.speed) or not sum(a.weights) > 0):
+        raise cli.UsageError("--weights", f"give {len(a.speed)} weights >= 0 (one per --speed), not all zero; "
+                                          f"got {len(a.weights)}")
+    start_vals = _start(a, design, a.per_bearing, len(tc.bearings))
+    print(f"building the optimisation problem: {len(a.speed)} speeds, FD films {a.grid[0]}x{a.grid[1]} "
+          f"(about {max(1, 3 * cli.build_estimate_s(a.grid)):.0f} s)", file=sys.stderr, flush=True)
     try:
-        speeds = [float(v) for w in a.speeds for v in w.split(",") if v.strip()]
-    except ValueError:
-        raise ValueError(f"--speeds must be numbers in rpm, got {' '.join(a.speeds)!r}") from None
-    tc = Turbocharger.from_toml(a.config) if a.config else load_preset(a.preset)
-    prob = ClearanceOptimisation(tc, speeds_rpm=speeds, weights=a.weights, limits=limits,
-                                 design=design, per_bearing=a.per_bearing, grid=_grid(a.grid))
-    start = None
-    if a.start is not None:
-        if len(a.start) != prob.n_d:
-            raise SystemExit(f"--start needs {prob.n_d} values ({', '.join(prob.design_names)})")
-        start = dict(zip(prob.design_names, a.start))
-    out = Path(a.outdir)
+        prob = ClearanceOptimisation(tc, speeds_rpm=list(a.speed), weights=a.weights, limits=limits,
+                                     design=design, per_bearing=a.per_bearing, grid=a.grid)
+    except ValueError as err:
+        raise cli.UsageError("", str(err)) from None
+    start = None if start_vals is None else dict(zip(prob.design_names, start_vals))
     out.mkdir(parents=True, exist_ok=True)
     try:
         res = prob.solve(start)
     except InfeasibleLimits as e:
-        print(str(e))
+        print(_user_units(str(e)))
         (out / f"{a.name}_infeasible.json").write_text(json.dumps(
             {"infeasible": True, "report": str(e), "violations": e.violations, "design": e.design}, indent=2))
-        return 2
+        print(f"wrote {out / (a.name + '_infeasible.json')}")
+        return cli.EXIT_INFEASIBLE
     except OptimisationError as e:
-        print(f"optimisation failed: {e}")
-        return 3
+        if cli.interrupted():
+            raise KeyboardInterrupt from None
+        print(f"optimisation failed: {e}", file=sys.stderr)
+        return cli.EXIT_SOLVER
+    if cli.interrupted():   # Ipopt stopped by the user: not an optimum
+        raise KeyboardInterrupt
     print(prob.model_alg.describe())
     print(res.summary())
     print_points(prob, res)
@@ -131,7 +172,13 @@ def _main(a):
     (out / f"{a.name}.json").write_text(json.dumps(rec, indent=1))
     plot(prob, res, sweep, out / f"{a.name}.png")
     print(f"wrote {out / (a.name + '.json')} and {out / (a.name + '.png')}")
-    return 0
+    return cli.EXIT_OK
+
+
+def _user_units(report: str) -> str:
+    """The infeasibility report with the constraint names in the options' words."""
+    return (report.replace("flow_total>=", "total flow >= (--flow-min) ").replace("flow_total<=", "total flow <= (--flow-max) ")
+            .replace("_hmin_inner", " inner h_min").replace("_hmin_outer", " outer h_min"))
 
 
 def print_points(prob, res):
@@ -146,25 +193,57 @@ def print_points(prob, res):
               + " ".join(f"{c:14.4f}" for c in cells))
 
 
+UM = "\u00b5m"
+BEARING_COLOURS = {"compressor": "tab:blue", "turbine": "tab:red"}
+FILM_STYLES = {"inner": "-", "outer": "--"}
+VARIABLE_LABELS = {"clearance_ratio": "clearance ratio C_o/C_i", "inner_clearance": f"inner clearance C_i (m)",
+                   "length_ratio": "length ratio L_o/L_i", "diameter_ratio": "diameter ratio D_o/D_i"}
+
+
+def pretty(name: str) -> str:
+    """A constraint or variable name in words: 'turbine_hmin_outer>=0.6C@50000rpm' ->
+    'turbine outer h_min >= 0.6 C_o at 50 krpm'."""
+    at = ""
+    if "@" in name:
+        name, sp = name.split("@", 1)
+        at = f" at {float(sp.replace('rpm', '')) / 1e3:.0f} krpm"
+    for b in BEARING_COLOURS:
+        if name.startswith(b + "_"):
+            name = b + " " + name[len(b) + 1:]
+    film = "outer" if "outer" in name else "inner"
+    name = (name.replace("hmin_inner", "inner h_min").replace("hmin_outer", "outer h_min")
+            .replace("flow_total", "total flow").replace("ring_speed_ratio", "ring speed ratio")
+            .replace(">=", " \u2265 ").replace("<=", " \u2264 ").replace("um", f" {UM}").replace("L/min", " L/min"))
+    if name.endswith("C"):
+        name = name[:-1] + (" C_o" if film == "outer" else " C_i")
+    return VARIABLE_LABELS.get(name, name) + at
+
+
 def plot(prob, res, sweep, path):
+    """Six panels: (a) objective of the plain-solver sweep and the Ipopt optimum, (b) the worst
+    relative margin of each constraint family over the sweep (symmetric-log axis, nothing
+    clipped), and at the optimum against speed (c) minimum film thicknesses with the limits,
+    (d) friction power, (e) ring speed ratios, (f) total oil flow with its limits."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     bn = prob.model_alg.bearing_names
-    fig, ax = plt.subplots(2, 2, figsize=(11, 8))
+    fig, ax = plt.subplots(2, 3, figsize=(15, 9))
     name = prob.design_names[0]
+    xlab = pretty(name)
     xopt = res.design[name]
     if sweep is not None:
-        v = sweep["values"]
-        ok = sweep["feasible"]
+        v = np.asarray(sweep["values"])
+        ok = np.asarray(sweep["feasible"])
         a = ax[0, 0]
-        a.plot(v, sweep["objective_W"], "k-", label="plain solver sweep")
-        a.plot(v[~ok], np.asarray(sweep["objective_W"])[~ok], "rx", label="infeasible")
-        a.axvline(xopt, color="C0", ls="--", label=f"Ipopt optimum {xopt:.4f}")
-        a.set_xlabel(name)
+        a.plot(v, sweep["objective_W"], "k-", label="plain steady solver (sweep)")
+        a.plot(v[~ok], np.asarray(sweep["objective_W"])[~ok], "x", color="crimson", ms=8, mew=2,
+               label="sweep point violating a limit")
+        a.axvline(xopt, color="tab:green", ls="--", label=f"Ipopt optimum {xopt:.4g}")
+        a.set_xlabel(xlab)
         a.set_ylabel("weighted friction power (W)")
-        a.legend(fontsize=8)
-        a.set_title("objective")
+        a.legend(fontsize=8, loc="best")
+        a.set_title("(a) objective")
         # worst relative margin of each constraint family across speeds
         a = ax[0, 1]
         fam = {}
@@ -177,44 +256,75 @@ def plot(prob, res, sweep, path):
                 fam.setdefault(key, np.full(len(v), np.inf))
                 fam[key][i] = min(fam[key][i], m)
         for key, m in fam.items():
-            a.plot(v, m, label=key)
+            b = next((bb for bb in bn if key.startswith(bb)), None)
+            style = dict(color=BEARING_COLOURS.get(b, "k"), ls=("-." if key.endswith("C") else
+                                                                 FILM_STYLES["outer" if "outer" in key else "inner"]))
+            if b is None:
+                style = dict(color="tab:green" if ">=" in key else "tab:purple", ls=":")
+            a.plot(v, m, lw=1.4, label=pretty(key), **style)
         a.axhline(0, color="k", lw=0.8)
-        a.axvline(xopt, color="C0", ls="--")
-        a.set_ylim(-1, 3)
-        a.set_xlabel(name)
-        a.set_ylabel("relative margin (margin / limit), worst speed")
-        a.legend(fontsize=6)
-        a.set_title("constraints (>= 0 is feasible)")
-    # working characteristics at the optimum
+        a.axvline(xopt, color="tab:green", ls="--")
+        a.set_yscale("symlog", linthresh=1.0)
+        a.set_xlabel(xlab)
+        a.set_ylabel("relative margin (margin / limit) at the worst speed")
+        a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+        a.set_title("(b) constraints: >= 0 feasible (symmetric log axis)")
+    else:
+        for a in ax[0, :2]:
+            a.text(0.5, 0.5, "no sweep (--sweep-points 0)", transform=a.transAxes, ha="center")
     sp = prob.speeds_rpm / 1e3
-    a = ax[1, 0]
+    a = ax[0, 2]
     for b in bn:
-        for f, ls in (("inner", "-"), ("outer", "--")):
-            a.plot(sp, [pt[f"{b}_hmin_{f}_m"] * 1e6 for pt in res.points], ls, marker="o", label=f"{b} {f} h_min")
+        for f in ("inner", "outer"):
+            a.plot(sp, [pt[f"{b}_hmin_{f}_m"] * 1e6 for pt in res.points], FILM_STYLES[f], marker="o",
+                   color=BEARING_COLOURS.get(b), label=f"{b} {f} film")
     for c in res.constraints:
         if c["quantity"].endswith("_m") and "_film_valid" not in c["name"] and c["active"]:
-            a.plot(c["speed_rpm"] / 1e3, c["limit"] * 1e6, "r*", ms=12, label=f"active: {c['name']}")
+            a.plot(c["speed_rpm"] / 1e3, c["limit"] * 1e6, "*", color="tab:green", ms=14, label=f"active: {pretty(c['name'])}")
+    if prob.limits.hmin_abs_m is not None:
+        a.axhline(prob.limits.hmin_abs_m * 1e6, color="k", lw=0.8, ls=":", label=f"limit {prob.limits.hmin_abs_m * 1e6:g} {UM}")
     a.set_xlabel("speed (krpm)")
-    a.set_ylabel("minimum film thickness (um)")
-    a.legend(fontsize=6)
-    a.set_title(f"at the optimum ({name} = {xopt:.4f})")
+    a.set_ylabel(f"minimum film thickness ({UM})")
+    a.set_ylim(bottom=0)
+    a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+    a.set_title(f"(c) at the optimum ({xlab} = {xopt:.4g})")
+    a = ax[1, 0]
+    a.plot(sp, [pt["friction_total_W"] for pt in res.points], "k-o")
+    a.set_xlabel("speed (krpm)")
+    a.set_ylabel("friction power, both bearings (W)")
+    a.set_title("(d) friction power at the optimum")
     a = ax[1, 1]
-    a.plot(sp, [pt["friction_total_W"] for pt in res.points], "k-o", label="friction (W)")
-    a.set_xlabel("speed (krpm)")
-    a.set_ylabel("friction power (W)")
-    a2 = a.twinx()
     for b in bn:
-        a2.plot(sp, [pt[f"{b}_ring_speed_ratio"] for pt in res.points], "--s", label=f"{b} ring speed ratio")
-    a2.plot(sp, [pt["flow_total_m3s"] / L_PER_MIN / 10 for pt in res.points], ":^", label="total flow / 10 (L/min)")
-    a2.set_ylabel("ring speed ratio, flow/10 (L/min)")
-    a.legend(loc="upper left", fontsize=7)
-    a2.legend(loc="lower right", fontsize=7)
-    act = "; ".join(f"{c['name']}: {c['price']:.3g} W/{c['price_unit']}" for c in res.active) or "none"
-    fig.suptitle(f"{prob.tc.name}: optimum {', '.join(f'{k}={v:.4g}' for k, v in res.design.items())}, "
-                 f"friction {res.objective_W:.1f} W\nactive (price): {act}", fontsize=9)
+        a.plot(sp, [pt[f"{b}_ring_speed_ratio"] for pt in res.points], "-s", color=BEARING_COLOURS.get(b), label=b)
+    for lim, lab in ((prob.limits.ring_speed_ratio_min, "lower limit"), (prob.limits.ring_speed_ratio_max, "upper limit")):
+        if lim is not None:
+            a.axhline(lim, color="k", ls=":", lw=0.8, label=lab)
+    a.set_xlabel("speed (krpm)")
+    a.set_ylabel("ring speed ratio (ring / shaft)")
+    a.legend(fontsize=8)
+    a.set_title("(e) ring speed ratio at the optimum")
+    a = ax[1, 2]
+    a.plot(sp, [pt["flow_total_m3s"] / L_PER_MIN for pt in res.points], "-^", color="tab:green", label="total flow")
+    for lim, lab in ((prob.limits.flow_min_m3s, "--flow-min"), (prob.limits.flow_max_m3s, "--flow-max")):
+        if lim is not None:
+            a.axhline(lim / L_PER_MIN, color="k", ls=":", lw=0.8)
+            a.text(sp[0], lim / L_PER_MIN, f" {lab} {lim / L_PER_MIN:g} L/min", fontsize=7, va="bottom")
+    a.set_ylim(bottom=0)
+    a.set_xlabel("speed (krpm)")
+    a.set_ylabel("total oil flow, all films (L/min)")
+    a.set_title("(f) oil flow at the optimum")
+    for a in ax.ravel():
+        a.grid(alpha=0.3)
+    act = "; ".join(f"{pretty(c['name'])}: {c['price']:.3g} W/{c['price_unit'].replace('um', UM)}" for c in res.active) or "none"
+    fig.suptitle(f"{prob.tc.name}: optimum {', '.join(f'{pretty(k)} = {v:.4g}' for k, v in res.design.items())}, "
+                 f"friction {res.objective_W:.1f} W\nactive limits (price): {act}", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
 
 
 if __name__ == "__main__":
