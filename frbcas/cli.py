@@ -243,10 +243,14 @@ class _Speeds(argparse.Action):
 
 
 def grid_value(words, option="--grid"):
-    """``32x9`` (or the deprecated two numbers ``32 9``) -> (n_theta, n_z), checked against the
-    grid's minimum and :data:`MAX_GRID_NODES`."""
+    """``32x9`` (every film; or the deprecated two numbers ``32 9``) -> (n_theta, n_z), or
+    ``64x17/32x9`` -> ((inner), (outer)) grids, each checked against the grid's minimum and
+    :data:`MAX_GRID_NODES`."""
     if isinstance(words, str):
         words = [words]
+    if len(words) == 1 and "/" in words[0]:
+        a, _, b = words[0].partition("/")
+        return grid_value([a], option), grid_value([b], option)
     if len(words) == 1:
         parts = words[0].lower().replace(" ", "").split("x")
     elif len(words) == 2:
@@ -276,9 +280,15 @@ class _Grid(argparse.Action):
 
 
 def build_estimate_s(grid) -> float:
-    """Rough wall time (s) of building the four-film FD model at ``grid`` (see MAX_GRID_NODES)."""
-    n = grid[0] * grid[1]
-    return 0.9 * (n / 288.0) ** 1.7 if n <= 1088 else 8.3 * (n / 1088.0) ** 2
+    """Rough wall time (s) of building the four-film FD model at ``grid`` (one grid, an
+    (inner, outer) pair, or None for the model's defaults; see MAX_GRID_NODES)."""
+    from .system import normalise_grid
+
+    def one(g):
+        n = g[0] * g[1]
+        return 0.45 * (n / 288.0) ** 1.7 if n <= 1088 else 4.2 * (n / 1088.0) ** 2
+    gi, go = normalise_grid(grid)
+    return one(gi) + one(go)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -321,8 +331,9 @@ class _DeprecatedSpeeds(_Speeds):
         super().__call__(ap, ns, values, option_string)
 
 
-def add_grid(ap, default=(32, 9), help="FD film grid NTHETAxNZ"):
-    d = f"{default[0]}x{default[1]}" if default else "the model's"
+def add_grid(ap, default=None, help="FD film grid NTHETAxNZ (every film) or INNER/OUTER, e.g. 64x17/32x9"):
+    from .system import grid_tag
+    d = grid_tag(default) + ("" if default is not None else " (inner/outer, the converged default)")
     return ap.add_argument("--grid", nargs="+", action=_Grid, default=tuple(default) if default else None,
                            metavar="NTHETAxNZ",
                            help=f"{help}; at most {MAX_GRID_NODES} nodes per film (default {d})")

@@ -446,7 +446,7 @@ def _manifest(model, fns, point, meta) -> dict:
                      "python": platform.python_version()},
         "configuration": meta.get("configuration", {"name": model.tc.name}),
         "model": {"description": model.describe(), "film": model.film,
-                  "grid": list(model.grid) if model.film == "fd" else None,
+                  "grid": model.grid_tag if model.film == "fd" else None,
                   "formulation": model.formulation, "cavitation": model.cavitation,
                   "reduction": model.reduction, "bearings": model.bearing_names,
                   "n_x": model.n_x, "n_z": model.n_z, "n_p": model.n_p, "n_y": len(model.output_names),

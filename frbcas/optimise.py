@@ -75,7 +75,7 @@ from . import scaling
 from .config import Turbocharger, load_preset
 from .ring import BEARING_PARAMS, BIDX
 from .steady import EquilibriumError, _residual_index, _unknown_index, equilibrium
-from .system import TurbochargerModel
+from .system import TurbochargerModel, grid_tag
 
 #: Design variables that can be chosen (see the module docstring), with default bounds.
 DESIGN_VARIABLES = {
@@ -268,7 +268,7 @@ class ClearanceOptimisation:
     """
 
     def __init__(self, tc: Turbocharger | None = None, *, speeds_rpm=DEFAULT_SPEEDS_RPM, weights=None,
-                 limits: Limits | None = None, design=None, per_bearing: bool = False, grid=(32, 9),
+                 limits: Limits | None = None, design=None, per_bearing: bool = False, grid=None,
                  cavitation: str = "gumbel", ipopt_options=None, active_tol: float = 1e-3):
         t0 = time.perf_counter()
         self.tc = load_preset("table1") if tc is None else tc
@@ -290,7 +290,7 @@ class ClearanceOptimisation:
         self.per_bearing = bool(per_bearing)
         self.model_alg = TurbochargerModel(self.tc, grid=grid, formulation="algebraic", cavitation=cavitation)
         self.model_elim = TurbochargerModel(self.tc, grid=grid, formulation="eliminated", cavitation="gumbel")
-        self.grid = tuple(grid)
+        self.grid = self.model_elim.grid
         self.cavitation = cavitation
         self.active_tol = float(active_tol)
         self.ipopt_options = dict(ipopt_options or {})
@@ -922,7 +922,7 @@ def result_json(result: OptimisationResult, problem: ClearanceOptimisation, extr
     L = problem.limits
     d = {
         "problem": {
-            "configuration": problem.tc.name, "grid": list(problem.grid), "cavitation": problem.cavitation,
+            "configuration": problem.tc.name, "grid": grid_tag(problem.grid), "cavitation": problem.cavitation,
             "speeds_rpm": problem.speeds_rpm.tolist(), "weights": problem.weights.tolist(),
             "limits": asdict(L),
             "design_variables": {n: [lo, hi] for n, lo, hi in zip(problem.design_names, problem.lbx_d, problem.ubx_d)},

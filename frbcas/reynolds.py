@@ -257,7 +257,8 @@ def _ldl_kernels(m: int, inline: bool = True):
     ys, ds = ca.SX.sym("y"), ca.SX.sym("d")
     xw = ca.SX.sym("x", m - 1)
     xk = ys / ds - ca.dot(ls, xw)
-    backward = ca.Function(f"ldl_backward_{m}", [ys, ds, ls, xw], [xk, ca.vertcat(xk, xw[:-1])], opts)
+    shifted = ca.vertcat(xk, xw[0:m - 2]) if m > 2 else xk
+    backward = ca.Function(f"ldl_backward_{m}", [ys, ds, ls, xw], [xk, shifted], opts)
     return pivot, forward, backward
 
 

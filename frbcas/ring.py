@@ -74,6 +74,16 @@ def inner_feed_pressure(p_supply, p_cav, rho, omega_ring, r_outer, r_bore, smoot
     return np.maximum(p, p_cav)
 
 
+def _land_fraction(film) -> float:
+    """Land share of a film's area: from its FD grid, or from the feed geometry of a short film."""
+    grid = getattr(film, "grid", None)
+    if grid is not None:
+        return grid.land_fraction
+    from .grid import Groove
+    f = film.geometry.feed
+    return 1.0 - f.width_m / film.geometry.length_m if isinstance(f, Groove) else 1.0
+
+
 @dataclass
 class FloatingRingBearing:
     """One FRB: its configuration, its two film models and the ring's inertia."""
@@ -183,10 +193,18 @@ class FloatingRingBearing:
             return ca.vertcat(*u_in), ca.vertcat(*u_out)
         return np.array(u_in, float), np.array(u_out, float)
 
+    def land_fractions(self) -> tuple[float, float]:
+        """Shares of the inner and outer film areas that are land (outside feed grooves and hole
+        patches), where the Couette shear acts."""
+        return tuple(_land_fraction(f) for f in (self.inner, self.outer))
+
     def concentric_speed_ratio(self, geo=None) -> float:
-        """Ring speed ratio of the unloaded concentric ring from the Petroff torque balance,
-        1 / (1 + (mu_o/mu_i)(L_o/L_i)(R_o/R_i)^3 (C_i/C_o)), R_i the journal radius."""
+        """Ring speed ratio of the unloaded concentric ring from the Petroff torque balance on the
+        lands, 1 / (1 + (mu_o/mu_i)(a_o L_o / a_i L_i)(R_o/R_i)^3 (C_i/C_o)), R_i the journal
+        radius, a the land fraction of each film's area (:meth:`land_fractions`)."""
         g = self.parameter_values() if geo is None else geo
-        return 1.0 / (1.0 + (g[BIDX["outer_mu"]] / g[BIDX["inner_mu"]]) * (g[BIDX["outer_length"]] / g[BIDX["inner_length"]])
+        a_i, a_o = self.land_fractions()
+        return 1.0 / (1.0 + (g[BIDX["outer_mu"]] / g[BIDX["inner_mu"]])
+                      * (a_o * g[BIDX["outer_length"]] / (a_i * g[BIDX["inner_length"]]))
                       * (g[BIDX["outer_radius"]] / g[BIDX["inner_radius"]]) ** 3
                       * (g[BIDX["inner_clearance"]] / g[BIDX["outer_clearance"]]))

@@ -298,7 +298,7 @@ def working_point(model, tc_variant: Turbocharger | None, speed_rpm: float, mode
 
 
 def _film_tag(model) -> str:
-    return f"{model.film}{model.grid[0]}x{model.grid[1]}" if model.film == "fd" else model.film
+    return f"{model.film}{model.grid_tag}" if model.film == "fd" else model.film
 
 
 # ------------------------------------------------------------------------------------------------
@@ -400,10 +400,11 @@ class ModelSpec:
 
     tc: Turbocharger
     film: str = "fd"
-    grid: tuple = (32, 9)
+    grid: tuple | None = None   # None: the model's defaults (frbcas.system.normalise_grid)
 
     def key(self) -> str:
-        s = json.dumps([self.tc.to_dict(), self.film, list(self.grid)], sort_keys=True, default=str)
+        from .system import grid_tag
+        s = json.dumps([self.tc.to_dict(), self.film, grid_tag(self.grid)], sort_keys=True, default=str)
         return hashlib.sha256(s.encode()).hexdigest()
 
 
@@ -537,7 +538,8 @@ def check_csv(spec: ModelSpec, csv_path) -> dict:
     """Rows already in ``csv_path`` by input key (empty when there is none); ValueError when it
     holds a study of other columns or another film model."""
     cols = columns([b.name for b in spec.tc.bearings])
-    film_tag = f"{spec.film}{spec.grid[0]}x{spec.grid[1]}" if spec.film == "fd" else spec.film
+    from .system import grid_tag
+    film_tag = f"{spec.film}{grid_tag(spec.grid)}" if spec.film == "fd" else spec.film
     done: dict = {}
     if csv_path is not None and Path(csv_path).exists() and Path(csv_path).stat().st_size > 0:
         with open(csv_path, newline="") as fh:
@@ -749,10 +751,11 @@ def _run_pool(spec, todo, options, workers, take, pool=None):
 
 
 def _failed_row(spec, point, err):
+    from .system import grid_tag
     row = {c: float("nan") for c in columns([b.name for b in spec.tc.bearings])}
     row.update({c: getattr(point, c) for c in INPUT_COLUMNS})
     row.update(status="error", reason=f"{type(err).__name__}: {err}",
-               film=f"{spec.film}{spec.grid[0]}x{spec.grid[1]}" if spec.film == "fd" else spec.film)
+               film=f"{spec.film}{grid_tag(spec.grid)}" if spec.film == "fd" else spec.film)
     return row
 
 

@@ -60,6 +60,37 @@ PIDX = {n: k for k, n in enumerate(PARAMS)}
 N_GLOBAL = len(PARAMS)
 
 
+#: Default FD grids (n_theta, n_z) of the hole-fed inner films and the groove-fed outer films, from the
+#: coupled grid-convergence study (``scripts/grid_study.py --coupled``): every equilibrium and
+#: transient quantity of the default turbocharger within 2 % of its Richardson estimate.  The outer
+#: film (groove edges on grid lines) is converged at 32 x 9; the inner film needs 64 x 17 because its
+#: square hole patches have re-entrant corners (observed order about 1.5 to 3).
+DEFAULT_INNER_GRID = (64, 17)
+DEFAULT_OUTER_GRID = (32, 9)
+
+
+def normalise_grid(grid) -> tuple[tuple[int, int], tuple[int, int]]:
+    """(inner grid, outer grid) from ``None`` (the defaults), one ``(n_theta, n_z)`` for every film, or
+    a pair ``((n_theta, n_z) inner, (n_theta, n_z) outer)``."""
+    if grid is None:
+        return DEFAULT_INNER_GRID, DEFAULT_OUTER_GRID
+    g = tuple(grid)
+    if len(g) == 2 and all(isinstance(v, (int, np.integer)) for v in g):
+        g = (int(g[0]), int(g[1]))
+        return g, g
+    if len(g) == 2 and all(isinstance(v, (tuple, list)) and len(v) == 2 for v in g):
+        return tuple(int(v) for v in g[0]), tuple(int(v) for v in g[1])
+    raise ValueError(f"grid must be (n_theta, n_z) or ((n_theta, n_z) inner, (n_theta, n_z) outer), got {grid!r}")
+
+
+def grid_tag(grid) -> str:
+    """``"32x9"`` for one grid of every film, ``"64x17/32x9"`` for inner/outer grids."""
+    gi, go = normalise_grid(grid)
+    if gi == go:
+        return f"{gi[0]}x{gi[1]}"
+    return f"{gi[0]}x{gi[1]}/{go[0]}x{go[1]}"
+
+
 @dataclass(frozen=True)
 class MechanicalScales:
     """Scales of the DAE: lengths by ``length`` (m), time by 1/``omega`` (s), spins by ``omega``."""
@@ -135,7 +166,10 @@ class TurbochargerModel:
     film:
         ``"fd"`` (finite-difference films) or ``"short"`` (analytic short-bearing films).
     grid:
-        ``(n_theta, n_z)`` of every FD film (default :data:`DEFAULT_GRID`).
+        ``(n_theta, n_z)`` of every FD film, or ``(inner, outer)`` grids (default
+        :data:`DEFAULT_INNER_GRID`, :data:`DEFAULT_OUTER_GRID`; :func:`normalise_grid`).
+    inner_grid, outer_grid:
+        ``(n_theta, n_z)`` of the inner (hole-fed) or outer (groove-fed) films, overriding ``grid``.
     reduction:
         ``"craig-bampton"`` (default) or ``"none"``.
     n_modes:
@@ -149,10 +183,9 @@ class TurbochargerModel:
         (only with ``formulation="algebraic"``).
     """
 
-    DEFAULT_GRID = (32, 9)
-
     def __init__(self, tc: Turbocharger, *, film: str = "fd", grid=None, reduction: str = "craig-bampton",
-                 n_modes: int = 8, formulation: str = "eliminated", cavitation: str = "gumbel"):
+                 n_modes: int = 8, formulation: str = "eliminated", cavitation: str = "gumbel",
+                 inner_grid=None, outer_grid=None):
         if formulation not in ("eliminated", "algebraic"):
             raise ValueError(f"formulation must be 'eliminated' or 'algebraic', got {formulation!r}")
         if reduction not in ("craig-bampton", "none"):
@@ -166,11 +199,15 @@ class TurbochargerModel:
             raise ValueError("the turbocharger needs at least one bearing")
         self.tc = tc
         self.film = film
-        self.grid = tuple(grid) if grid is not None else self.DEFAULT_GRID
+        gi, go = normalise_grid(grid)
+        self.inner_grid = tuple(inner_grid) if inner_grid is not None else gi
+        self.outer_grid = tuple(outer_grid) if outer_grid is not None else go
+        self.grid = (self.inner_grid, self.outer_grid)
         self.formulation = formulation
         self.cavitation = cavitation
         self.rotor = build_rotor(tc)
-        self.bearings = [FloatingRingBearing.build(b, tc.oil, grid=self.grid, film=film, cavitation=cavitation)
+        self.bearings = [FloatingRingBearing.build(b, tc.oil, film=film, cavitation=cavitation,
+                                                   inner_grid=self.inner_grid, outer_grid=self.outer_grid)
                          for b in tc.bearings]
         # ---- rotor reduction
         bdofs = [d for b in tc.bearings for d in self.rotor.bearing_dofs[b.name]]
@@ -190,6 +227,11 @@ class TurbochargerModel:
         self._build()
 
     # ------------------------------------------------------------------ layout
+    @property
+    def grid_tag(self) -> str:
+        """The FD grids as text: ``"32x9"`` or ``"64x17/32x9"`` (inner/outer)."""
+        return grid_tag(self.grid)
+
     @property
     def n_bearings(self) -> int:
         return len(self.bearings)
@@ -396,7 +438,8 @@ class TurbochargerModel:
                 for b in self.bearings}
 
     def describe(self) -> str:
-        films = f"{self.film} films" + (f" {self.grid[0]}x{self.grid[1]}" if self.film == "fd" else "")
+        films = f"{self.film} films" + (f" {self.grid_tag}" + (" (inner/outer)" if "/" in self.grid_tag else "")
+                                        if self.film == "fd" else "")
         return (f"{self.tc.name}: {self.rotor.kind} rotor ({self.reduction}, {self.n_q} coordinates), "
                 f"{self.n_bearings} FRBs, {films}, {self.formulation} pressures, {self.n_x} states"
                 + (f" + {self.n_z} algebraic" if self.n_z else ""))

@@ -5,7 +5,7 @@ output/optimisation, git-ignored; --results: the repository's results/optimisati
 
 Examples::
 
-    python scripts/optimise_clearance.py                       # defaults (grid 32x9, 50/80/110 krpm)
+    python scripts/optimise_clearance.py                       # defaults (converged grids 64x17/32x9, 50/80/110 krpm)
     python scripts/optimise_clearance.py --grid 24x7 --speed 60000 110000 --weights 1 2
     python scripts/optimise_clearance.py --flow-max 1.5 --hmin-outer-frac none
     python scripts/optimise_clearance.py --design clearance_ratio inner_clearance --bounds inner_clearance 12e-6 25e-6
@@ -22,6 +22,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
 from frbcas import cli  # noqa: E402
+from frbcas.system import grid_tag  # noqa: E402
 from frbcas.optimise import (DEFAULT_SPEEDS_RPM, DESIGN_VARIABLES, L_PER_MIN, ClearanceOptimisation,  # noqa: E402
                              InfeasibleLimits, Limits, OptimisationError, result_json)
 
@@ -34,7 +35,7 @@ def parse(argv=None):
     d = Limits()
     ap = cli.parser(__doc__)
     cli.add_config(ap)
-    cli.add_grid(ap, default=(32, 9))
+    cli.add_grid(ap)
     cli.add_speed(ap, default=DEFAULT_SPEEDS_RPM, several=True, positive=True,
                   help=f"operating speeds, rpm, space- or comma-separated, each in (0, {SPEED_MAX_RPM:g}]")
     ap.add_argument("--weights", type=cli.number(0.0, None), nargs="+", default=None,
@@ -128,7 +129,7 @@ def _main(argv=None):
         raise cli.UsageError("--weights", f"give {len(a.speed)} weights >= 0 (one per --speed), not all zero; "
                                           f"got {len(a.weights)}")
     start_vals = _start(a, design, a.per_bearing, len(tc.bearings))
-    print(f"building the optimisation problem: {len(a.speed)} speeds, FD films {a.grid[0]}x{a.grid[1]} "
+    print(f"building the optimisation problem: {len(a.speed)} speeds, FD films {grid_tag(a.grid)} "
           f"(about {max(1, 3 * cli.build_estimate_s(a.grid)):.0f} s)", file=sys.stderr, flush=True)
     try:
         prob = ClearanceOptimisation(tc, speeds_rpm=list(a.speed), weights=a.weights, limits=limits,

@@ -9,7 +9,8 @@ observed order p = log2((f1 - f2) / (f2 - f3)) and the Richardson estimate f* = 
 grid's error is given against f* and every value against the table of Raimondi & Boyd (1958),
 read from ``tests/test_plain.py`` (the one copy of the table, with its citation).
 
-Writes results/raimondi_boyd.csv (one row per L/D, eps, quantity and grid) and prints, per table
+Writes <out>/raimondi_boyd.csv (default output/raimondi_boyd, git-ignored; --results: the
+repository's results/; one row per L/D, eps, quantity and grid) and prints, per table
 point, the test grid's and the Richardson estimate's differences from the table.  Runtime about
 two minutes (the 384 x 97 grid takes most of it).
 """
@@ -19,14 +20,18 @@ from __future__ import annotations
 import csv
 import importlib.util
 import pathlib
+import sys
 import time
 
-import numpy as np
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
-from frbcas.plain import plain_bearing_characteristics
+import numpy as np  # noqa: E402
+
+from frbcas import cli  # noqa: E402
+from frbcas.plain import plain_bearing_characteristics  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-OUT = ROOT / "results"
+RESULTS = "results"
 SERIES = [(48, 13), (96, 25), (192, 49), (384, 97)]
 QUANTS = ("sommerfeld", "attitude_deg", "friction_variable", "flow_variable", "side_flow_ratio", "pressure_ratio")
 #: quantities compared as differences (not relative differences)
@@ -44,8 +49,12 @@ def diff(q, v, ref):
     return v - ref if q in ABSOLUTE else v / ref - 1
 
 
-def main():
-    OUT.mkdir(exist_ok=True)
+def _main(argv=None):
+    ap = cli.parser(__doc__)
+    cli.add_out(ap, "output/raimondi_boyd", results=RESULTS)
+    args = ap.parse_args(argv)
+    OUT = cli.resolve_out(args, RESULTS)
+    OUT.mkdir(parents=True, exist_ok=True)
     table, test_grid = load_table()
     grids = SERIES + ([test_grid] if test_grid not in SERIES else [])
     t0 = time.time()
@@ -102,7 +111,12 @@ def main():
     print(f"{tg} worst |grid error| (vs Richardson) / |difference from the table|:")
     for q, (ge, td) in worst.items():
         print(f"  {q:18s} {ge:.4g} / {td:.4g}" + (" (absolute)" if q in ABSOLUTE else " (relative)"))
+    return cli.EXIT_OK
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

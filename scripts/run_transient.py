@@ -22,6 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
 from frbcas import cli  # noqa: E402
+from frbcas.system import grid_tag  # noqa: E402
 
 RESULTS = "results/transient"
 
@@ -44,7 +45,7 @@ def parse_args(argv=None):
                    help="linear run-up or run-down, rpm, rpm, s (default: none, constant speed)")
     ap.add_argument("--duration", type=cli.number(0.0, 10.0, False, True, "s"), default=None,
                     help="simulated time, s (default 0.08, or the run-up time)")
-    cli.add_grid(ap, default=(32, 9), help="FD film grid NTHETAxNZ (ignored by --film short)")
+    cli.add_grid(ap, help="FD film grid NTHETAxNZ (every film) or INNER/OUTER (ignored by --film short)")
     ap.add_argument("--film", choices=("fd", "short"), default="fd", help="film model")
     ap.add_argument("--integrator", choices=("idas", "newmark"), default="idas", help="time integrator")
     ap.add_argument("--rtol", type=cli.number(*cli.RTOL_RANGE), default=1e-5,
@@ -80,7 +81,7 @@ def _main(argv=None):
 
     if args.film == "fd":
         est = cli.build_estimate_s(args.grid)
-        print(f"building the model: 4 FD films {args.grid[0]}x{args.grid[1]} (about {max(est, 1):.0f} s"
+        print(f"building the model: 4 FD films {grid_tag(args.grid)} (about {max(est, 1):.0f} s"
               + (", then compiling the right-hand side to C once" if args.compiled != "no" else "") + ")",
               file=sys.stderr, flush=True)
     t0 = time.perf_counter()

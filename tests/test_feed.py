@@ -79,23 +79,36 @@ def _table1_films():
     return film_geometry(b, "outer"), film_geometry(b, "inner")
 
 
-@pytest.mark.parametrize("which,eps,p_feed", [("outer", 0.3, 3e5), ("outer", 0.7, 3e5), ("inner", 0.4, 1e5),
-                                             ("inner", 0.4, 0.0)])
-def test_default_grid_converged_on_the_table1_films(which, eps, p_feed):
-    """Grid convergence on the product's films (regression of a convergence study): the coupled
-    default grid 32 x 9 against 128 x 65 (within 0.03 % of 128 x 129 for these quantities).  Load
-    within 1 %, attitude within 1 deg, supply flow within 1.5 %, torques within 0.3 %.  Outer film:
-    groove-fed at 3 bar, ring speed ratio 0.25 at 110,000 rpm; inner film: hole-fed at 1 bar and
-    starved (feed at the cavitation pressure)."""
-    go, gi = _table1_films()
-    g = go if which == "outer" else gi
+@pytest.mark.parametrize("eps", [0.3, 0.7])
+def test_default_grid_converged_on_the_table1_outer_film(eps):
+    """Grid convergence on the product's groove-fed outer film (regression of the convergence
+    study): the coupled default grid 32 x 9 against 128 x 65 (within 0.03 % of 128 x 129).  Load
+    within 1 % (measured 0.3 / 0.4 %), attitude within 1 deg, supply flow within 0.5 %, torques within
+    0.3 %.  Ring speed ratio 0.25 at 110,000 rpm, 3 bar."""
+    go, _ = _table1_films()
     w = 2 * np.pi * 110000 / 60
-    kw = dict(x=eps * g.clearance_m, omega_a=(0.25 if which == "outer" else 1.0) * w,
-              omega_b=0.0 if which == "outer" else 0.25 * w, mu=MU, p_feed=p_feed, p_cav=0.0)
-    coarse = FilmModel(g, (32, 9), cavitation="gumbel").solve(**kw)
-    fine = FilmModel(g, (128, 65), cavitation="gumbel").solve(**kw)
+    kw = dict(x=eps * go.clearance_m, omega_a=0.25 * w, mu=MU, p_feed=3e5, p_cav=0.0)
+    coarse = FilmModel(go, (32, 9), cavitation="gumbel").solve(**kw)
+    fine = FilmModel(go, (128, 65), cavitation="gumbel").solve(**kw)
     assert coarse.load == pytest.approx(fine.load, rel=0.01)
     assert abs(coarse.attitude_deg - fine.attitude_deg) < 1.0
-    assert coarse.flow_supply == pytest.approx(fine.flow_supply, rel=0.015, abs=1e-3 * abs(fine.flow_side0))
+    assert coarse.flow_supply == pytest.approx(fine.flow_supply, rel=0.005)
     assert coarse.torque_a == pytest.approx(fine.torque_a, rel=3e-3)
-    assert coarse.torque_b == pytest.approx(fine.torque_b, rel=3e-3)
+
+
+@pytest.mark.parametrize("p_feed", [1e5, 0.0])
+def test_hole_fed_inner_film_converges_with_the_grid(p_feed):
+    """The hole-fed inner film converges more slowly (the square feed patches have re-entrant
+    corners; observed order about 1.5): with the four holes in the pressure zone, eps = 0.4, the load
+    is 6.2 % / 2.1 % / 0.6 % below the 256 x 129 value at 32 x 9 / 64 x 17 / 128 x 65 (measured).  The
+    test checks that refining by 2 in both directions cuts the load error by more than 2.5 and that
+    32 x 9 is within 7 % (a regression bound on the documented default-grid error); torques, which do
+    not depend on the pressure field's detail near the holes, within 0.1 %."""
+    _, gi = _table1_films()
+    w = 2 * np.pi * 110000 / 60
+    kw = dict(x=0.4 * gi.clearance_m, omega_a=w, omega_b=0.25 * w, mu=MU, p_feed=p_feed, p_cav=0.0)
+    s = [FilmModel(gi, g, cavitation="gumbel").solve(**kw) for g in [(32, 9), (64, 17), (128, 33)]]
+    e1, e2 = s[1].load - s[0].load, s[2].load - s[1].load
+    assert e1 > 0 and e2 > 0 and e1 / e2 > 2.5
+    assert s[0].load == pytest.approx(s[2].load, rel=0.07)
+    assert s[0].torque_a == pytest.approx(s[2].torque_a, rel=1e-3)

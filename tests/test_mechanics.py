@@ -264,8 +264,8 @@ def test_craig_bampton_eigenvalues_match_the_full_rotor(tc, model):
     # the difference is truncation: more fixed-interface modes bring it down
     more = _least_stable(TurbochargerModel(tc, grid=GRID, n_modes=16))
     assert np.max(np.abs(more - full) / np.abs(full)) < 0.1 * np.max(err)
-    # regression (the Table 1 rotor on FRBs is linearly unstable at 110,000 rpm; two modes)
-    assert np.sum(full.real > 0) == 2
+    # regression (the Table 1 rotor on FRBs is linearly unstable at 110,000 rpm; three modes at 16x5)
+    assert np.sum(full.real > 0) == 3
 
 
 # ------------------------------------------------------------------------------------------------

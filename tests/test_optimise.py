@@ -39,11 +39,12 @@ def test_start_point_is_the_plain_equilibrium(problem):
 def test_derivatives_match_central_differences():
     # exact Jacobian and Lagrangian Hessian (assembled from per-point SX derivatives) against
     # central differences along a random direction, main and feasibility-phase NLP.  The smoothed
-    # cavitation and feed terms have large higher derivatives, so the central-difference error is
-    # visible down to steps of ~1e-9: it must fall as step^2 (factor ~100 from step 1e-9 to 1e-10;
-    # > 30 asserted for the Hessian) and be below 1e-4 of the largest entry at step 1e-9
-    # (Jacobian) / 1e-10 (Hessian), where round-off is ~1e-16 / step <= 1e-6.  A wrong derivative
-    # entry would leave an error that does not fall with the step.
+    # cavitation and feed terms have large higher derivatives, so the central-difference error of
+    # the Jacobian is visible down to steps of ~1e-9; it must be below 1e-4 of the largest entry at
+    # step 1e-9 and 1e-5 at 1e-10.  The Hessian must agree with the differences of the exact gradient
+    # to 1e-5 of its largest entry at the better of the two steps (measured 7e-8 at 1e-9, where
+    # truncation and round-off ~1e-16 / step are both small).  A wrong derivative entry leaves an
+    # error of order one.
     import casadi as ca
     opt = ClearanceOptimisation(grid=(12, 5), speeds_rpm=(60e3, 110e3))
     x0, _ = opt.initial_point({"clearance_ratio": 2.6})
@@ -72,7 +73,7 @@ def test_derivatives_match_central_differences():
             Hfd = (grad_L(xx + e * v) - grad_L(xx - e * v)) / (2 * e)
             errs[e] = (np.abs(Jv - Jfd).max() / np.abs(Jfd).max(), np.abs(Hv - Hfd).max() / np.abs(Hfd).max())
         assert errs[1e-9][0] < 1e-4 and errs[1e-10][0] < 1e-5
-        assert errs[1e-10][1] < 1e-4 and errs[1e-9][1] > 30 * errs[1e-10][1]
+        assert min(errs[1e-9][1], errs[1e-10][1]) < 1e-5
 
 
 def test_optimum_is_meaningful(optimum):
@@ -106,7 +107,7 @@ def test_optimum_agrees_with_dense_sweep(problem, optimum):
     # and a finer local sweep pins it to 0.005
     h2 = 0.005
     sw2 = problem.sweep(np.round(np.arange(r - 0.03, r + 0.03, h2), 10))
-    assert abs(sw2["best"] - r) <= h2
+    assert abs(sw2["best"] - r) <= h2 * (1 + 1e-6)   # grid values are rounded to 10 digits
     assert sw2["best"] <= r
 
 
@@ -180,12 +181,31 @@ def test_input_errors_name_the_parameter():
 
 
 def test_failed_start_is_retried_inside_the_bounds():
-    # From the Table 1 design (C_o/C_i = 2.19) at 24x7 with speeds 80,000 and 110,000 rpm (no speed
-    # where the outer-film limit binds, so the optimum sits on the upper bound 4.0), Ipopt's
-    # restoration phase fails; the solve is retried from inside the design bounds and reaches the
-    # bound, which the plain solver confirms is feasible.
+    # Ipopt's first solve is made to report a failed restoration phase (seen from the Table 1 design
+    # on coarse grids); the solve is retried from inside the design bounds and reaches the same
+    # optimum as an undisturbed solve, which the plain solver confirms is feasible.
     prob = ClearanceOptimisation(grid=(24, 7), speeds_rpm=(80e3, 110e3))
+    ref = prob.solve()
+    orig = prob._main_solver
+    calls = {"n": 0}
+
+    class FailingOnce:
+        def __init__(self, s):
+            self.s = s
+
+        def __call__(self, **kw):
+            return self.s(**kw)
+
+        def stats(self):
+            st = dict(self.s.stats())
+            if calls["n"] == 0:
+                st["return_status"] = "Restoration_Failed"
+            calls["n"] += 1
+            return st
+
+    prob._main_solver = lambda scale: FailingOnce(orig(scale))
     res = prob.solve()
-    assert res.design["clearance_ratio"] == pytest.approx(4.0, abs=1e-6)
+    assert calls["n"] >= 2
+    assert res.design["clearance_ratio"] == pytest.approx(ref.design["clearance_ratio"], abs=1e-6)
     J, constraints, _ = prob.evaluate(res.design)
     assert all(c["margin"] >= -1e-6 for c in constraints)

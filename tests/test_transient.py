@@ -26,18 +26,26 @@ def model(tc):
 
 def test_concentric_ring_speed_ratio_matches_torque_balance(tc):
     # no gravity, no unbalance: rings and journals concentric; the ring speed ratio is then set by
-    # the Couette torques alone: 1 / (1 + (mu_o/mu_i)(L_o/L_i)(R_o/R_i)^3 (C_i/C_o)), R_i the
-    # journal radius used by the inner film.  1% as the issue asks (the discrete Couette integral
-    # is exact, so the agreement is far better).
+    # the Couette torques on the lands alone (no shear in the deep groove and holes):
+    # T_i = mu_i (W_j - W_r) R_i^2 A_i / C_i = T_o = mu_o W_r R_o^2 A_o / C_o with the land areas
+    # A_i = 2 pi R_i L_i - n pi d^2 / 4 (ring holes), A_o = 2 pi R_o (L_o - w) (groove), R_i the
+    # journal radius used by the inner film.  The areas are written out here from the
+    # configuration; within 1e-6 (the discrete Couette integral is exact).
     iso = tc.updated({"oil.outer_film_temperature_C": 120.0})  # isoviscous
     m = TurbochargerModel(iso, grid=GRID)
     p = m.default_parameters(gravity=0.0, unbalance_scale=0.0)
     eq = equilibrium(m, p)
     o = eq.outputs
     for b in m.bearings:
-        expected = b.concentric_speed_ratio()
+        cfg = b.config
+        Ri, Ro = 0.5 * cfg.journal_diameter_m, 0.5 * cfg.ring.outer_diameter_m
+        Ci, Co = cfg.inner_film.clearance_m, cfg.outer_film.clearance_m
+        A_i = 2 * np.pi * Ri * cfg.inner_film.length_m - cfg.ring.feed_holes * np.pi * cfg.ring.feed_hole_diameter_m ** 2 / 4
+        A_o = 2 * np.pi * Ro * (cfg.outer_film.length_m - cfg.outer_film.feed_width_m)
+        expected = 1.0 / (1.0 + (Ro ** 2 * A_o / Co) / (Ri ** 2 * A_i / Ci))
         assert abs(b.mu_inner - b.mu_outer) < 1e-15
-        assert o[f"{b.name}_ring_speed_ratio"] == pytest.approx(expected, rel=1e-2)
+        assert o[f"{b.name}_ring_speed_ratio"] == pytest.approx(expected, rel=1e-6)
+        assert b.concentric_speed_ratio() == pytest.approx(expected, rel=1e-9)
         assert o[f"{b.name}_eps_inner"] < 1e-6 and o[f"{b.name}_eps_outer"] < 1e-6
 
 
