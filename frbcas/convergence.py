@@ -72,15 +72,45 @@ class GridStudy:
         return f[0], None
 
     def rows(self) -> list[dict]:
+        """One row per quantity and grid (the sequence, then the extra grids), with the error
+        against the quantity's Richardson estimate."""
         out = []
         for q, gs in self.grids.items():
             est, p = self.estimate(q)
-            for g in gs:
-                v = self.values[(q, g)]
-                rel = (v - est) / est if est != 0 else float("nan")
-                out.append(dict(quantity=q, n_theta=g[0], n_z=g[1], value=v, richardson=est,
+            pts = [(f"{g[0]}x{g[1]}", self.values[(q, g)], False) for g in gs]
+            pts += [(tag, v, True) for (qq, tag), v in getattr(self, "extra", {}).items() if qq == q]
+            for tag, v, is_extra in pts:
+                rel = (v - est) / est if est != 0 and math.isfinite(est) else float("nan")
+                out.append(dict(quantity=q, grid=tag, extra=is_extra, value=v, richardson=est,
                                 observed_order=p if p is not None else float("nan"), rel_error=rel))
         return out
+
+
+def whirl_frequency(t, x, y, centre) -> float:
+    """Mean whirl frequency (Hz; > 0 forward, in the sense of rotation) of the orbit (x, y)(t)
+    about ``centre``: the unwrapped angle of the position vector, its change over the window / 2 pi
+    T.  Exact for a circular whirl of any amplitude history, and meaningful over less than one
+    whirl period, where a spectral peak is not."""
+    ang = np.unwrap(np.angle((np.asarray(x) - centre[0]) + 1j * (np.asarray(y) - centre[1])))
+    return float((ang[-1] - ang[0]) / (2 * np.pi * (t[-1] - t[0])))
+
+
+def breakdown_time(sol, bearings, fraction=0.05) -> float:
+    """First time (s) at which any film's eccentricity ratio reaches 1 - ``fraction`` (the
+    breakdown test of the transient), interpolated linearly between output points."""
+    t = sol.t
+    first = np.inf
+    for b in bearings:
+        for f in ("inner", "outer"):
+            e = sol[f"{b}_eps_{f}"]
+            k = np.nonzero(e >= 1 - fraction)[0]
+            if k.size and k[0] > 0:
+                i = k[0]
+                s = (1 - fraction - e[i - 1]) / (e[i] - e[i - 1])
+                first = min(first, t[i - 1] + s * (t[i] - t[i - 1]))
+            elif k.size:
+                first = min(first, t[0])
+    return float(first) if np.isfinite(first) else float(t[-1])
 
 
 def _transient_stats(sol, bearings, window):
@@ -94,33 +124,53 @@ def _transient_stats(sol, bearings, window):
         out[f"{b}_max_eps_inner"] = float(np.max(sol[f"{b}_eps_inner"][sel]))
         out[f"{b}_max_eps_outer"] = float(np.max(sol[f"{b}_eps_outer"][sel]))
         out[f"{b}_mean_ring_speed_ratio"] = float(np.mean(sol[f"{b}_ring_speed_ratio"][sel]))
-        out[f"{b}_whirl_hz"] = peak_frequency(t[sel], sol[f"{b}_ring_x_m"][sel])
+        x, y = sol[f"{b}_ring_x_m"], sol[f"{b}_ring_y_m"]
+        out[f"{b}_whirl_hz"] = whirl_frequency(t[sel], x[sel], y[sel], (x[0], y[0]))
     return out
 
 
-def coupled_grid_study(tc, grids, *, transient_grids=(), duration=0.08, window=(0.002, 0.012), rtol=1e-6,
-                       progress=print) -> GridStudy:
+def coupled_grid_study(tc, grids, *, transient_grids=(), extra=(), duration=0.08, window=(0.002, 0.012),
+                       rtol=1e-6, progress=print) -> GridStudy:
     """Run the study on ``grids`` (equilibria) and ``transient_grids`` (transients), each a list of
-    (n_theta, n_z) refined by 2 from one to the next, coarse first."""
+    (n_theta, n_z) of every film refined by 2 from one to the next, coarse first.  ``extra``: further
+    grid specs (e.g. an (inner, outer) pair such as the default) evaluated for both parts and
+    compared with the estimates (``GridStudy.extra``), not used in them."""
     from .integrate import TransientError, simulate
     from .steady import equilibrium
     from .system import TurbochargerModel
 
+    from .system import grid_tag, normalise_grid
+
     st = GridStudy()
-    for g in sorted(set(map(tuple, grids)) | set(map(tuple, transient_grids)), key=lambda g: g[0] * g[1]):
+    grids = [tuple(g) for g in grids]
+    transient_grids = [tuple(g) for g in transient_grids]
+    extra = [normalise_grid(g) for g in extra]
+    st.extra = {}
+
+    def size(g):
+        gi, go = normalise_grid(g)
+        return gi[0] * gi[1] + go[0] * go[1]
+
+    for g in sorted(set(grids) | set(transient_grids), key=size) + extra:
+        is_extra = g in extra and g not in grids
         t0 = time.time()
         model = TurbochargerModel(tc, grid=g)
         names = model.bearing_names
         eq = equilibrium(model)
         st.seconds[("build+equilibrium", g)] = time.time() - t0
-        if tuple(g) in map(tuple, grids):
+        if is_extra:
+            o = eq.outputs
+            for b in names:
+                for q in EQ_QUANTITIES:
+                    st.extra[(f"{b}_{q}", grid_tag(g))] = float(o[f"{b}_{q}"])
+        elif g in grids:
             o = eq.outputs
             for b in names:
                 for q in EQ_QUANTITIES:
                     key = f"{b}_{q}"
                     st.values[(key, g)] = float(o[key])
                     st.grids.setdefault(key, []).append(g)
-        if tuple(g) in map(tuple, transient_grids):
+        if is_extra or g in transient_grids:
             t1 = time.time()
             try:
                 sol = simulate(model, duration=duration, x0=eq.x, rtol=rtol, progress=False)
@@ -129,15 +179,17 @@ def coupled_grid_study(tc, grids, *, transient_grids=(), duration=0.08, window=(
                 if err.reason != "film_breakdown" or err.solution is None:
                     raise
                 sol = err.solution
-                t_break = 1e3 * float(sol.t[-1])
+                t_break = 1e3 * breakdown_time(sol, names)
                 st.notes.append(f"{g[0]}x{g[1]}: {err}")
             st.seconds[("transient", g)] = time.time() - t1
-            st.values[("breakdown_ms", g)] = t_break
-            st.grids.setdefault("breakdown_ms", []).append(g)
-            for key, v in _transient_stats(sol, names, window).items():
-                st.values[(key, g)] = v
-                st.grids.setdefault(key, []).append(g)
+            stats = {"breakdown_ms": t_break, **_transient_stats(sol, names, window)}
+            for key, v in stats.items():
+                if is_extra:
+                    st.extra[(key, grid_tag(g))] = v
+                else:
+                    st.values[(key, g)] = v
+                    st.grids.setdefault(key, []).append(g)
         if progress:
-            progress(f"grid {g[0]}x{g[1]}: " + ", ".join(f"{k} {v:.1f} s" for (k, gg), v in st.seconds.items()
-                                                         if gg == g))
+            progress(f"grid {grid_tag(g)}: " + ", ".join(f"{k} {v:.1f} s" for (k, gg), v in st.seconds.items()
+                                                       if gg == g))
     return st

@@ -324,13 +324,10 @@ class FilmModel:
 
     @property
     def f_outputs_eliminated(self):
-        if "_f_elim" not in self.__dict__:
-            from .reynolds import banded_ldl_solve
-            d = self.disc
-            P = banded_ldl_solve(d.A, d.b)
-            out = self.f_outputs_smooth(P, d.u)
-            self._f_elim = ca.Function("film_outputs_eliminated", [d.u], [out], ["u"], ["out"])
-        return self._f_elim
+        """u -> outputs with the pressures eliminated by the symbolic banded LDL^T (SX), built once
+        per grid and model (shared by every film on the same grid, e.g. the two bearings)."""
+        return _eliminated_outputs(self.grid, self.cavitation.name, getattr(self.cavitation, "smoothing", None),
+                                   self.shear, self.omega_ref)
 
     @property
     def f_value_and_jacobian(self):
@@ -592,6 +589,17 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     fns["f_force_jac_masked"] = ca.Function("film_force_jac", [uM, mM], [Fo, Jo], ["u", "mask"], ["F", "J"])
     fns["disc"] = d
     return fns
+
+
+@functools.lru_cache(maxsize=16)
+def _eliminated_outputs(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega_ref: float) -> ca.Function:
+    """See :attr:`FilmModel.f_outputs_eliminated`."""
+    from .reynolds import banded_ldl_solve
+    fns = _build_functions(grid, cav_name, smoothing, shear, omega_ref)
+    d = fns["disc"]
+    P = banded_ldl_solve(d.A, d.b)
+    out = fns["f_outputs_smooth"](P, d.u)
+    return ca.Function("film_outputs_eliminated", [d.u], [out], ["u"], ["out"])
 
 
 #: Active-set sweeps evaluated in one call of the compiled steady solver (the Swift-Stieber sets of

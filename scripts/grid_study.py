@@ -1,4 +1,14 @@
-"""Grid-convergence study of the plain-bearing film with Reynolds (Swift-Stieber) cavitation.
+"""Grid-convergence studies: the plain-bearing film, and (``--coupled``) the coupled turbocharger.
+
+Coupled (``--coupled``, :mod:`frbcas.convergence`): the default turbocharger at its design speed on
+FD grids refined by 2 in both directions (every film on the same grid, ``--grids``; transients on
+``--transient-grids``) and on the default inner/outer grids: equilibrium ring speed ratios,
+eccentricities, friction powers and supply flows, and transient statistics over a fixed window
+(largest eccentricities, mean ring speed ratio, whirl frequency, time of a film breakdown), each with
+its Richardson estimate and every grid's error.  Writes <out>/coupled_grid_study.csv and .png
+(about five minutes).
+
+Plain film (default):
 
 For L/D = 1/4, 1/2, 1 and eps = 0.6, 0.8, 0.9 the Sommerfeld number (load), attitude angle and
 friction variable are computed on four grids refined by 2 in both directions (24 x 7, 48 x 13,
@@ -39,13 +49,88 @@ SERIES = [(24, 7), (48, 13), (96, 25), (192, 49)]
 QUANTS = ("sommerfeld", "attitude_deg", "friction_variable")
 
 
+def _grids(text):
+    """'16x5,32x9' -> [(16, 5), (32, 9)] (no size limit: a study may go beyond the scripts' grids)."""
+    out = []
+    for w in text.replace(",", " ").split():
+        try:
+            nt, nz = (int(v) for v in w.lower().split("x"))
+        except ValueError:
+            raise cli.UsageError("--grids", f"{w!r}: expected NTHETAxNZ, e.g. 32x9") from None
+        out.append((nt, nz))
+    return out
+
+
+def coupled(args, OUT):
+    """The coupled study (see the module docstring)."""
+    from frbcas.convergence import coupled_grid_study
+    from frbcas.system import grid_tag, normalise_grid
+
+    tc = cli.load_config(args.config)
+    t0 = time.time()
+    st = coupled_grid_study(tc, _grids(args.grids), transient_grids=_grids(args.transient_grids),
+                            extra=[normalise_grid(None)], progress=None if args.no_progress else print)
+    rows = st.rows()
+    with open(OUT / "coupled_grid_study.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    default = grid_tag(None)
+    print(f"default grids {default} (inner/outer) against the Richardson estimates:")
+    worst = 0.0
+    for q in st.grids:
+        r = [x for x in rows if x["quantity"] == q and x["grid"] == default]
+        if not r:
+            continue
+        e = r[0]["rel_error"]
+        if np.isfinite(e):
+            worst = max(worst, abs(e))
+        print(f"  {q:40s} {r[0]['value']:12.6g}  est {r[0]['richardson']:12.6g}  {100 * e:+7.2f} %")
+    print(f"  largest |error|: {100 * worst:.2f} %")
+    for n in st.notes:
+        print("  note:", n)
+    # figure: |relative error| of every quantity against the axial spacing of the sequence
+    fig, axs = plt.subplots(1, 2, figsize=(13, 5.6))
+    groups = (("equilibrium", lambda q: not any(k in q for k in ("max_", "mean_", "whirl", "breakdown"))),
+              ("transient statistics", lambda q: any(k in q for k in ("max_", "mean_", "whirl", "breakdown"))))
+    for ax, (title, sel) in zip(axs, groups):
+        for k, q in enumerate(q for q in st.grids if sel(q)):
+            rr = [x for x in rows if x["quantity"] == q and not x["extra"]]
+            h = [1.0 / (int(x["grid"].split("x")[1]) - 1) for x in rr]
+            err = [max(abs(x["rel_error"]) * 100, 1e-4) for x in rr]
+            line, = ax.loglog(h[:-1], err[:-1], marker="o", ms=3, lw=0.9, label=q.replace("_", " "))
+            d = [x for x in rows if x["quantity"] == q and x["extra"]]
+            if d and np.isfinite(d[0]["rel_error"]):
+                ax.plot(1.0 / 8, max(abs(d[0]["rel_error"]) * 100, 1e-4), marker="*", ms=9, color=line.get_color(),
+                        ls="none")
+        ax.axhline(2.0, color="k", ls="--", lw=0.8)
+        ax.text(ax.get_xlim()[0] if False else 0.2, 2.2, "2 %", fontsize=8)
+        ax.set_xlabel("axial spacing \u0394z / L of the uniform sequence (\u2605: default inner 64x17 / outer 32x9,"
+                      " drawn at 32x9)")
+        ax.set_ylabel("|error| against the Richardson estimate (%)")
+        ax.set_title(f"coupled model at {tc.operation.speed_rpm:.0f} rpm: {title}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, ncol=2, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(OUT / "coupled_grid_study.png", dpi=90)
+    print(f"wrote {OUT / 'coupled_grid_study.csv'} and {OUT / 'coupled_grid_study.png'} ({time.time() - t0:.0f} s)")
+    return cli.EXIT_OK
+
+
 def _main(argv=None):
     ap = cli.parser(__doc__)
     cli.add_out(ap, "output/grid_study", results=RESULTS)
     cli.add_progress(ap)
+    ap.add_argument("--coupled", action="store_true", help="the coupled turbocharger study instead of the plain film")
+    cli.add_config(ap)
+    ap.add_argument("--grids", default="16x5,32x9,64x17,128x33", help="coupled: equilibrium grid sequence")
+    ap.add_argument("--transient-grids", default="16x5,32x9,64x17", help="coupled: transient grid sequence")
     args = ap.parse_args(argv)
     OUT = cli.resolve_out(args, RESULTS)
     OUT.mkdir(parents=True, exist_ok=True)
+    if args.coupled:
+        return coupled(args, OUT)
     rows = []
     t0 = time.time()
     results = {}

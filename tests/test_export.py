@@ -254,7 +254,7 @@ def test_manifest_covers_every_index_once(alg):
     assert sorted(covered) == list(range(model.n_x))
     ini = m["initial"]
     assert len(ini["x"]) == model.n_x and len(ini["z"]) == model.n_z and len(ini["p"]) == model.n_p
-    assert m["model"]["grid"] == list(GRID) and m["model"]["film"] == "fd"
+    assert m["model"]["grid"] == f"{GRID[0]}x{GRID[1]}" and m["model"]["film"] == "fd"
     assert m["versions"]["casadi"] == ca.__version__
 
 

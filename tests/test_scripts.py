@@ -120,7 +120,7 @@ def test_help_shows_every_default(name, capsys):
     assert "exit status: 0 success" in " ".join(cap.out.split()) and "130 interrupted" in cap.out
     # one block per option: its first line starts with "  -"
     blocks = re.split(r"\n(?=  -)", "\n" + text)
-    flags = ("--help", "--no-progress", "--results", "--factorial", "--retry-failed", "--per-bearing",
+    flags = ("--help", "--no-progress", "--results", "--factorial", "--retry-failed", "--per-bearing", "--coupled",
              "--no-compile", "--skip-scaling")
     for block in (b.strip() for b in blocks if b.strip()):
         opt = block.split()[0].rstrip(",")
