@@ -180,7 +180,7 @@ def coupled_grid_study(tc, grids, *, transient_grids=(), extra=(), duration=0.08
                     raise
                 sol = err.solution
                 t_break = 1e3 * breakdown_time(sol, names)
-                st.notes.append(f"{g[0]}x{g[1]}: {err}")
+                st.notes.append(f"{grid_tag(g)}: {err}")
             st.seconds[("transient", g)] = time.time() - t1
             stats = {"breakdown_ms": t_break, **_transient_stats(sol, names, window)}
             for key, v in stats.items():

@@ -1082,62 +1082,51 @@ def _fmt_range(t, quantity):
 
 
 def _explain(claim, b, st, tr, rows, base, speed):
-    """The physical reading of the computed trend (numbers from the study itself)."""
-    def get(q, ratio=claim.ratio, mode="steady"):
-        return trend(rows, base, ratio, q, speed, mode)
-    rsr = get(f"{b}_ring_speed_ratio")
-    eps = get(f"{b}_outer_eps")
-    po, pi = get(f"{b}_outer_power_W"), get(f"{b}_inner_power_W")
+    """What the study computed alongside the claim's quantity, with its numbers: the related
+    quantities' trends over the same sweep (no mechanism is asserted that no computed quantity
+    shows)."""
+    def get(q, mode="steady"):
+        return trend(rows, base, claim.ratio, q, speed, mode)
+
+    def part(label, q, quantity=None, mode="steady", fmt=None):
+        t = get(q, mode)
+        if t is None:
+            return None
+        if q.endswith("_clearance_m"):
+            return f"{label} {1e6 * t['y'][0]:.3g} -> {1e6 * t['y'][-1]:.3g} um"
+        if fmt is not None:
+            return f"{label} {t['y'][0]:{fmt}} -> {t['y'][-1]:{fmt}}"
+        return f"{label} {_fmt_range(t, quantity or q)}"
+
     k = claim.key
-    if rsr is None:
-        return ""
-    ring = (f"the ring speed ratio goes {rsr['y'][0]:.3f} -> {rsr['y'][-1]:.3f}")
-    if k in ("D-hmin", "L-hmin", "C-hmin") and eps is not None:
-        s = (f"Statically the {b} bearing is lightly loaded (outer eccentricity ratio {eps['y'][0]:.3g} -> "
-             f"{eps['y'][-1]:.3g}), so h_min = C_o (1 - eps_o) follows the outer clearance")
-        if k == "C-hmin":
-            s += (": it grows almost in proportion with C_o. A smaller minimum film would need eps_o to grow faster "
-                  "than the clearance, which a lightly loaded film does not do; the paper's 'decrease of the "
-                  "stiffness' explains a larger eccentricity, not a thinner film.")
-        elif k == "D-hmin":
-            s += (f"; a larger ring is braked harder by the outer film (drag ~ R_o^3), {ring}, so the outer film's "
-                  "hydrodynamic surface speed Omega_r R_o and load capacity fall and eps_o rises slightly: the "
-                  "paper's 'stiffness increases' ignores the slower ring.")
-        else:
-            s += f"; a longer outer film carries the ring's load at a smaller eccentricity ({ring})."
-        return s
-    if k in ("D-inner", "L-inner", "C-inner"):
-        e = get(f"{b}_inner_eps")
-        return (f"The inner film carries only the {b} journal's static share (inner eccentricity ratio "
-                f"{e['y'][0]:.3g} -> {e['y'][-1]:.3g}); the statement concerns dynamic loads (the orbits of the "
-                "whirling rotor), see the transient column." if e is not None else "")
-    if k == "C-friction":
-        tot = get(f"{b}_power_W")
-        return (f"The outer-film loss grows because {ring}: Petroff's loss mu (Omega_r R_o)^2 2 pi R_o L_o / C_o "
-                f"grows with Omega_r^2 faster than it falls with 1/C_o. At a fixed surface speed a larger clearance "
-                f"gives a smaller viscous loss, so the paper's reason ('the loss gets bigger with the clearance') is "
-                f"wrong, and the bearing's total loss falls ({_fmt_range(tot, 'power')}) because the faster ring "
-                f"reduces the inner film's shear rate (inner loss {_fmt_range(pi, 'power')}).")
-    if k in ("D-friction", "L-friction"):
-        return (f"The inner film dominates the loss (inner {_fmt_range(pi, 'power')}, outer "
-                f"{_fmt_range(po, 'power')}): a bigger or longer outer film drags the ring harder, {ring}, and the "
-                "inner film's relative speed and shear loss rise.")
-    if k.endswith("stability"):
-        w = get("whirl_ratio")
-        s = (f"The least stable mode whirls at {w['y'][0]:.3f} -> {w['y'][-1]:.3f} x shaft speed, the outer-film "
-             f"whirl (about half the ring speed, {ring}); ")
-        if k == "C-stability":
-            s += ("a larger outer clearance lowers the outer film's damping (~ 1/C_o^3) more than it lowers its "
-                  "cross-coupled stiffness, so the outer-film whirl grows faster. The stabilisation reported for "
-                  "large clearance ratios in the literature is that of the inner-film whirl (which dominates at "
-                  "small ratios [14,15]); here the outer-film whirl is the critical one at the working speed.")
-        else:
-            s += "a slower ring lowers the outer film's destabilising cross-coupling (~ Omega_r)."
-        return s
-    if k.endswith("flow"):
-        return ("Pressure-fed side flow from the feed groove ~ p_s C_o^3 pi D_o / (12 mu (L_o - w)/2): it grows with "
-                "D_o and C_o^3 and falls with the land length, as the paper says.")
-    return ""
+    parts = [part("ring speed ratio", f"{b}_ring_speed_ratio", fmt=".3f")]
+    if k.endswith("hmin"):
+        parts += [part("outer eccentricity ratio", f"{b}_outer_eps", fmt=".3g"),
+                  part("outer clearance", f"{b}_outer_clearance_m")]
+    elif k.endswith("inner"):
+        parts += [part("inner eccentricity ratio (static)", f"{b}_inner_eps", fmt=".3g"),
+                  part("inner eccentricity ratio, largest over the orbit", f"{b}_inner_eps_max", mode="transient",
+                       fmt=".3g")]
+    elif k.endswith("friction"):
+        parts += [part("inner-film loss", f"{b}_inner_power_W", "power"),
+                  part("outer-film loss", f"{b}_outer_power_W", "power"),
+                  part("total loss", f"{b}_power_W", "power")]
+        # Petroff scaling of the outer loss from the computed ring speeds and the swept geometry
+        rs, co = get(f"{b}_ring_speed_ratio"), get(f"{b}_outer_clearance_m")
+        po = get(f"{b}_outer_power_W")
+        if k == "C-friction" and rs is not None and co is not None and po is not None:
+            pred = (rs["y"][-1] / rs["y"][0]) ** 2 * (co["y"][0] / co["y"][-1])
+            parts.append(f"Petroff's outer loss mu (Omega_r R_o)^2 2 pi R_o L_o / C_o with the computed ring speeds "
+                         f"and clearances changes by x{pred:.3g}, the computed outer loss by "
+                         f"x{po['y'][-1] / po['y'][0]:.3g}")
+    elif k.endswith("stability"):
+        parts += [part("least-stable whirl ratio", "whirl_ratio", fmt=".3f"),
+                  part("its growth rate", "max_real_1s", "max_real")]
+    elif k.endswith("flow"):
+        parts += [part("outer supply flow", f"{b}_outer_flow_m3s", "flow"),
+                  part("outer clearance", f"{b}_outer_clearance_m")]
+    parts = [p for p in parts if p]
+    return ("Computed over the same sweep: " + "; ".join(parts) + ".") if parts else ""
 
 
 def _transient_note(claim, st, tr, quantity) -> str:
@@ -1147,10 +1136,9 @@ def _transient_note(claim, st, tr, quantity) -> str:
     if vs.split()[0] == vt.split()[0]:
         return ""
     what = "minimum over the orbit" if "hmin" in quantity else "time average"
-    return (f" In the transient (sub-synchronous whirl limit cycle with unbalance) the {what} goes "
-            f"{_fmt_range(tr, quantity)} over the points that ran to the end: the claim "
-            f"{'holds' if vt.startswith('agree') else 'fails'} for the whirling rotor, so the paper's statement "
-            "concerns the dynamic film, not the static equilibrium.")
+    return (f" In the transient (with unbalance, over the points that ran to the end) the {what} goes "
+            f"{_fmt_range(tr, quantity)}: the claim {'holds' if vt.startswith('agree') else 'fails'} there, "
+            f"while the static value {'agrees' if vs.startswith('agree') else 'disagrees'}.")
 
 
 def computed_ratios(rows, base, speed_rpm=WORKING_SPEED_RPM, mode="steady") -> list[str]:
@@ -1202,7 +1190,7 @@ def comparison_markdown(steady_rows, base, transient_rows=None, speed_rpm=WORKIN
         L.append(f"| {c.key}: \"{c.quote}\" | {c.label} vs {c.ratio} ratio | "
                  f"{_fmt_range(st, q) if st else '-'} | **{_verdict(st, c.sign)}** | "
                  f"{_fmt_range(so, qo) if so else '-'} | **{_verdict(so, c.sign)}** | {trtxt} | "
-                 f"**{_verdict(tr, c.sign) if transient_rows else '-'}** | {_explain(c, b, st, tr, steady_rows, base, speed_rpm)}"
+                 f"**{_verdict(tr, c.sign) if transient_rows else '-'}** | {_explain(c, b, st, tr, steady_rows + list(transient_rows or []), base, speed_rpm)}"
                  f"{_transient_note(c, st, tr, tq)} |")
     if missing:
         L += ["", f"Not computed in this study (no sweep of at least 3 converged points at {speed_rpm:.0f} rpm): "
