@@ -1,17 +1,30 @@
 """Time integration of the coupled model: IDAS (SUNDIALS, through ``casadi.integrator``) and the
 paper's Newmark-beta scheme (eqs. (19)-(30)) on the same model functions.
 
-IDAS integrates the model in chunks of ``chunk_revs`` shaft revolutions with one integrator
-object built once (the chunk's start time is a parameter), so that between chunks the run can
-report progress, check for film breakdown (minimum film thickness below ``breakdown_fraction`` of
-the clearance in any film) and keep what it has computed.  A failure stops the run with
-:class:`TransientError` naming the time and the reason; the solution computed up to there is on
-the exception (``err.solution``) and, with ``out_dir``, already written to disk.
+IDAS integrates the model in equal chunks of shaft angle (``chunk_revs`` revolutions, ``N`` output
+points each) with one integrator object built once: the chunk's start time and its length are
+parameters (the model is integrated in a chunk-local time sigma, tau = tau0 + s sigma), so the
+output density follows the speed -- ``outputs_per_rev`` points per revolution through a run-up
+(:func:`output_chunks`).  Between chunks the run reports progress, checks for film breakdown
+(minimum film thickness below ``breakdown_fraction`` of the clearance in any film), appends the
+chunk to its store (:mod:`frbcas.store`, ``run.h5`` in ``out_dir``; linear cost, flushed per
+chunk) and honours Ctrl-C (SIGINT) at the chunk boundary.  A failure stops the run with
+:class:`TransientError` naming the time (ms), speed (rpm), the reason and the option that can
+help; the solution computed up to the last accepted output point is on the exception
+(``err.solution``) and, with ``out_dir``, on disk.  ``simulate(..., resume=out_dir)`` continues a
+stored run to its requested end (bit-for-bit the run it would have been: it restarts at a chunk
+boundary, where the uninterrupted run restarts IDAS too).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
+import os
+import re
+import signal
+import threading
 import time as _time
 
 import casadi as ca
@@ -19,7 +32,7 @@ import numpy as np
 
 from .film import OUTPUTS
 from .solution import TransientSolution
-from .system import PIDX
+from .system import PIDX, speed_schedule
 
 
 class TransientError(RuntimeError):
@@ -33,6 +46,31 @@ class TransientError(RuntimeError):
 
 class FilmBreakdownError(TransientError):
     pass
+
+
+class _SigintFlag:
+    """During a run: the first Ctrl-C (SIGINT) sets a flag that stops the run at the next chunk
+    boundary (everything computed is kept); a second one interrupts at once (KeyboardInterrupt).
+    Only in the main thread (signal handlers cannot be installed elsewhere)."""
+
+    def __init__(self):
+        self.flag = False
+        self._old = None
+
+    def _handler(self, signum, frame):
+        if self.flag:
+            raise KeyboardInterrupt
+        self.flag = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
 
 
 def _progress(total, enabled):
@@ -173,28 +211,31 @@ def state_jacobian(model) -> ca.Function:
     return model._state_jac
 
 
-def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
-    key = ("idas", n_out, dtau, rtol, atol, max_steps, compiled)
+def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=False):
+    """IDAS integrator over one chunk in the chunk-local time sigma in [0, n_out] with outputs at
+    sigma = 1 .. n_out; parameters [p, tau0, s]: the model time is tau = tau0 + s sigma, so
+    dx/dsigma = s f(tau0 + s sigma, x).  Built once per (n_out, tolerances) and cached."""
+    key = ("idas", n_out, rtol, atol, max_steps, compiled, verbose)
     cache = model.__dict__.setdefault("_integrators", {})
     if key in cache:
         return cache[key]
     if compiled:
         c = compiled_functions(model, full=compiled == "full")
-        tM, xM, pM = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"])
-        dae = {"x": xM, "p": pM, "t": tM, "ode": c["ode"](tM, xM, pM)}
+        sig, xM, pM = ca.MX.sym("sigma"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"] + 1)
+        s = pM[-1]
+        dae = {"x": xM, "p": pM, "t": sig, "ode": s * c["ode"](s * sig, xM, pM[:-1])}
     else:
-        off = ca.SX.sym("tau0")
-        pe = ca.vertcat(model.p_sym, off)
-        tau = ca.SX.sym("tau_rel")
-        rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
-        alg = ca.substitute(model.alg, model.t_sym, tau + off)
-        dae = {"x": model.x_sym, "p": pe, "t": tau, "ode": rhs}
+        off, s = ca.SX.sym("tau0"), ca.SX.sym("s")
+        pe = ca.vertcat(model.p_sym, off, s)
+        sig = ca.SX.sym("sigma")
+        rhs = s * ca.substitute(model.rhs, model.t_sym, s * sig + off)
+        dae = {"x": model.x_sym, "p": pe, "t": sig, "ode": rhs}
         if model.n_z:
             dae["z"] = model.z_sym
-            dae["alg"] = alg
-    grid = [dtau * k for k in range(1, n_out + 1)]
+            dae["alg"] = ca.substitute(model.alg, model.t_sym, s * sig + off)
+    grid = [float(k) for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
-            "print_stats": False, "max_order": 5,
+            "print_stats": bool(verbose), "verbose": False, "max_order": 5,
             # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
             "linear_solver": "lapacklu" if model.n_z == 0 else "csparse"}
     F = ca.integrator("frb_idas", "idas", dae, 0.0, grid, opts)
@@ -202,11 +243,69 @@ def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
     return F
 
 
+#: below this fraction of the run's top speed, output points are spaced as at that speed
+#: (a run-up from rest would otherwise put its first chunk over a long, slow start)
+OUTPUT_SPEED_FLOOR = 0.05
+
+
+def output_angle(t, p, omega_floor):
+    """Output angle A(t) = int_0^t max(Omega(s), omega_floor) ds (rad) of the linear speed
+    schedule (:func:`frbcas.system.speed_schedule`): exact, piecewise quadratic."""
+    w0, w1 = p[PIDX["speed_start"]], p[PIDX["speed_end"]]
+    t0, T = p[PIDX["ramp_start"]], p[PIDX["ramp_duration"]]
+    knots = {0.0, float(t)}
+    for b in (t0, t0 + T):
+        if 0.0 < b < t:
+            knots.add(float(b))
+    a = (w1 - w0) / T if T > 0 else 0.0
+    if a != 0.0:
+        tc = t0 + (omega_floor - w0) / a
+        if 0.0 < tc < t and t0 < tc < t0 + T:
+            knots.add(float(tc))
+    ks = sorted(knots)
+    total = 0.0
+    for lo, hi in zip(ks[:-1], ks[1:]):
+        # max(Omega, floor) is linear on each piece: the midpoint rule with the end values is exact
+        f = [max(speed_schedule(v, p)[0], omega_floor) for v in (lo, hi)]
+        total += 0.5 * (f[0] + f[1]) * (hi - lo)
+    return total
+
+
+def output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run):
+    """Chunk boundaries (s) and output points per chunk of a run: equal chunks of output angle
+    (:func:`output_angle`, floor ``OUTPUT_SPEED_FLOOR`` x the run's top speed), each of at most
+    ``chunk_revs`` revolutions and ``n`` points, together at least ``outputs_per_rev`` points per
+    revolution; within a chunk the points are equally spaced in time.  At constant speed this is
+    the uniform spacing 2 pi / (outputs_per_rev Omega) (adjusted so the last point falls on the end)."""
+    floor = OUTPUT_SPEED_FLOOR * omega_run
+    A_end = output_angle(duration, p, floor)
+    n_total = max(1, int(math.ceil(A_end / (2 * math.pi) * outputs_per_rev - 1e-9)))
+    per_chunk = max(1, int(round(chunk_revs * outputs_per_rev)))
+    n_chunks = max(1, math.ceil(n_total / per_chunk))
+    n = math.ceil(n_total / n_chunks)
+    bounds = [0.0]
+    for k in range(1, n_chunks):
+        target = A_end * k / n_chunks
+        lo, hi = bounds[-1], duration
+        for _ in range(200):   # bisection on the monotone A(t), to round-off
+            mid = 0.5 * (lo + hi)
+            if output_angle(mid, p, floor) < target:
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo <= 4e-16 * duration:
+                break
+        bounds.append(0.5 * (lo + hi))
+    bounds.append(float(duration))
+    return np.array(bounds), n
+
+
 def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
              rtol=1e-5, atol=1e-5, outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05,
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
-             supply_pressure=None, tc=None, compiled="auto") -> TransientSolution:
+             supply_pressure=None, tc=None, compiled="auto", resume=None,
+             verbose=False) -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -215,8 +314,22 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         Constant speed (default: the configured one) or ``(rpm_start, rpm_end, seconds)``.
     duration / revolutions:
         Simulated time (s), or shaft revolutions at the run's constant speed.
-    outputs_per_rev:
-        Output points per shaft revolution (at the run's speed; at the top speed of a run-up).
+    outputs_per_rev, chunk_revs:
+        Output points per shaft revolution, following the speed through a run-up
+        (:func:`output_chunks`; below 5% of the top speed spaced as at 5%), and revolutions per
+        IDAS chunk (the unit of progress, store appends, breakdown checks and Ctrl-C).  Newmark
+        keeps equal time steps (spaced for the run's top speed).
+    out_dir:
+        Folder of the run: ``run.h5`` (the store, appended and flushed per chunk), and at the end
+        (also after a failure or Ctrl-C) ``timeseries.csv`` and ``summary.json``.
+    resume:
+        Folder (or ``run.h5``) of a stored run that stopped early (Ctrl-C, crash, solver failure):
+        continue it to its requested end with the same settings (which must be given again, as
+        ``scripts/run_transient.py --resume`` does); the rows after its last complete chunk are
+        recomputed.  The result equals the uninterrupted run bit for bit.
+    verbose:
+        Let IDAS print its statistics and messages to the console (default: captured and
+        translated into the exception's message).
     integrator:
         ``"idas"`` or ``"newmark"``.
     rtol, atol:
@@ -264,6 +377,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
                     model=model.describe(), compiled=compiled)
+    if resume is not None and x0 is None:
+        x0 = _stored_initial_state(resume, model)
     # consistent initial conditions from the static equilibrium at the start speed
     if x0 is None:
         p_eq = p.copy()
@@ -278,39 +393,116 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
             x0 = initial_guess(model, p_eq)
     x0 = np.asarray(x0, float)
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
-    dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
-    n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
-    dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
-    sol = TransientSolution(model, p, settings, compiled=compiled)
-    sol.append(np.array([0.0]), x0[None, :])
+    bounds, n_per = output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run)
+    settings.update(chunk_revs=chunk_revs, n_chunks=len(bounds) - 1, outputs_per_chunk=n_per,
+                    output_speed_floor=OUTPUT_SPEED_FLOOR, max_steps=max_steps)
+    store_path = os.path.join(out_dir, "run.h5") if out_dir is not None else None
+    if resume is not None:
+        sol, start_chunk = _open_resume(model, resume, settings, p, compiled, n_per)
+        x_start = sol.store.last_state()[1]
+    else:
+        sol = TransientSolution(model, p, settings, compiled=compiled, path=store_path)
+        sol.append(np.array([0.0]), x0[None, :])
+        start_chunk, x_start = 0, x0
+    wall_before = sol.wall_time
     bar = _progress(duration * 1e3, progress)
+    if bar is not None and start_chunk:
+        bar.update(bounds[start_chunk] * 1e3)
     t_wall = _time.perf_counter()
+    sol.status = "running"
+    sol.checkpoint()
     try:
-        if integrator == "idas":
-            _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk_revs * outputs_per_rev, max_steps,
-                      breakdown_fraction, bar, out_dir, compiled)
-        elif integrator == "newmark":
-            from .newmark import run_newmark
-            run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
-                        newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
-        else:
-            raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+        with _SigintFlag() as sigint:
+            try:
+                if integrator == "idas":
+                    _run_idas(model, sol, x_start, z0, p, bounds, n_per, start_chunk, rtol, atol, max_steps,
+                              breakdown_fraction, bar, compiled, verbose, sigint)
+                elif integrator == "newmark":
+                    if resume is not None:
+                        raise ValueError("resume is implemented for integrator='idas'")
+                    from .newmark import run_newmark
+                    dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
+                    n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
+                    dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
+                    run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
+                                newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
+                else:
+                    raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+            except KeyboardInterrupt:
+                t_end = float(sol.t[-1])
+                raise TransientError(f"interrupted (Ctrl-C) at t = {t_end * 1e3:.4f} ms; results kept up to there"
+                                     + _resume_hint(out_dir), reason="interrupted") from None
     except TransientError as err:
-        sol.wall_time = _time.perf_counter() - t_wall
+        sol.wall_time = wall_before + _time.perf_counter() - t_wall
         sol.status = err.reason
         sol.message = str(err)
         if out_dir is not None:
             sol.save(out_dir)
+        else:
+            sol.checkpoint()
         err.solution = sol
         raise
     finally:
         if bar is not None:
             bar.close()
-    sol.wall_time = _time.perf_counter() - t_wall
+    sol.wall_time = wall_before + _time.perf_counter() - t_wall
     sol.status = "ok"
     if out_dir is not None:
         sol.save(out_dir)
+    else:
+        sol.checkpoint()
     return sol
+
+
+def _resume_hint(out_dir):
+    return (f"; continue with scripts/run_transient.py --resume {out_dir} (or simulate(..., resume={out_dir!r}))"
+            if out_dir is not None else "")
+
+
+#: settings that must agree between a stored run and its resumption
+RESUME_KEYS = ("speed_rpm", "runup", "duration_s", "integrator", "rtol", "atol", "outputs_per_rev",
+               "breakdown_fraction", "model", "compiled", "chunk_revs", "n_chunks", "outputs_per_chunk")
+
+
+def _open_resume(model, resume, settings, p, compiled, n_per):
+    path = os.path.join(resume, "run.h5") if os.path.isdir(resume) else resume
+    sol = TransientSolution.open(model, path, mode="a")
+    old = sol.settings
+    diff = [k for k in RESUME_KEYS if _norm(old.get(k)) != _norm(settings.get(k))]
+    if diff or not np.array_equal(np.asarray(sol.p), np.asarray(p)):
+        sol.store.close()
+        what = ", ".join(f"{k}: stored {old.get(k)!r}, now {settings.get(k)!r}" for k in diff) or "parameter vector"
+        raise ValueError(f"resume: {path!r} was run with other settings ({what})")
+    if sol.status == "film_breakdown":
+        sol.store.close()
+        raise ValueError(f"resume: {path!r} ended with a film breakdown ({sol.message}); nothing to continue")
+    if sol.status == "ok":
+        sol.store.close()
+        raise ValueError(f"resume: {path!r} is complete (status ok)")
+    n = sol.store.n
+    done = (n - 1) // n_per   # complete chunks; later rows (an incomplete chunk) are recomputed
+    sol.store.truncate(1 + done * n_per)
+    sol.chunks_done = done
+    sol.settings["resumed_at_chunk"] = sol.settings.get("resumed_at_chunk", []) + [done]
+    return sol, done
+
+
+def _stored_initial_state(resume, model):
+    from .store import RunStore
+    if model.n_z:
+        raise ValueError("resume needs formulation='eliminated' (the store keeps no film pressures)")
+    path = os.path.join(resume, "run.h5") if os.path.isdir(resume) else resume
+    st = RunStore.open(path)
+    try:
+        if st.n == 0:
+            raise ValueError(f"resume: {path!r} holds no rows")
+        return st.f["x"][:, 0]
+    finally:
+        st.close()
+
+
+def _norm(v):
+    return list(v) if isinstance(v, tuple) else v
 
 
 def _check_breakdown(model, sol, y_rows, t_rows, fraction):
@@ -342,59 +534,156 @@ def consistent_pressures(model, x, p, tau=0.0):
     return np.concatenate(parts)
 
 
-def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir,
-              compiled=False):
+#: IDAS's messages (printed by CasADi) and what they mean for this model
+_IDAS_REASONS = (
+    ("corrector convergence failed", "the Newton iteration of the implicit step did not converge even at the "
+     "smallest step (a film close to breakdown, or a very fast transient)",
+     "check the eccentricities and film thicknesses just before the stop (timeseries.csv); a tighter --rtol "
+     "(e.g. 1e-6) or a larger --breakdown margin can help"),
+    ("error test failed", "the local error test failed repeatedly at the smallest step",
+     "a tighter --rtol (e.g. 1e-6) or a shorter --duration to look at the state before the stop"),
+    ("mxstep", "IDAS took max_steps internal steps within one output chunk",
+     "raise max_steps (simulate(max_steps=...)), a looser --rtol, or fewer revolutions per chunk"),
+    ("too much work", "IDAS took max_steps internal steps within one output chunk",
+     "raise max_steps (simulate(max_steps=...)), a looser --rtol, or fewer revolutions per chunk"),
+    ("too much accuracy", "the tolerances are below what round-off allows", "a looser --rtol (>= 1e-10)"),
+)
+
+
+def _translate_idas(text, tau0, s, omega_ref, p, max_steps):
+    """IDAS's message (in the chunk-local scaled time sigma) in ms and rpm, with its meaning and
+    the option that can help."""
+    m = re.search(r"At t\s*=\s*([-+0-9.eE]+)", text)
+    h = re.search(r"h\s*=\s*([-+0-9.eE]+)", text)
+    where = ""
+    if m:
+        t = (tau0 + s * float(m.group(1))) / omega_ref
+        rpm = speed_schedule(t, p)[0] * 60.0 / (2 * math.pi)
+        where = f" at t = {t * 1e3:.4f} ms ({rpm:,.0f} rpm)"
+        if h:
+            where += f" with step {s * float(h.group(1)) / omega_ref * 1e3:.3g} ms"
+    low = text.lower()
+    for key, reason, hint in _IDAS_REASONS:
+        if key in low:
+            return where, f"{reason}".replace("max_steps", f"max_steps ({max_steps})"), hint
+    code = re.search(r"returned \"?(IDA_[A-Z_]+)", text)
+    return where, (code.group(1) if code else text.strip().splitlines()[-1] if text.strip() else "unknown"), \
+        "a tighter --rtol or a shorter --duration"
+
+
+def _call(F, verbose, **kw):
+    """Call an integrator; CasADi/IDAS console messages are captured unless ``verbose``."""
+    if verbose:
+        return F(**kw), ""
+    buf = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+            res = F(**kw)
+    except RuntimeError as err:
+        err.idas_output = buf.getvalue()
+        raise
+    return res, buf.getvalue()
+
+
+def _add_stats(sol, F):
+    st = F.stats()
+    sol.solver_steps += int(st.get("nsteps", 0))
+    sol.rhs_evals += int(st.get("nfevals", 0))
+
+
+def _good_rows(model, Y, fraction):
+    names = model.series_names
+    good = np.ones(Y.shape[0], bool)
+    for b in model.bearings:
+        for tag in ("inner", "outer"):
+            good &= 1.0 - Y[:, names.index(f"{b.name}_eps_{tag}")] >= fraction
+    return int(np.argmin(good)) if not good.all() else len(good)
+
+
+def _accept(model, sol, X, t_rows, fraction):
+    """Evaluate, check and store a block of rows; a breakdown keeps the rows before it."""
+    Y = sol.evaluate_outputs(X, t_rows)
+    try:
+        _check_breakdown(model, sol, Y, t_rows, fraction)
+    except FilmBreakdownError:
+        k = _good_rows(model, Y, fraction)
+        sol.append(t_rows[:k], X[:k], Y[:k])
+        raise
+    sol.append(t_rows, X, Y)
+
+
+def _run_idas(model, sol, x0, z0, p, bounds, n_per, start_chunk, rtol, atol, max_steps, fraction, bar,
+              compiled=False, verbose=False, sigint=None):
+    """Chunks ``start_chunk`` .. of the schedule ``bounds`` (s), ``n_per`` outputs each."""
     omega_ref = model.scales.omega
-    x = x0.copy()
+    x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
-    # equal chunks (one integrator, built once and cached); the last one may run past the end by
-    # fewer outputs than there are chunks, and those rows are dropped
-    n_chunks = max(1, math.ceil(n_total / chunk))
-    chunk = math.ceil(n_total / n_chunks)
-    F = _idas_function(model, chunk, dtau, rtol, atol, max_steps, compiled)
-    done = 0
-    while done < n_total:
-        tau0 = done * dtau
+    F = _idas_function(model, n_per, rtol, atol, max_steps, compiled, verbose)
+    for k in range(start_chunk, len(bounds) - 1):
+        tau0 = bounds[k] * omega_ref
+        s = (bounds[k + 1] - bounds[k]) * omega_ref / n_per
+        pk = np.r_[p, tau0, s]
         try:
-            res = F(x0=x, z0=z, p=np.r_[p, tau0])
+            res, _ = _call(F, verbose, x0=x, z0=z, p=pk)
         except RuntimeError as err:
-            raise TransientError(f"IDAS failed between t = {tau0 / omega_ref * 1e3:.4f} ms and "
-                                 f"{(tau0 + chunk * dtau) / omega_ref * 1e3:.4f} ms: {str(err).splitlines()[-1]}; "
-                                 "results saved up to the last completed chunk", reason="solver_failure") from err
+            _salvage_and_raise(model, sol, x, z, p, tau0, s, n_per, rtol, atol, max_steps, fraction, compiled,
+                               verbose, err)
+        _add_stats(sol, F)
         xf = np.asarray(res["xf"])
         if model.n_z:
             z = np.asarray(res["zf"])[:, -1]
         if not np.all(np.isfinite(xf)):
             raise TransientError(f"IDAS returned non-finite states after t = {tau0 / omega_ref * 1e3:.4f} ms",
                                  reason="solver_failure")
-        n_keep = min(chunk, n_total - done)
-        taus = tau0 + dtau * np.arange(1, n_keep + 1)
-        X = xf[:, :n_keep].T
+        taus = tau0 + s * np.arange(1, n_per + 1)
         t_rows = taus / omega_ref
-        Y = sol.evaluate_outputs(X, t_rows)
-        try:
-            _check_breakdown(model, sol, Y, t_rows, fraction)
-        except FilmBreakdownError:
-            # keep the rows before the breakdown
-            names = model.series_names
-            good = np.ones(len(t_rows), bool)
-            for b in model.bearings:
-                for tag in ("inner", "outer"):
-                    good &= 1.0 - Y[:, names.index(f"{b.name}_eps_{tag}")] >= fraction
-            first_bad = int(np.argmin(good)) if not good.all() else len(good)
-            sol.append(t_rows[:first_bad], X[:first_bad], Y[:first_bad])
-            raise
-        sol.append(t_rows, X, Y)
-        sol.n_steps += chunk  # outputs; IDAS internal steps are in stats below
-        try:
-            st = F.stats()
-            sol.solver_steps += int(st.get("nsteps", 0))
-            sol.rhs_evals += int(st.get("nfevals", 0))
-        except Exception:  # pragma: no cover
-            pass
-        x = xf[:, n_keep - 1].copy()
-        done += n_keep
+        t_rows[-1] = bounds[k + 1]
+        _accept(model, sol, xf.T, t_rows, fraction)
+        sol.n_steps += n_per  # output points
+        sol.chunks_done = k + 1
+        x = xf[:, -1].copy()
+        sol.checkpoint()
         if bar is not None:
-            bar.update(min(n_keep * dtau / omega_ref * 1e3, bar.total - bar.n))
-        if out_dir is not None and done % (chunk * 25) == 0:
-            sol.save(out_dir)
+            bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))
+        if sigint is not None and sigint.flag and k + 1 < len(bounds) - 1:
+            raise KeyboardInterrupt
+
+
+def _salvage_and_raise(model, sol, x, z, p, tau0, s, n_per, rtol, atol, max_steps, fraction, compiled, verbose,
+                       err):
+    """IDAS failed inside a chunk: integrate the chunk again one output point at a time (an
+    integrator with one output, built on failure only) to keep every point before the failure,
+    then raise TransientError with IDAS's message in ms / rpm.  Raises KeyboardInterrupt when
+    the failure was a Ctrl-C."""
+    text = str(err) + "\n" + getattr(err, "idas_output", "")
+    if "KeyboardInterrupt" in text or "nterrupt" in text:
+        raise KeyboardInterrupt
+    omega_ref = model.scales.omega
+    F1 = _idas_function(model, 1, rtol, atol, max_steps, compiled, verbose)
+    kept, fail_text, tau_fail = 0, text, tau0
+    xj = x.copy()
+    for j in range(n_per):
+        tj = tau0 + j * s
+        try:
+            res, _ = _call(F1, verbose, x0=xj, z0=z, p=np.r_[p, tj, s])
+        except RuntimeError as err2:
+            fail_text, tau_fail = str(err2) + "\n" + getattr(err2, "idas_output", ""), tj
+            break
+        _add_stats(sol, F1)
+        xj = np.asarray(res["xf"])[:, -1]
+        if model.n_z:
+            z = np.asarray(res["zf"])[:, -1]
+        if not np.all(np.isfinite(xj)):
+            tau_fail = tj
+            break
+        _accept(model, sol, xj[None, :], np.array([(tj + s) / omega_ref]), fraction)
+        kept += 1
+    where, reason, hint = _translate_idas(fail_text, tau_fail, s, omega_ref, p, max_steps)
+    if not where:
+        t = tau_fail / omega_ref
+        where = f" after t = {t * 1e3:.4f} ms ({speed_schedule(t, p)[0] * 60 / (2 * math.pi):,.0f} rpm)"
+    if kept == n_per:
+        where += (f" (the chunk from {tau0 / omega_ref * 1e3:.4f} ms failed in one piece; integrated again "
+                  "output by output it went through: results kept to its end)")
+    raise TransientError(f"IDAS failed{where}: {reason}; try {hint}; results saved up to "
+                         f"t = {float(sol.t[-1]) * 1e3:.4f} ms", reason="solver_failure") from err

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -15,30 +14,61 @@ BEARING_COLUMNS = ("journal_x_m", "journal_y_m", "ring_x_m", "ring_y_m", "ring_s
 
 
 class TransientSolution:
-    """Time history of a transient with named outputs (SI).
+    """Time history of a transient with named outputs (SI), kept in a :class:`frbcas.store.RunStore`
+    (an HDF5 file ``run.h5`` in the run's folder, or in memory) and read lazily.
 
     ``t`` (s), ``x`` (scaled states, one row per output time) and ``y`` (outputs named by
-    ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output.  The
-    time-series outputs (``model.series_names``) are evaluated as the run goes; the others (flows,
-    mean and peak pressures, forces, torques ...) on first access, for every row at once.
+    ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output, read from the
+    store alone.  The time-series outputs (``model.series_names``) are evaluated and stored as the
+    run goes; the others (flows, mean and peak pressures, forces, torques ...) on first access, for
+    every row, block by block into the store.  Memory stays bounded by the columns asked for.
     """
 
-    def __init__(self, model, p, settings, compiled=False):
+    def __init__(self, model, p, settings, compiled=False, store=None, path=None):
+        from .store import RunStore
         self.model = model
         self.p = np.asarray(p, float)
         self.settings = dict(settings)
-        self.t = np.zeros(0)
-        self.x = np.zeros((0, model.n_x))
-        self.ys = np.zeros((0, len(model.series_names)))
-        self._y = None
         self.status = "running"
         self.message = ""
         self.wall_time = 0.0
         self.n_steps = 0
         self.solver_steps = 0
         self.rhs_evals = 0
+        self.chunks_done = 0
         self._fmap = {}
         self._compiled = compiled
+        self._t_cache = (None, None)
+        self.store = store if store is not None else RunStore.create(path, model.n_x, model.series_names,
+                                                                     self._meta())
+
+    @classmethod
+    def open(cls, model, path, mode="r"):
+        """A stored run (``run.h5``) read back for ``model`` (the model it was computed with)."""
+        from .store import RunStore
+        st = RunStore.open(path, mode)
+        meta = st.read_meta()
+        if st.series_names != list(model.series_names) or st.f["x"].shape[0] != model.n_x:
+            st.close()
+            raise ValueError(f"{path!r} was computed with a different model ({meta.get('model', '?')}); "
+                             f"this one is {model.describe()}")
+        sol = cls(model, np.asarray(meta["p"], float), meta.get("settings", {}), compiled=meta.get("compiled", False),
+                  store=st)
+        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done"):
+            if k in meta:
+                setattr(sol, k, meta[k])
+        return sol
+
+    def _meta(self):
+        return {"settings": self.settings, "p": self.p, "model": self.model.describe(), "status": self.status,
+                "message": self.message, "wall_time": self.wall_time, "n_steps": self.n_steps,
+                "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals, "chunks_done": self.chunks_done,
+                "compiled": self._compiled}
+
+    def checkpoint(self):
+        """Record status and counters in the store (constant cost: no row is rewritten)."""
+        self.store.write_meta(self._meta())
+        self.store.flush()
 
     # ------------------------------------------------------------------ building
     def evaluate_outputs(self, X, t, which: str = "series"):
@@ -60,33 +90,55 @@ class TransientSolution:
             base = self.model.f_series if which == "series" else self.model.f_out
             f = self._fmap[(which, n)] = base.map(n)
         z = np.zeros((self.model.n_z, n))
-        return np.asarray(f(X.T, z, tau, P)).T
+        return np.asarray(f(np.asarray(X).T, z, tau, P)).T
 
     def append(self, t, X, Y=None):
-        """Append output rows; ``Y`` are their time-series outputs (evaluated when not given)."""
-        t = np.atleast_1d(t)
+        """Append output rows (written to the store at once); ``Y`` are their time-series outputs
+        (evaluated when not given)."""
+        t = np.atleast_1d(np.asarray(t, float))
+        X = np.asarray(X, float).reshape(len(t), self.model.n_x)
         if Y is None:
             Y = self.evaluate_outputs(X, t)
-        self.t = np.r_[self.t, t]
-        self.x = np.vstack([self.x, X])
-        self.ys = np.vstack([self.ys, Y])
-        self._y = None
+        self.store.append(t, X, Y)
+
+    @property
+    def n_rows(self) -> int:
+        return self.store.n
+
+    @property
+    def t(self) -> np.ndarray:
+        n = self.store.n
+        if self._t_cache[0] != n:
+            self._t_cache = (n, self.store.t())
+        return self._t_cache[1]
+
+    @property
+    def x(self) -> np.ndarray:
+        """Scaled states at every output row (rows, n_x): read from the store."""
+        return self.store.block("x", 0, self.store.n)
+
+    @property
+    def ys(self) -> np.ndarray:
+        """Time-series outputs at every row (rows, n_series): read from the store."""
+        return self.store.block("series", 0, self.store.n)
+
+    def _ensure_outputs(self):
+        self.store.ensure_outputs(len(self.model.output_names), lambda X, t: self.evaluate_outputs(X, t, "all"))
 
     @property
     def y(self) -> np.ndarray:
         """All outputs (``model.output_names``) at every row, evaluated on first access."""
-        if self._y is None or self._y.shape[0] != self.t.size:
-            self._y = self.evaluate_outputs(self.x, self.t, "all")
-        return self._y
+        self._ensure_outputs()
+        return self.store.block("outputs", 0, self.store.n)
 
     # ------------------------------------------------------------------ access
     def __getitem__(self, name):
         if name in self.model.series_names:
-            return self.ys[:, self.model.series_names.index(name)]
-        try:
-            return self.y[:, self.model.output_names.index(name)]
-        except ValueError:
-            raise KeyError(f"no output {name!r}; outputs: {', '.join(self.model.output_names)}") from None
+            return self.store.column("series", self.model.series_names.index(name))
+        if name not in self.model.output_names:
+            raise KeyError(f"no output {name!r}; outputs: {', '.join(self.model.output_names)}")
+        self._ensure_outputs()
+        return self.store.column("outputs", self.model.output_names.index(name))
 
     @property
     def output_names(self):
@@ -178,14 +230,27 @@ class TransientSolution:
             cols += [f"{b}_{c}" for c in BEARING_COLUMNS]
         return cols
 
-    def save(self, out_dir):
-        """Write ``timeseries.csv`` and ``summary.json`` into ``out_dir``."""
-        os.makedirs(out_dir, exist_ok=True)
+    def write_csv(self, path, block=16384):
+        """Write ``timeseries.csv`` (columns :meth:`timeseries_columns`) from the store, block by
+        block (linear in the run length, bounded memory)."""
         cols = self.timeseries_columns()
-        with open(os.path.join(out_dir, "timeseries.csv"), "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(cols)
-            data = np.column_stack([self.t] + [self[c] for c in cols[1:]])
-            w.writerows([[f"{v:.9g}" for v in row] for row in data])
+        names = self.model.series_names
+        idx = [names.index(c) for c in cols[1:]]
+        n = self.store.n
+        tmp = path + ".part"
+        with open(tmp, "w", newline="") as fh:
+            fh.write(",".join(cols) + "\n")
+            for a in range(0, n, block):
+                b = min(a + block, n)
+                S = self.store.block("series", a, b)[:, idx]
+                np.savetxt(fh, np.column_stack([self.store.f["t"][a:b], S]), fmt="%.9g", delimiter=",")
+        os.replace(tmp, path)
+
+    def save(self, out_dir):
+        """Write ``timeseries.csv`` and ``summary.json`` into ``out_dir`` (from the store; the
+        store itself, ``run.h5``, is written as the run goes when the run has an output folder)."""
+        os.makedirs(out_dir, exist_ok=True)
+        self.write_csv(os.path.join(out_dir, "timeseries.csv"))
         with open(os.path.join(out_dir, "summary.json"), "w") as fh:
             json.dump(self.summary(), fh, indent=2, default=str)
+        self.checkpoint()
