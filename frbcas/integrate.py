@@ -585,10 +585,20 @@ def _call(F, verbose, **kw):
     return res, buf.getvalue()
 
 
+#: IDAS counters and timers summed over a run's calls (``sol.solver_stats``)
+STAT_KEYS = ("nsteps", "nfevals", "nlinsetups", "netfails", "nncfails", "nniters", "n_call_dae", "n_call_jacF",
+             "t_wall_dae", "t_wall_jacF", "t_wall_total")
+
+
 def _add_stats(sol, F):
     st = F.stats()
     sol.solver_steps += int(st.get("nsteps", 0))
     sol.rhs_evals += int(st.get("nfevals", 0))
+    acc = sol.settings.setdefault("solver_stats", {})
+    for k in STAT_KEYS:
+        v = st.get(k)
+        if isinstance(v, (int, float)) and math.isfinite(v):
+            acc[k] = acc.get(k, 0) + v
 
 
 def _good_rows(model, Y, fraction):

@@ -39,7 +39,11 @@ from .grid import feed_from_spec
 FEED_SMOOTHING_PA = 500.0
 
 #: (angles, Gauss points per land) of the short-bearing films of an FRB in the coupled model
+#: (quadrature method; the closed form uses the angles only, and only for grooved lands)
 SHORT_FILM_RULE = (32, 3)
+#: method of the coupled model's short-bearing films: "closed" (frbcas.short, exact in z and, on
+#: plain lands, in theta) or "quadrature"
+SHORT_FILM_METHOD = "closed"
 
 #: Per-bearing design parameters of the symbolic model (SI), in order.  They are parameters of
 #: the CasADi functions, so one built model serves a whole parameter study or optimisation.
@@ -97,8 +101,12 @@ class FloatingRingBearing:
             # 32 clustered angles x 3 Gauss points per land: within 0.07% of a 144 x 12 rule in load
             # and power for both films of the Table 1 bearings at eps 0.1-0.9 (measured), and
             # about half the cost of the 72 x 6 default of ShortBearingFilm
-            inner = ShortBearingFilm(gi, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1])
-            outer = ShortBearingFilm(go, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1])
+            # closed form (default): at 32 angles 6x closer to a 4096 x 64 rule than 32 x 3 on a
+            # grooved land, exact on plain lands
+            inner = ShortBearingFilm(gi, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1],
+                                     method=SHORT_FILM_METHOD)
+            outer = ShortBearingFilm(go, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1],
+                                     method=SHORT_FILM_METHOD)
         else:
             raise ValueError(f"film must be 'fd' or 'short', got {film!r}")
         return cls(bearing, oil, inner, outer)

@@ -50,13 +50,57 @@ p_cav + pos(p - p_cav); :meth:`ShortBearingFilm.symbolic_outputs` uses the smoot
 exact (the sign of (*) does not depend on z) and the error is that of the theta rule at the two
 cavitation boundaries, where the integrand has a kink: O(n_theta^-2).
 
+Closed form (``method="closed"``, the coupled model's default: frbcas.ring.SHORT_FILM_METHOD)
+------------------------------------------------------------------------------------------------
+On a land the pressure above cavitation is the quadratic q(s) = K s^2 + (Pe - K) s - Pc in
+s = (axial position) / l, K = 6 mu G l^2 / (h^3 p_ref) (dimensionless; G carries the wedge and the
+squeeze velocities), so at every angle the axial integrals of pos(q) and the length where q > 0
+are exact: the roots of q are known (0 and 1 - Pe/K when p_cav = 0) and q is integrated between
+them (:func:`_pos_quadratic_integral`).  What remains is an angular integral:
+
+* plain land (no feed, or holes ignored) with p_cav = 0: exact as well.  Then p > 0 exactly where
+  G < 0, and G = A sin(theta - beta) is a pure sinusoid, so the pressurized zone is the half circle
+  theta in (beta - pi, beta) -- with squeeze, whatever the eccentricity.  In the variable phi of the
+  clustered rule (:func:`_theta_rule`, dtheta / h = dphi / (c sqrt(1 - eps^2))) the integrands
+  (G / h^3)(1, cos theta, sin theta) dtheta/dphi are trigonometric polynomials of degree 2, whose
+  Fourier coefficients follow exactly from 8 nodes; they are integrated in closed form between the
+  arc's ends (:func:`_arc_integrals`).  Forces (Gumbel's short-bearing forces with squeeze),
+  pmean, the pressurized Couette integral int dtheta / h = (arc length in phi) / (c sqrt(1 - eps^2)),
+  the cavitated share (1/2) and the flows (int pos(-G) dtheta = 2 A) are exact to round-off.  The
+  direction of G is regularised (|G| -> sqrt(A^2 + (1e-12 c omega_ref)^2)) so that the outputs stay
+  differentiable at rest; the side flows at rest are then 2e-12 c omega_ref-sized, not 0.
+* a land with a feed groove (Pe = p_feed > 0), or p_cav != 0: the angular integrand, the exact
+  axial integral as a function of K(theta), is C1 (the excluded part vanishes to first order where
+  the roots enter the land) but not closed form (the boundary K(theta) = Pe is a root of a
+  trigonometric polynomial of degree 3), so it is integrated by the clustered rule on ``n_theta``
+  angles; the part linear in K (no cavitation) is a trigonometric polynomial, integrated exactly by
+  that rule, so the error is that of the cavitated correction: measured against a 4096 x 64
+  quadrature on a grooved land (L/D = 1/4, eps 0.67 with squeeze, 3 bar): load 3.4e-4 / 5.2e-5 /
+  2.4e-5 at 32 / 64 / 128 angles (the 32 x 3 quadrature: 2.2e-3); with p_cav = -0.2 bar on a plain
+  land 1.0e-3 / 2.1e-4 / 1.6e-5 (a q touching zero inside the land gives a (K - K*)^(3/2) term).
+  Side flows of grooved lands: the rule on the exact positive part, O(n_theta^-2).
+* pmax / theta_pmax: the closed-form maximum in z on the ``n_theta`` nodes (as the quadrature).
+* p_cav enters the functions as an input; when it is the constant 0 in a built model (the usual
+  gauge cavitation pressure), the branches for p_cav != 0 are removed from the graph.
+
+The closed form uses the exact positive part (no smoothing): the outputs are C1 in u (the
+integrands vanish where the pressurized region changes), which IDAS's Newton iteration needs;
+``symbolic_outputs`` and ``solve(exact=False)`` return the same values as ``solve()``.
+
+Feed groove shear (``groove_depth``)
+------------------------------------
+A deep feed groove carries no shear: with ``groove_depth="deep"`` (default) the Couette torque is
+integrated over the lands only, mu R^3 (Omega_b - Omega_a) (L - w) 2 pi / (c sqrt(1 - eps^2)); a
+finite depth d (m) adds the groove strip at Couette shear mu U / (h + d), in closed form
+w 2 pi / sqrt((1 + d/c)^2 - eps^2) (per c); both methods.
+
 Outputs
 -------
 * forces: F = -R int int p_eff (cos, sin) dtheta dz, rotated to the fixed frame.
 * torques: Couette mu R^3 (Omega_b - Omega_a) int int dtheta dz / h (closed form
-  2 pi L / (c sqrt(1 - eps^2)) with ``shear="full"``, over the full length including a groove strip
-  at the film thickness, as FilmModel does; quadrature weighted by a smooth pressurized indicator
-  with ``shear="pressurized"``), plus the pressure-gradient shear -(R/2) int int h dp/dtheta
+  2 pi (L - w) / (c sqrt(1 - eps^2)) with ``shear="full"`` over the lands, the groove strip per
+  ``groove_depth``; quadrature weighted by a smooth pressurized indicator with
+  ``shear="pressurized"``), plus the pressure-gradient shear -(R/2) int int h dp/dtheta
   dtheta dz on each surface = (R/2) int int p_eff dh/dtheta (periodic integration by parts; p_eff is
   continuous).  Since dh/dtheta = x' sin - y' cos this equals -(x F_y - y F_x)/2 identically, so the
   film's moment balance T_a + T_b + (x F_y - y F_x) = 0 holds.
@@ -135,11 +179,17 @@ class ShortBearingFilm:
         ``"ignore"`` or ``"line"``: approximation of a :class:`~frbcas.grid.Holes` feed.
     omega_ref:
         Reference speed of the pressure scale (rad/s), :mod:`frbcas.scaling`.
+    method:
+        ``"quadrature"`` (Gauss points in z, smoothed positive part) or ``"closed"`` (exact in z,
+        and in theta on plain lands with p_cav = 0; ``n_z`` unused); see the module docstring.
+    groove_depth:
+        ``"deep"`` (no shear in a feed groove) or its depth in m (Couette shear mu U / (h + depth)).
     """
 
     def __init__(self, geometry: FilmGeometry, *, n_theta: int = 72, n_z: int = 6, cavitation: str = "gumbel",
                  shear: str = "full", side_flow: str = "outflow", hole_feed: str = "ignore",
-                 omega_ref: float = scaling.DEFAULT_OMEGA_REF):
+                 omega_ref: float = scaling.DEFAULT_OMEGA_REF, method: str = "quadrature",
+                 groove_depth="deep"):
         if not isinstance(geometry, FilmGeometry):
             raise TypeError("geometry must be a FilmGeometry")
         if isinstance(n_theta, bool) or int(n_theta) != n_theta or n_theta < MIN_N_THETA:
@@ -158,6 +208,13 @@ class ShortBearingFilm:
             raise ValueError(f"hole_feed must be 'line' or 'ignore', got {hole_feed!r}")
         if not (isinstance(omega_ref, (int, float)) and math.isfinite(omega_ref) and omega_ref > 0):
             raise ValueError(f"omega_ref must be a finite number > 0 rad/s, got {omega_ref!r}")
+        if method not in ("quadrature", "closed"):
+            raise ValueError(f"method must be 'quadrature' or 'closed', got {method!r}")
+        if not (groove_depth == "deep" or (isinstance(groove_depth, (int, float)) and not isinstance(groove_depth, bool)
+                                           and math.isfinite(groove_depth) and groove_depth >= 0)):
+            raise ValueError(f"groove_depth must be 'deep' or a depth >= 0 m, got {groove_depth!r}")
+        self.method = method
+        self.groove_depth = groove_depth
         self.geometry = geometry
         self.n_theta, self.n_z = int(n_theta), int(n_z)
         self.cavitation = cav
@@ -165,8 +222,11 @@ class ShortBearingFilm:
         self.omega_ref = float(omega_ref)
         self.segments, self.groove_frac = _segments(geometry, hole_feed)
         u = ca.SX.sym("u", N_INPUTS)
-        out_s = self._build(u, smooth=True)
-        out_e = self._build(u, smooth=False)
+        if method == "closed":   # exact positive parts, C1 in u: no smoothing needed
+            out_s = out_e = self._build_closed(u)
+        else:
+            out_s = self._build(u, smooth=True)
+            out_e = self._build(u, smooth=False)
         self.f_outputs_smooth = ca.Function("short_outputs_smooth", [u], [out_s], ["u"], ["out"])
         self.f_outputs = ca.Function("short_outputs", [u], [out_e], ["u"], ["out"])
         self.f_force_jac = ca.Function("short_force_jac", [u], [out_e[0:2], ca.jacobian(out_e[0:2], u[0:2])],
@@ -256,10 +316,11 @@ class ShortBearingFilm:
         # torques
         e2 = x * x + y * y
         if self.shear == "full":
-            couette = mu * R**3 * (om_b - om_a) * L * 2 * np.pi / (c * ca.sqrt(1.0 - e2 / c**2))
+            couette = mu * R**3 * (om_b - om_a) / c * (
+                (L - wgroove) * 2 * np.pi / ca.sqrt(1.0 - e2 / c**2) + wgroove * self._groove_shear(e2, c))
         else:
-            filled = Lpress + wgroove * sf
-            couette = mu * R**3 * (om_b - om_a) / c * ca.dot(dth, filled / H)
+            couette = mu * R**3 * (om_b - om_a) / c * (ca.dot(dth, Lpress / H)
+                                                        + wgroove * sf * self._groove_shear(e2, c))
         T_p = -0.5 * (x * Fy - y * Fx)
         T_a = T_p + couette
         T_b = T_p - couette
@@ -326,6 +387,132 @@ class ShortBearingFilm:
         out = ca.vertcat(Fx, Fy, T_a, T_b, power, q_sup, q_side0, q_side1, q_cav, hmin, ecc, p_ref * pmax_d,
                          th_max, pmean, cav_frac)
         return out
+
+    def _groove_shear(self, e2, c):
+        """int dtheta c / (h + depth) over the groove strip: 0 for a deep groove, else the closed
+        form 2 pi / sqrt((1 + d/c)^2 - eps^2) of Couette shear mu U / (h + depth)."""
+        if self.groove_frac == 0.0 or self.groove_depth == "deep":
+            return 0.0
+        dc = self.groove_depth / c
+        return 2 * np.pi / ca.sqrt((1.0 + dc) ** 2 - e2 / c**2)
+
+    def _build_closed(self, u):
+        """Closed-form outputs (``method="closed"``); see the class docstring for the method."""
+        nt = self.n_theta
+        x, y = u[0], u[1]
+        om_a, om_b = u[IDX["omega_a"]], u[IDX["omega_b"]]
+        mu, p_feed, p_cav = u[IDX["mu"]], u[IDX["p_feed"]], u[IDX["p_cav"]]
+        R, L, c = u[IDX["radius"]], u[IDX["length"]], u[IDX["clearance"]]
+        xg, yg, ga, gb, cph, sph = self._kinematics(u)
+        p_ref = scaling.pressure_scale(mu, self.omega_ref, R, c)
+        P_feed, P_cav = p_feed / p_ref, p_cav / p_ref
+        e2 = x * x + y * y
+        wgroove = self.groove_frac * L
+        plain = not self.segments[0].fed
+        # K = kfac G / H^3 on a land of length l: kfac = (l/R)^2 / (c omega_ref)
+        # --- theta rule: z integrated exactly at every node (roots of the quadratic in s)
+        cos_t, sin_t, dth = _theta_rule(nt, xg, yg, c)
+        H = 1.0 - (xg * cos_t + yg * sin_t) / c
+        G = ga * sin_t - gb * cos_t
+        H3 = H ** 3
+        I0 = 0.0
+        Lpress = 0.0
+        seg_K = []
+        for seg in self.segments:
+            ell = seg.frac * L
+            K = (ell / R) ** 2 * (G / c) / (H3 * self.omega_ref)
+            Pe = P_feed if seg.fed else 0.0
+            ip, meas = _pos_quadratic_integral(K, Pe, P_cav)
+            I0 = I0 + ell * seg.mult * (P_cav + ip)
+            Lpress = Lpress + ell * seg.mult * meas
+            seg_K.append((seg, ell, K, Pe))
+        Ltot = sum(d[1] * d[0].mult for d in seg_K)
+        Fxg = -R * p_ref * ca.dot(dth * I0, cos_t)
+        Fyg = -R * p_ref * ca.dot(dth * I0, sin_t)
+        I0_int = ca.dot(dth, I0)
+        press_shear = ca.dot(dth, Lpress / H)
+        press_area = ca.dot(dth, Lpress)
+        # --- plain film with p_cav = 0: exact in theta too (pressurized where G < 0, a half circle
+        # theta in (beta - pi, beta); trigonometric polynomial in the rule's variable phi)
+        if plain:
+            kfac = (L / R) ** 2 / (c * self.omega_ref)
+            A2 = ga * ga + gb * gb
+            Ar = ca.sqrt(A2 + (1e-12 * c * self.omega_ref) ** 2)
+            cb, sb = ga / Ar, gb / Ar
+            arcs = _arc_integrals(xg, yg, c, cb, sb, ga, gb)
+            # I0 = L (-K/6) on the arc: Fxg = -R p_ref L int(-K/6 cos) = R p_ref L kfac/6 int(G/H^3 cos)
+            Fxg_e = R * p_ref * L * kfac / 6.0 * arcs["Gc"]
+            Fyg_e = R * p_ref * L * kfac / 6.0 * arcs["Gs"]
+            I0_e = -L * kfac / 6.0 * arcs["G"]
+            sq = ca.sqrt(1.0 - e2 / c**2)
+            exact = P_cav == 0
+            Fxg = ca.if_else(exact, Fxg_e, Fxg)
+            Fyg = ca.if_else(exact, Fyg_e, Fyg)
+            I0_int = ca.if_else(exact, I0_e, I0_int)
+            press_shear = ca.if_else(exact, L * arcs["dphi"] / sq, press_shear)
+            press_area = ca.if_else(exact, L * np.pi, press_area)
+        Fx = cph * Fxg - sph * Fyg
+        Fy = sph * Fxg + cph * Fyg
+        # --- torques: Couette over the lands (closed form), the groove per groove_depth
+        P_eff_feed = P_cav + ca.fmax(P_feed - P_cav, 0.0)
+        if self.shear == "full":
+            couette = mu * R**3 * (om_b - om_a) / c * (
+                (L - wgroove) * 2 * np.pi / ca.sqrt(1.0 - e2 / c**2) + wgroove * self._groove_shear(e2, c))
+        else:
+            sf = ca.if_else(P_feed > P_cav, 1.0, 0.0)
+            couette = mu * R**3 * (om_b - om_a) / c * (press_shear + wgroove * sf * self._groove_shear(e2, c))
+        T_p = -0.5 * (x * Fy - y * Fx)
+        T_a = T_p + couette
+        T_b = T_p - couette
+        power = -(T_a * om_a + T_b * om_b)
+        # --- flows: density (h^3 / (12 mu)) dp/dn of the linear solution at the land ends
+        h3_12mu = (c ** 3) * H3 / (12.0 * mu)
+        q_side, q_cav, q_sup = [0.0, 0.0], 0.0, 0.0
+        for seg, ell, K, Pe in seg_K:
+            dens_side = h3_12mu * p_ref * (Pe - K) / ell
+            if seg.fed:
+                d_out = ca.fmax(dens_side, 0.0) if self.side_flow == "outflow" else dens_side
+                q_out = R * ca.dot(dth, d_out)
+                q_in = R * ca.dot(dth, d_out - dens_side)
+                q_sup = q_sup + seg.mult * R * ca.dot(dth, h3_12mu * p_ref * (Pe + K) / ell)
+                if seg.mult == 2.0:
+                    q_side = [q_side[0] + q_out, q_side[1] + q_out]
+                else:
+                    q_side[seg.side_end] = q_side[seg.side_end] + q_out
+                q_cav = q_cav + seg.mult * q_in
+            else:
+                # dens_side = -c^3 p_ref kfac G / (12 mu l): int pos(-G) dtheta = 2 |G| (exact), int G = 0
+                if self.side_flow == "outflow":
+                    q_out = R * c**3 * p_ref * kfac / (12.0 * mu * ell) * 2.0 * Ar
+                else:
+                    q_out = 0.0
+                q_in = q_out
+                q_side = [q_side[0] + q_out, q_side[1] + q_out]
+                q_cav = q_cav + 2.0 * q_in
+        e_abs = ca.sqrt(e2 + (1e-9 * c) ** 2)
+        ecc = e_abs / c
+        hmin = c - e_abs
+        # pmax / theta_pmax on the theta nodes (closed-form maximum in z at each node)
+        pm = []
+        for seg, ell, K, Pe in seg_K:
+            Ks = ca.if_else(K < 0, K, -1.0)
+            Sv = ca.fmin(ca.fmax(0.5 - Pe / (2.0 * Ks), 0.0), 1.0)
+            Pv = Pe * Sv + Ks * Sv * (Sv - 1.0)
+            pm.append(ca.if_else(K < 0, ca.fmax(Pv, ca.fmax(Pe, 0.0)), ca.fmax(Pe, 0.0)))
+        pm_theta = pm[0]
+        for v in pm[1:]:
+            pm_theta = ca.fmax(pm_theta, v)
+        pm_theta = ca.fmax(pm_theta, P_cav)
+        pmax_d = ca.mmax(pm_theta)
+        at_max = ca.if_else(pm_theta >= pmax_d - 1e-12 * ca.fabs(pmax_d), 1.0, 0.0)
+        cx, sx = ca.dot(at_max, cos_t), ca.dot(at_max, sin_t)
+        th_max = ca.atan2(sph * cx + cph * sx, cph * cx - sph * sx)
+        th_max = ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
+        area = 2 * np.pi * L
+        pmean = p_ref * (I0_int + 2 * np.pi * wgroove * P_eff_feed) / area
+        cav_frac = (2 * np.pi * Ltot - press_area) / area
+        return ca.vertcat(Fx, Fy, T_a, T_b, power, q_sup, q_side[0], q_side[1], q_cav, hmin, ecc,
+                          p_ref * pmax_d, th_max, pmean, cav_frac)
 
     def _pressure_at(self, u, theta, z):
         """Raw and acting pressure (Pa) at fixed-frame angle ``theta`` and axial position ``z`` (m)."""
@@ -423,8 +610,130 @@ class ShortBearingFilm:
         else:
             feed = (f"{len(f.angles_deg)} holes d={f.diameter_m:.4g} m as "
                     + ("a line source (equal-area groove)" if self.hole_feed == "line" else "no feed (ignored)"))
-        return (f"ShortBearingFilm(n_theta={self.n_theta}, n_z={self.n_z} Gauss points per land, {feed}, "
-                f"cavitation='gumbel', shear={self.shear!r}, side_flow={self.side_flow!r})")
+        rule = (f"closed form, n_theta={self.n_theta}" if self.method == "closed"
+                else f"n_theta={self.n_theta}, n_z={self.n_z} Gauss points per land")
+        return (f"ShortBearingFilm({rule}, {feed}, cavitation='gumbel', shear={self.shear!r}, "
+                f"side_flow={self.side_flow!r}, groove_depth={self.groove_depth!r})")
+
+
+def _pos_quadratic_integral(K, Pe, Pc):
+    """Exact int_0^1 pos(q(s)) ds and the measure of {q > 0} for q = K s^2 + (Pe - K) s - Pc,
+    elementwise (the dimensionless pressure (*) above the cavitation pressure on a land): the
+    roots of q are known in closed form, and q is integrated between them."""
+    b = Pe - K
+    if isinstance(Pc, (int, float)) and Pc == 0 or (hasattr(Pc, "is_zero") and Pc.is_zero()):
+        return _pos_quadratic_integral_pc0(K, Pe)
+    c0 = -Pc
+    D = b * b - 4.0 * K * c0
+    sD = ca.sqrt(ca.fmax(D, 0.0))
+    sgn = ca.if_else(b >= 0, 1.0, -1.0)
+    qq = -0.5 * (b + sgn * sD)                       # stable roots: qq / K and c0 / qq
+    tiny = 1e-300
+    Ksafe = ca.if_else(ca.fabs(K) > tiny, K, tiny)
+    qsafe = ca.if_else(ca.fabs(qq) > tiny, qq, tiny)
+    ra = qq / Ksafe
+    rb = c0 / qsafe
+    lo = ca.fmin(ra, rb)
+    hi = ca.fmax(ra, rb)
+    cl = ca.fmin(ca.fmax(lo, 0.0), 1.0)
+    ch = ca.fmin(ca.fmax(hi, 0.0), 1.0)
+
+    def Q(s):
+        return s * (s * (K * s / 3.0 + 0.5 * b) + c0)
+
+    full = Q(1.0)
+    inside = Q(ch) - Q(cl)
+    # real roots: q > 0 outside [lo, hi] for K > 0, inside for K < 0; no real roots: sign of K
+    # (K = 0 exactly, a linear q: its one root is rb, the other ra = qq / tiny is far outside)
+    lin = ca.fabs(K) <= tiny
+    rbc = ca.fmin(ca.fmax(rb, 0.0), 1.0)
+    lin_pos_int = ca.if_else(b > 0, Q(1.0) - Q(rbc), Q(rbc))
+    lin_meas = ca.if_else(b > 0, 1.0 - rbc, ca.if_else(b < 0, rbc, ca.if_else(c0 > 0, 1.0, ca.if_else(c0 < 0, 0.0, 0.5))))
+    lin_int = ca.if_else(b == 0, ca.fmax(c0, 0.0), lin_pos_int)
+    real = D > 0
+    ip = ca.if_else(lin, lin_int,
+                    ca.if_else(real, ca.if_else(K > 0, full - inside, inside), ca.if_else(K > 0, full, 0.0)))
+    meas = ca.if_else(lin, lin_meas,
+                      ca.if_else(real, ca.if_else(K > 0, 1.0 - (ch - cl), ch - cl), ca.if_else(K > 0, 1.0, 0.0)))
+    return ip, meas
+
+
+def _pos_quadratic_integral_pc0(K, Pe):
+    """:func:`_pos_quadratic_integral` for p_cav = 0 (known when the model is built): the roots
+    of q = s (Pe - K (1 - s)) are 0 and s* = 1 - Pe / K."""
+    tiny = 1e-300
+    Kpos = K > 0
+    Ksafe = ca.if_else(ca.fabs(K) > tiny, K, -tiny)   # K = 0 as K < 0: positive where Pe s > 0
+    sc = ca.fmin(ca.fmax(1.0 - Pe / Ksafe, 0.0), 1.0)
+    b = Pe - K
+
+    def Q(s):
+        return s * s * (K * s / 3.0 + 0.5 * b)
+
+    Qs = Q(sc)
+    # K = 0 (no hydrodynamic pressure at this angle): q = Pe s; sc is then 0 (Pe > 0) or 1
+    ip = ca.if_else(Kpos, (K / 3.0 + 0.5 * b) - Qs, Qs)
+    meas = ca.if_else(Kpos, 1.0 - sc, sc)
+    # q = 0 on the whole land (K = Pe = 0: p = p_cav exactly) counts half, as a node on a boundary
+    meas = ca.if_else(ca.logic_and(K == 0, Pe == 0), 0.5, meas)
+    return ip, meas
+
+
+#: uniform nodes in phi for the exact Fourier coefficients of the arc integrands (degree <= 2)
+_ARC_NODES = 8
+
+
+def _arc_integrals(xg, yg, c, cb, sb, ga, gb):
+    """Exact integrals over the pressurized half circle theta in (beta - pi, beta) (where G < 0)
+    of G / H^3 times (1, cos theta, sin theta), and its length in the rule's variable phi.
+
+    In phi (the variable of :func:`_theta_rule`, dtheta / H = dphi / sqrt(1 - eps^2)) the
+    integrands (G/H^3)(1, cos, sin) dtheta/dphi are trigonometric polynomials of degree <= 2; their
+    Fourier coefficients follow exactly from 8 equally spaced nodes and are integrated between
+    the arc's ends phi(beta - pi), phi(beta) in closed form.
+    """
+    M = _ARC_NODES
+    cos_t, sin_t, w = _theta_rule(M, xg, yg, c)
+    dthdphi = w * (M / (2 * np.pi))
+    H = 1.0 - (xg * cos_t + yg * sin_t) / c
+    G = ga * sin_t - gb * cos_t
+    base = G / H**3 * dthdphi
+    phi = 2 * np.pi * np.arange(M) / M
+    # arc ends: e^{i phi} = (e^{i theta} - a) / (1 - conj(a) e^{i theta}), a as in _theta_rule
+    e2 = (xg * xg + yg * yg) / (c * c)
+    den_a = c * (1.0 + ca.sqrt(1.0 - e2))
+    ar, ai = xg / den_a, yg / den_a
+
+    def phi_of(ct, st):
+        nr, ni = ct - ar, st - ai
+        dr, di = 1.0 - (ar * ct + ai * st), -(ar * st - ai * ct)
+        d2 = dr * dr + di * di
+        return (nr * dr + ni * di) / d2, (ni * dr - nr * di) / d2
+
+    c2, s2 = phi_of(cb, sb)          # theta = beta
+    c1, s1 = phi_of(-cb, -sb)        # theta = beta - pi
+    # length of the arc in phi: pi + 2 (arg(1 - a e^{-i beta}) - arg(1 + a e^{-i beta}))
+    al, gm = ar * cb + ai * sb, ai * cb - ar * sb
+    dphi = np.pi - 2.0 * ca.atan(gm / (1.0 - al)) - 2.0 * ca.atan(gm / (1.0 + al))
+
+    def powers(cv, sv):
+        out = [(cv, sv)]
+        for _ in range(1, 2):
+            pc, ps = out[-1]
+            out.append((pc * cv - ps * sv, pc * sv + ps * cv))
+        return out
+
+    P2, P1 = powers(c2, s2), powers(c1, s1)
+    res = {"dphi": dphi}
+    for key, f in (("G", base), ("Gc", base * cos_t), ("Gs", base * sin_t)):
+        total = ca.sum1(f) / M * dphi
+        for k in (1, 2):
+            ck = ca.dot(f, ca.DM(np.cos(k * phi))) * (2.0 / M)
+            sk = ca.dot(f, ca.DM(np.sin(k * phi))) * (2.0 / M)
+            (ck2, sk2), (ck1, sk1) = P2[k - 1], P1[k - 1]
+            total = total + (ck * (sk2 - sk1) - sk * (ck2 - ck1)) / k
+        res[key] = total
+    return res
 
 
 def _theta_rule(n: int, xg, yg, c):
