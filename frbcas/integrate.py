@@ -3,8 +3,8 @@ paper's Newmark-beta scheme (eqs. (19)-(30)) on the same model functions.
 
 IDAS integrates the model in equal chunks of shaft angle (``chunk_revs`` revolutions, ``N`` output
 points each) with one integrator object built once: the chunk's start time and its length are
-parameters (the model is integrated in a chunk-local time sigma, tau = tau0 + s sigma), so the
-output density follows the speed -- ``outputs_per_rev`` points per revolution through a run-up
+parameters (the model is integrated in a chunk-local time sigma, tau = tau0 + s1 sigma + s2 sigma^2),
+so the output density follows the speed -- ``outputs_per_rev`` points per revolution through a run-up
 (:func:`output_chunks`).  Between chunks the run reports progress, checks for film breakdown
 (minimum film thickness below ``breakdown_fraction`` of the clearance in any film), appends the
 chunk to its store (:mod:`frbcas.store`, ``run.h5`` in ``out_dir``; linear cost, flushed per
@@ -213,26 +213,29 @@ def state_jacobian(model) -> ca.Function:
 
 def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=False):
     """IDAS integrator over one chunk in the chunk-local time sigma in [0, n_out] with outputs at
-    sigma = 1 .. n_out; parameters [p, tau0, s]: the model time is tau = tau0 + s sigma, so
-    dx/dsigma = s f(tau0 + s sigma, x).  Built once per (n_out, tolerances) and cached."""
+    sigma = 1 .. n_out; parameters [p, tau0, s1, s2]: the model time is
+    tau = tau0 + s1 sigma + s2 sigma^2 (s1 > 0, s1 + 2 s2 n_out > 0), so
+    dx/dsigma = (s1 + 2 s2 sigma) f(tau(sigma), x).  Built once per (n_out, tolerances), cached."""
     key = ("idas", n_out, rtol, atol, max_steps, compiled, verbose)
     cache = model.__dict__.setdefault("_integrators", {})
     if key in cache:
         return cache[key]
     if compiled:
         c = compiled_functions(model, full=compiled == "full")
-        sig, xM, pM = ca.MX.sym("sigma"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"] + 1)
-        s = pM[-1]
-        dae = {"x": xM, "p": pM, "t": sig, "ode": s * c["ode"](s * sig, xM, pM[:-1])}
+        sig, xM, pM = ca.MX.sym("sigma"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"] + 2)
+        s1, s2 = pM[-2], pM[-1]
+        dae = {"x": xM, "p": pM, "t": sig,
+               "ode": (s1 + 2 * s2 * sig) * c["ode"]((s1 + s2 * sig) * sig, xM, pM[:-2])}
     else:
-        off, s = ca.SX.sym("tau0"), ca.SX.sym("s")
-        pe = ca.vertcat(model.p_sym, off, s)
+        off, s1, s2 = ca.SX.sym("tau0"), ca.SX.sym("s1"), ca.SX.sym("s2")
+        pe = ca.vertcat(model.p_sym, off, s1, s2)
         sig = ca.SX.sym("sigma")
-        rhs = s * ca.substitute(model.rhs, model.t_sym, s * sig + off)
+        tau = off + (s1 + s2 * sig) * sig
+        rhs = (s1 + 2 * s2 * sig) * ca.substitute(model.rhs, model.t_sym, tau)
         dae = {"x": model.x_sym, "p": pe, "t": sig, "ode": rhs}
         if model.n_z:
             dae["z"] = model.z_sym
-            dae["alg"] = ca.substitute(model.alg, model.t_sym, s * sig + off)
+            dae["alg"] = ca.substitute(model.alg, model.t_sym, tau)
     grid = [float(k) for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
             "print_stats": bool(verbose), "verbose": False, "max_order": 5,
@@ -271,33 +274,44 @@ def output_angle(t, p, omega_floor):
     return total
 
 
+def _invert_angle(targets, p, omega_floor, duration):
+    """Times at which the output angle :func:`output_angle` reaches ``targets`` (rad): a table of
+    the exact A(t) inverted by interpolation, then Newton steps with dA/dt = max(Omega, floor)
+    (A is monotone and piecewise quadratic: converged to round-off in a few steps)."""
+    grid = np.linspace(0.0, duration, 2049)
+    table = np.array([output_angle(v, p, omega_floor) for v in grid])
+    out = []
+    for a in np.atleast_1d(targets):
+        t = float(np.interp(a, table, grid))
+        for _ in range(6):
+            dt = (output_angle(t, p, omega_floor) - a) / max(speed_schedule(t, p)[0], omega_floor)
+            t = min(max(t - dt, 0.0), duration)
+            if abs(dt) <= 1e-15 * duration:
+                break
+        out.append(t)
+    return np.array(out)
+
+
 def output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run):
-    """Chunk boundaries (s) and output points per chunk of a run: equal chunks of output angle
-    (:func:`output_angle`, floor ``OUTPUT_SPEED_FLOOR`` x the run's top speed), each of at most
-    ``chunk_revs`` revolutions and ``n`` points, together at least ``outputs_per_rev`` points per
-    revolution; within a chunk the points are equally spaced in time.  At constant speed this is
-    the uniform spacing 2 pi / (outputs_per_rev Omega) (adjusted so the last point falls on the end)."""
+    """Chunk boundaries and mid-points (s) and output points per chunk of a run: equal chunks of
+    output angle (:func:`output_angle`, floor ``OUTPUT_SPEED_FLOOR`` x the run's top speed), each of
+    at most ``chunk_revs`` revolutions and ``n`` points, together at least ``outputs_per_rev`` points
+    per revolution.  Within a chunk the points follow a time map quadratic in the point index
+    through the chunk's start, middle and end (:func:`_idas_function`), so they are equally spaced
+    in angle to third order in the chunk's speed change; at constant speed the spacing is the
+    uniform 2 pi / (outputs_per_rev Omega), adjusted so that the last point falls on the end.
+
+    Returns (bounds, mids, n): ``bounds`` has n_chunks + 1 times, ``mids`` n_chunks."""
     floor = OUTPUT_SPEED_FLOOR * omega_run
     A_end = output_angle(duration, p, floor)
     n_total = max(1, int(math.ceil(A_end / (2 * math.pi) * outputs_per_rev - 1e-9)))
     per_chunk = max(1, int(round(chunk_revs * outputs_per_rev)))
     n_chunks = max(1, math.ceil(n_total / per_chunk))
     n = math.ceil(n_total / n_chunks)
-    bounds = [0.0]
-    for k in range(1, n_chunks):
-        target = A_end * k / n_chunks
-        lo, hi = bounds[-1], duration
-        for _ in range(200):   # bisection on the monotone A(t), to round-off
-            mid = 0.5 * (lo + hi)
-            if output_angle(mid, p, floor) < target:
-                lo = mid
-            else:
-                hi = mid
-            if hi - lo <= 4e-16 * duration:
-                break
-        bounds.append(0.5 * (lo + hi))
-    bounds.append(float(duration))
-    return np.array(bounds), n
+    k = np.arange(2 * n_chunks + 1)
+    times = _invert_angle(A_end * k / (2 * n_chunks), p, floor, duration)
+    times[0], times[-1] = 0.0, float(duration)
+    return times[0::2], times[1::2], n
 
 
 def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
@@ -393,7 +407,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
             x0 = initial_guess(model, p_eq)
     x0 = np.asarray(x0, float)
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
-    bounds, n_per = output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run)
+    bounds, mids, n_per = output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run)
     settings.update(chunk_revs=chunk_revs, n_chunks=len(bounds) - 1, outputs_per_chunk=n_per,
                     output_speed_floor=OUTPUT_SPEED_FLOOR, max_steps=max_steps)
     store_path = os.path.join(out_dir, "run.h5") if out_dir is not None else None
@@ -415,7 +429,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         with _SigintFlag() as sigint:
             try:
                 if integrator == "idas":
-                    _run_idas(model, sol, x_start, z0, p, bounds, n_per, start_chunk, rtol, atol, max_steps,
+                    _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps,
                               breakdown_fraction, bar, compiled, verbose, sigint)
                 elif integrator == "newmark":
                     if resume is not None:
@@ -538,26 +552,29 @@ def consistent_pressures(model, x, p, tau=0.0):
 _IDAS_REASONS = (
     ("corrector convergence failed", "the Newton iteration of the implicit step did not converge even at the "
      "smallest step (a film close to breakdown, or a very fast transient)",
-     "check the eccentricities and film thicknesses just before the stop (timeseries.csv); a tighter --rtol "
-     "(e.g. 1e-6) or a larger --breakdown margin can help"),
+     "a tighter --rtol (e.g. 1e-6); check the eccentricities and film thicknesses just before the stop "
+     "(timeseries.csv)"),
     ("error test failed", "the local error test failed repeatedly at the smallest step",
      "a tighter --rtol (e.g. 1e-6) or a shorter --duration to look at the state before the stop"),
-    ("mxstep", "IDAS took max_steps internal steps within one output chunk",
-     "raise max_steps (simulate(max_steps=...)), a looser --rtol, or fewer revolutions per chunk"),
-    ("too much work", "IDAS took max_steps internal steps within one output chunk",
-     "raise max_steps (simulate(max_steps=...)), a looser --rtol, or fewer revolutions per chunk"),
+    ("mxstep", "IDAS took max_steps internal steps between two output points",
+     "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
+    ("too much work", "IDAS took max_steps internal steps between two output points",
+     "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
     ("too much accuracy", "the tolerances are below what round-off allows", "a looser --rtol (>= 1e-10)"),
 )
 
 
-def _translate_idas(text, tau0, s, omega_ref, p, max_steps):
-    """IDAS's message (in the chunk-local scaled time sigma) in ms and rpm, with its meaning and
-    the option that can help."""
+def _translate_idas(text, tau0, time_map, omega_ref, p, max_steps):
+    """IDAS's message (in the chunk-local scaled time sigma, tau = tau0 + s1 sigma + s2 sigma^2) in
+    ms and rpm, with its meaning and the option that can help."""
+    s1, s2 = time_map
     m = re.search(r"At t\s*=\s*([-+0-9.eE]+)", text)
     h = re.search(r"h\s*=\s*([-+0-9.eE]+)", text)
     where = ""
     if m:
-        t = (tau0 + s * float(m.group(1))) / omega_ref
+        sg = float(m.group(1))
+        s = s1 + 2 * s2 * sg
+        t = (tau0 + (s1 + s2 * sg) * sg) / omega_ref
         rpm = speed_schedule(t, p)[0] * 60.0 / (2 * math.pi)
         where = f" at t = {t * 1e3:.4f} ms ({rpm:,.0f} rpm)"
         if h:
@@ -622,22 +639,30 @@ def _accept(model, sol, X, t_rows, fraction):
     sol.append(t_rows, X, Y)
 
 
-def _run_idas(model, sol, x0, z0, p, bounds, n_per, start_chunk, rtol, atol, max_steps, fraction, bar,
+def _time_map(t0, tm, t1, n, omega_ref):
+    """(tau0, s1, s2) of tau = tau0 + s1 sigma + s2 sigma^2 through (0, t0), (n/2, tm), (n, t1)
+    (times in s, tau scaled); monotone (the middle is kept within the middle half of the chunk)."""
+    tm = min(max(tm, t0 + 0.25 * (t1 - t0)), t0 + 0.75 * (t1 - t0))
+    a, m, b = t0 * omega_ref, tm * omega_ref, t1 * omega_ref
+    s2 = 2.0 * (a + b - 2.0 * m) / (n * n)
+    s1 = (b - a) / n - s2 * n
+    return a, s1, s2
+
+
+def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps, fraction, bar,
               compiled=False, verbose=False, sigint=None):
-    """Chunks ``start_chunk`` .. of the schedule ``bounds`` (s), ``n_per`` outputs each."""
+    """Chunks ``start_chunk`` .. of the schedule ``bounds`` / ``mids`` (s), ``n_per`` outputs each."""
     omega_ref = model.scales.omega
     x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
     F = _idas_function(model, n_per, rtol, atol, max_steps, compiled, verbose)
     for k in range(start_chunk, len(bounds) - 1):
-        tau0 = bounds[k] * omega_ref
-        s = (bounds[k + 1] - bounds[k]) * omega_ref / n_per
-        pk = np.r_[p, tau0, s]
+        tau0, s1, s2 = _time_map(bounds[k], mids[k], bounds[k + 1], n_per, omega_ref)
         try:
-            res, _ = _call(F, verbose, x0=x, z0=z, p=pk)
+            res, _ = _call(F, verbose, x0=x, z0=z, p=np.r_[p, tau0, s1, s2])
         except RuntimeError as err:
-            _salvage_and_raise(model, sol, x, z, p, tau0, s, n_per, rtol, atol, max_steps, fraction, compiled,
-                               verbose, err)
+            _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction,
+                               compiled, verbose, err)
         _add_stats(sol, F)
         xf = np.asarray(res["xf"])
         if model.n_z:
@@ -645,8 +670,8 @@ def _run_idas(model, sol, x0, z0, p, bounds, n_per, start_chunk, rtol, atol, max
         if not np.all(np.isfinite(xf)):
             raise TransientError(f"IDAS returned non-finite states after t = {tau0 / omega_ref * 1e3:.4f} ms",
                                  reason="solver_failure")
-        taus = tau0 + s * np.arange(1, n_per + 1)
-        t_rows = taus / omega_ref
+        sig = np.arange(1, n_per + 1, dtype=float)
+        t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
         t_rows[-1] = bounds[k + 1]
         _accept(model, sol, xf.T, t_rows, fraction)
         sol.n_steps += n_per  # output points
@@ -659,8 +684,8 @@ def _run_idas(model, sol, x0, z0, p, bounds, n_per, start_chunk, rtol, atol, max
             raise KeyboardInterrupt
 
 
-def _salvage_and_raise(model, sol, x, z, p, tau0, s, n_per, rtol, atol, max_steps, fraction, compiled, verbose,
-                       err):
+def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction, compiled,
+                       verbose, err):
     """IDAS failed inside a chunk: integrate the chunk again one output point at a time (an
     integrator with one output, built on failure only) to keep every point before the failure,
     then raise TransientError with IDAS's message in ms / rpm.  Raises KeyboardInterrupt when
@@ -670,14 +695,16 @@ def _salvage_and_raise(model, sol, x, z, p, tau0, s, n_per, rtol, atol, max_step
         raise KeyboardInterrupt
     omega_ref = model.scales.omega
     F1 = _idas_function(model, 1, rtol, atol, max_steps, compiled, verbose)
-    kept, fail_text, tau_fail = 0, text, tau0
+    kept, fail_text, tau_fail, fail_map = 0, text, tau0, (s1, s2)
     xj = x.copy()
     for j in range(n_per):
-        tj = tau0 + j * s
+        # output j -> j + 1 of the chunk's time map, as a one-output map of its own
+        tj = tau0 + (s1 + s2 * j) * j
+        sj1, sj2 = s1 + 2 * s2 * j, s2
         try:
-            res, _ = _call(F1, verbose, x0=xj, z0=z, p=np.r_[p, tj, s])
+            res, _ = _call(F1, verbose, x0=xj, z0=z, p=np.r_[p, tj, sj1, sj2])
         except RuntimeError as err2:
-            fail_text, tau_fail = str(err2) + "\n" + getattr(err2, "idas_output", ""), tj
+            fail_text, tau_fail, fail_map = str(err2) + "\n" + getattr(err2, "idas_output", ""), tj, (sj1, sj2)
             break
         _add_stats(sol, F1)
         xj = np.asarray(res["xf"])[:, -1]
@@ -686,9 +713,9 @@ def _salvage_and_raise(model, sol, x, z, p, tau0, s, n_per, rtol, atol, max_step
         if not np.all(np.isfinite(xj)):
             tau_fail = tj
             break
-        _accept(model, sol, xj[None, :], np.array([(tj + s) / omega_ref]), fraction)
+        _accept(model, sol, xj[None, :], np.array([(tj + sj1 + sj2) / omega_ref]), fraction)
         kept += 1
-    where, reason, hint = _translate_idas(fail_text, tau_fail, s, omega_ref, p, max_steps)
+    where, reason, hint = _translate_idas(fail_text, tau_fail, fail_map, omega_ref, p, max_steps)
     if not where:
         t = tau_fail / omega_ref
         where = f" after t = {t * 1e3:.4f} ms ({speed_schedule(t, p)[0] * 60 / (2 * math.pi):,.0f} rpm)"

@@ -133,4 +133,175 @@ def transient_figures(sol, out_dir, runup=False):
     histories(sol, os.path.join(out_dir, "histories.png"))
     spectrum(sol, os.path.join(out_dir, "spectrum.png"))
     if runup:
-        waterfall(sol, os.path.join(out_dir, "waterfall.png"))
+        runup_figures(sol, out_dir)
+
+
+# ---------------------------------------------------------------------------------------- run-ups
+def runup_windows(sol):
+    """Row ranges [start, stop) of the spectral windows of a run-up: the IDAS chunks (equal
+    spacing in time within a chunk, ``chunk_revs`` revolutions each, :func:`frbcas.integrate.output_chunks`),
+    or for runs without that record equal blocks of 16 x outputs_per_rev rows."""
+    n = sol.n_rows if hasattr(sol, "n_rows") else len(sol.t)
+    per = sol.settings.get("outputs_per_chunk") or 16 * int(sol.settings.get("outputs_per_rev", 16))
+    return [(a, a + per) for a in range(0, n - per + 1, per)]
+
+
+def directional_spectra(t, x, y, rpm, windows):
+    """Full (two-sided) spectra of the whirl z = x + i y in each window: positive frequencies are
+    forward whirl (in the sense of rotation, +X towards +Y), negative backward.
+
+    Returns (speeds rpm per window, list of frequency arrays Hz, list of amplitude arrays in the
+    unit of x); Hann window, amplitude of a pure whirl r e^{i w t} is r at w."""
+    speeds, freqs, amps = [], [], []
+    for a, b in windows:
+        z = (x[a:b] - x[a:b].mean()) + 1j * (y[a:b] - y[a:b].mean())
+        n = b - a
+        dt = (t[b - 1] - t[a]) / (n - 1)
+        w = np.hanning(n)
+        Z = np.fft.fftshift(np.fft.fft(z * w)) / w.sum()
+        freqs.append(np.fft.fftshift(np.fft.fftfreq(n, dt)))
+        amps.append(np.abs(Z))
+        speeds.append(float(np.mean(rpm[a:b])))
+    return np.array(speeds), freqs, amps
+
+
+def order_peaks(speeds, freqs, amps, min_rel=0.05, max_order=1.5, min_global=0.02):
+    """Per window: the synchronous component (the peak nearest +1x) and the largest
+    sub-synchronous peaks (|order| < 0.95, either direction, above ``min_rel`` of the window's
+    largest and ``min_global`` of the run's largest), as rows (speed rpm, frequency Hz, order
+    f / shaft frequency, amplitude)."""
+    sync, sub = [], []
+    gmax = max((A.max() for A in amps), default=0.0)
+    for sp, f, A in zip(speeds, freqs, amps):
+        fs = sp / 60.0
+        if fs <= 0:
+            continue
+        orders = f / fs
+        k1 = int(np.argmin(np.abs(orders - 1.0)))
+        lo, hi = max(k1 - 1, 0), min(k1 + 2, len(A))
+        k1 = lo + int(np.argmax(A[lo:hi]))
+        sync.append((sp, f[k1], orders[k1], A[k1]))
+        amax = A[np.abs(orders) <= max_order].max()
+        for i in range(1, len(A) - 1):
+            if (A[i] >= A[i - 1] and A[i] >= A[i + 1] and 0.05 < abs(orders[i]) < 0.95
+                    and A[i] >= min_rel * amax and A[i] >= min_global * gmax and A[i] > 0):
+                sub.append((sp, f[i], orders[i], A[i]))
+    return np.array(sync).reshape(-1, 4), np.array(sub).reshape(-1, 4)
+
+
+def _bearing_spectra(sol, bearing):
+    t = sol.t
+    return directional_spectra(t, sol[f"{bearing}_journal_x_m"] * 1e6, sol[f"{bearing}_journal_y_m"] * 1e6,
+                               sol["speed_rpm"], runup_windows(sol))
+
+
+def _label_orders(ax, sub, x_is_order=False):
+    """Mark sub-synchronous peaks and label each distinct order (rounded to 0.05) once."""
+    if not sub.size:
+        return
+    seen = set()
+    for sp, f, o, a in sub:
+        ax.plot(o if x_is_order else f, sp, "o", ms=2.5, mfc="none", mec="r", mew=0.6)
+        key = round(o / 0.05) * 0.05
+        if key not in seen:
+            seen.add(key)
+            direction = "forward" if o > 0 else "backward"
+            ax.annotate(f"{o:+.2f}x {direction}", (o if x_is_order else f, sp), fontsize=6, color="r",
+                        xytext=(4, 2), textcoords="offset points")
+
+
+def runup_spectrogram(sol, path, bearing=None):
+    """Spectrogram of a run-up: directional spectrum of the journal whirl (frequency Hz, negative =
+    backward whirl) against shaft speed, log colour scale, with the +1x / -1x / +0.5x order lines
+    and the sub-synchronous peaks labelled by order and direction."""
+    bearing = bearing or sol.model.bearing_names[-1]
+    speeds, freqs, amps = _bearing_spectra(sol, bearing)
+    if not len(speeds):
+        return None
+    f = freqs[-1]
+    # windows differ in spacing: put all on the last window's frequency axis (orders are kept)
+    M = np.array([np.interp(f, fi, A, left=0, right=0) for fi, A in zip(freqs, amps)])
+    fig, ax = plt.subplots(figsize=(9, 6))
+    top = M.max() if M.max() > 0 else 1.0
+    mesh = ax.pcolormesh(f, speeds, np.log10(np.maximum(M, 1e-4 * top)), shading="nearest", cmap="magma")
+    fig.colorbar(mesh, ax=ax, label="log10 whirl amplitude (um)")
+    sp = np.linspace(0, speeds.max(), 50)
+    for order, style, lab in ((1.0, "c-", "+1x (synchronous, forward)"), (-1.0, "c--", "-1x (backward)"),
+                              (0.5, "w:", "+0.5x")):
+        ax.plot(order * sp / 60, sp, style, lw=0.8, label=lab)
+    sync, sub = order_peaks(speeds, freqs, amps)
+    _label_orders(ax, sub)
+    fmax = 1.3 * speeds.max() / 60
+    ax.set_xlim(-fmax, fmax)
+    ax.set_ylim(speeds.min(), speeds.max())
+    ax.set_xlabel("whirl frequency (Hz; > 0 forward, < 0 backward)")
+    ax.set_ylabel("shaft speed (rpm)")
+    ax.set_title(f"{bearing} journal: spectrogram of the run-up")
+    ax.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return sync, sub
+
+
+def runup_waterfall(sol, path, bearing=None, n_lines=40):
+    """Waterfall of a run-up: directional amplitude spectra (against order = frequency / shaft
+    frequency, negative = backward whirl) as lines offset by shaft speed, with the 1x and the
+    sub-synchronous orders labelled."""
+    bearing = bearing or sol.model.bearing_names[-1]
+    speeds, freqs, amps = _bearing_spectra(sol, bearing)
+    if not len(speeds):
+        return None
+    sel = np.unique(np.linspace(0, len(speeds) - 1, min(n_lines, len(speeds))).astype(int))
+    top = max(A.max() for A in amps) or 1.0
+    dsp = (speeds.max() - speeds.min()) / max(len(sel), 1)
+    fig, ax = plt.subplots(figsize=(9, 7))
+    for i in sel:
+        o = freqs[i] / (speeds[i] / 60.0) if speeds[i] > 0 else freqs[i] * np.nan
+        m = np.abs(o) <= 1.6
+        ax.plot(o[m], speeds[i] + 3.0 * dsp * amps[i][m] / top, "k-", lw=0.5)
+    for order, lab in ((1.0, "1x"), (-1.0, "-1x"), (0.5, "0.5x")):
+        ax.axvline(order, color="b", ls=":", lw=0.7)
+        ax.text(order, speeds.max(), lab, color="b", fontsize=7, ha="center", va="bottom")
+    sync, sub = order_peaks(speeds, freqs, amps)
+    _label_orders(ax, sub, x_is_order=True)
+    ax.set_xlim(-1.6, 1.6)
+    ax.set_xlabel("order (whirl frequency / shaft frequency; < 0 backward)")
+    ax.set_ylabel("shaft speed (rpm); line height: whirl amplitude")
+    ax.set_title(f"{bearing} journal: waterfall of the run-up (largest amplitude {top:.3g} um)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return sync, sub
+
+
+def ring_speed_ratio_vs_speed(sol, path):
+    """Ring speed ratio (ring / shaft speed) against shaft speed, the mean over each window."""
+    wins = runup_windows(sol)
+    rpm = sol["speed_rpm"]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    out = {}
+    for b in sol.model.bearing_names:
+        r = sol[f"{b}_ring_speed_ratio"]
+        sp = np.array([rpm[a:c].mean() for a, c in wins])
+        rr = np.array([r[a:c].mean() for a, c in wins])
+        ax.plot(sp, rr, "-", lw=1.0, label=b)
+        out[b] = (sp, rr)
+    ax.set_xlabel("shaft speed (rpm)")
+    ax.set_ylabel("ring speed ratio")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("ring speed ratio through the run-up")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return out
+
+
+def runup_figures(sol, out_dir):
+    """The run-up figures: spectrogram, waterfall (per bearing) and ring speed ratio vs speed."""
+    os.makedirs(out_dir, exist_ok=True)
+    for b in sol.model.bearing_names:
+        runup_spectrogram(sol, os.path.join(out_dir, f"spectrogram_{b}.png"), b)
+        runup_waterfall(sol, os.path.join(out_dir, f"waterfall_{b}.png"), b)
+    ring_speed_ratio_vs_speed(sol, os.path.join(out_dir, "ring_speed_ratio_vs_speed.png"))

@@ -47,8 +47,31 @@ def main(argv=None):
     ap.add_argument("--compiled", choices=("auto", "yes", "no", "full"), default="auto",
                     help="compile the model's right-hand side to C (auto: when a compiler exists; full: the "
                          "Jacobian too)")
+    ap.add_argument("--points-per-rev", type=int, default=16,
+                    help="output points per shaft revolution, following the speed through a run-up (default 16)")
+    ap.add_argument("--resume", metavar="DIR",
+                    help="continue the stored run in DIR (run.h5, after Ctrl-C, a crash or a solver failure) to its "
+                         "requested end, with its own settings; results go to DIR")
+    ap.add_argument("--verbose", action="store_true", help="let IDAS print its messages and statistics")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
+    resume = args.resume
+    if resume is not None:
+        # the stored run's own options (saved when it started); only progress/verbosity are taken from now
+        try:
+            with open(os.path.join(resume, "run_args.json")) as fh:
+                stored = json.load(fh)
+        except (OSError, ValueError) as err:
+            print(f"error: --resume: {resume!r} holds no readable run_args.json ({err})", file=sys.stderr)
+            return 2
+        for k, v in stored.items():
+            if k not in ("no_progress", "verbose", "resume"):
+                setattr(args, k, tuple(v) if isinstance(v, list) else v)
+        args.config = os.path.join(resume, "config.toml")
+        args.out = resume
+    if args.points_per_rev < 4:
+        print(f"error: --points-per-rev must be >= 4, got {args.points_per_rev}", file=sys.stderr)
+        return 2
     default_job = all(getattr(args, k) is None for k in ("config", "speed", "runup", "duration", "grid")) and \
         args.film == "fd" and args.integrator == "idas" and args.rtol == 1e-5
     figures = args.figures if args.figures is not None else ("results/transient" if default_job else None)
@@ -77,12 +100,19 @@ def main(argv=None):
               + ", ".join(f"{f.geometry.length_m / (2 * f.geometry.radius_m):.2f}" for f in model.films[:2]))
     build_s = time.perf_counter() - t0
     print(model.describe(), f"(built in {build_s:.1f} s)")
+    if resume is None and args.out:
+        # what --resume needs: the options and the configuration as run
+        os.makedirs(args.out, exist_ok=True)
+        with open(os.path.join(args.out, "run_args.json"), "w") as fh:
+            json.dump({k: v for k, v in vars(args).items() if k not in ("resume",)}, fh, indent=1)
+        tc.to_toml(os.path.join(args.out, "config.toml"))
     duration = args.duration if args.duration is not None else (args.runup[2] if args.runup else 0.08)
     compiled = {"auto": "auto", "yes": True, "no": False, "full": "full"}[args.compiled]
     try:
         sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
                        integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
-                       progress=not args.no_progress, out_dir=args.out, compiled=compiled)
+                       progress=not args.no_progress, out_dir=args.out, compiled=compiled,
+                       outputs_per_rev=args.points_per_rev, resume=resume, verbose=args.verbose)
         code = 0
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
@@ -90,7 +120,7 @@ def main(argv=None):
     except TransientError as err:
         print(f"stopped: {err}", file=sys.stderr)
         sol = err.solution
-        code = 2
+        code = 130 if err.reason == "interrupted" else 2
     s = sol.summary()
     s["build_s"] = build_s
     if args.runup is None:

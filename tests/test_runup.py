@@ -1,0 +1,243 @@
+"""Long run-ups: the HDF5 run store (append, lazy reads, interrupted runs readable, resume), output
+points per revolution through a run-up, IDAS messages in user units, and the run-up figures.
+
+The model is the Jeffcott preset with short-bearing films (closed form, compiled right-hand side),
+cheap enough for real runs of a few hundred revolutions.
+"""
+
+import json
+import os
+import signal
+import threading
+
+import numpy as np
+import pytest
+
+from frbcas.config import load_preset
+from frbcas.integrate import TransientError, output_angle, output_chunks, simulate
+from frbcas.solution import TransientSolution
+from frbcas.store import RunStore
+from frbcas.system import PIDX, TurbochargerModel, speed_schedule
+
+RUNUP = (30000.0, 90000.0, 0.1)   # rpm, rpm, s: 100 revolutions
+
+
+@pytest.fixture(scope="module")
+def model():
+    return TurbochargerModel(load_preset("jeffcott"), film="short")
+
+
+def _run(model, tmp, **kw):
+    args = dict(runup=RUNUP, duration=RUNUP[2], compiled=True, chunk_revs=8, breakdown_fraction=0.01)
+    args.update(kw)
+    return simulate(model, out_dir=None if tmp is None else str(tmp), **args)
+
+
+# ------------------------------------------------------------------ store
+def test_store_appends_and_reads_lazily(tmp_path):
+    path = str(tmp_path / "s.h5")
+    st = RunStore.create(path, 3, ["a", "b"], {"k": 1})
+    rng = np.random.default_rng(0)
+    T, X, Y = [], [], []
+    for k in range(5):   # appends of uneven length, crossing HDF5 chunk boundaries (2048 rows)
+        n = 1500 + 7 * k
+        t = np.arange(n) + sum(len(v) for v in T)
+        T.append(t)
+        X.append(rng.normal(size=(n, 3)))
+        Y.append(rng.normal(size=(n, 2)))
+        st.append(T[-1], X[-1], Y[-1])
+    # readable from a second handle while the writer is open (flushed per append)
+    st2 = RunStore.open(path)
+    assert st2.n == sum(len(v) for v in T)
+    assert np.array_equal(st2.t(), np.concatenate(T))
+    assert np.array_equal(st2.column("series", 1), np.concatenate(Y)[:, 1])
+    assert np.array_equal(st2.block("x", 100, 4000), np.concatenate(X)[100:4000])
+    assert st2.read_meta() == {"k": 1}
+    st2.close()
+    st.truncate(10)
+    assert st.n == 10 and st.block("x", 0, 10).shape == (10, 3)
+    st.close()
+
+
+def test_solution_reads_the_store_and_writes_csv_once(model, tmp_path):
+    sol = _run(model, tmp_path)
+    assert sol.status == "ok"
+    # the run's rows are on disk; reopened, the public API gives the same numbers
+    back = TransientSolution.open(model, str(tmp_path / "run.h5"))
+    assert np.array_equal(back.t, sol.t)
+    name = "turbine_journal_x_m"
+    assert np.array_equal(back[name], sol[name])
+    assert np.array_equal(back.x, sol.x)
+    # a full output (not a time-series column) is evaluated on first access, into the store
+    assert "outputs" not in back.store.f
+    f = back["turbine_force_x_outer_N"]
+    assert f.shape == back.t.shape and np.all(np.isfinite(f))
+    assert back.store.outputs_valid() == back.n_rows
+    s = back.summary()
+    assert s["solver_steps"] == sol.solver_steps > 0 and s["rhs_evals"] > s["solver_steps"]
+    assert back.dominant_frequencies(name)
+    # the CSV is the store's time series
+    data = np.loadtxt(tmp_path / "timeseries.csv", delimiter=",", skiprows=1)
+    assert data.shape[0] == sol.n_rows
+    assert np.allclose(data[:, 0], sol.t, rtol=1e-8)
+    header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
+    assert np.allclose(data[:, header.index(name)], sol[name], rtol=1e-8, atol=1e-15)
+    back.store.close()
+
+
+# ------------------------------------------------------------------ output density
+def test_output_angle_is_the_integral_of_the_floored_speed(model):
+    p = model.default_parameters(runup=(0.0, 120000.0, 10.0))
+    w1 = p[PIDX["speed_end"]]
+    floor = 0.05 * w1
+    for t in (0.2, 0.5, 3.0, 10.0):
+        s = np.linspace(0, t, 200001)
+        w = np.maximum([speed_schedule(v, p)[0] for v in s[::100]], floor)
+        num = np.trapezoid(w, s[::100])
+        assert output_angle(t, p, floor) == pytest.approx(num, rel=1e-6)   # trapezoid error at the kink
+
+
+def test_points_per_revolution_follow_the_speed(model):
+    """Through a run-up 30,000 -> 90,000 rpm in 0.1 s (the speed changes by 20% within the first
+    chunk of 8 revolutions) the points stay equally spaced in shaft angle at <= 1/ppr revolution
+    (the quadratic time map of a chunk: within 0.5%), so the spacing in time shrinks 3x."""
+    ppr = 12
+    sol = _run(model, None, outputs_per_rev=ppr)
+    t = sol.t
+    revs = np.array([speed_schedule(v, sol.p)[1] for v in t]) / (2 * np.pi)
+    d = np.diff(revs)
+    assert d.max() <= 1.0 / ppr * (1 + 5e-3)
+    assert d.min() >= 0.97 / ppr   # rounding of the chunk count (1209 for 1200 points) + the map (1%)
+    dt = np.diff(t)
+    assert dt[:5].mean() / dt[-5:].mean() == pytest.approx(3.0, rel=0.1)
+    assert t[-1] == pytest.approx(RUNUP[2], rel=1e-12)
+    # at constant speed: uniform spacing of exactly 1/ppr revolution
+    bounds, mids, n = output_chunks(model.default_parameters(60000.0), 0.01, 16, 8, 2 * np.pi * 1000)
+    assert len(bounds) - 1 == 2 and n == 80 and np.allclose(np.diff(bounds), 0.005, rtol=1e-12)
+    assert np.allclose(mids, bounds[:-1] + 0.0025, rtol=1e-12)
+
+
+# ------------------------------------------------------------------ interruption and resume
+def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_path):
+    ref = _run(model, tmp_path / "ref")
+    ref_x = ref.x
+    out = tmp_path / "cut"
+    # SIGINT shortly after the start (the handler defers it to the next chunk boundary)
+    timer = threading.Timer(0.6, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(TransientError) as err:
+        _run(model, out, chunk_revs=1)
+    timer.cancel()
+    assert err.value.reason == "interrupted"
+    assert "--resume" in str(err.value)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted" and s["solver_steps"] > 0
+    cut = TransientSolution.open(model, str(out / "run.h5"))
+    n_cut = cut.n_rows
+    assert 1 < n_cut < ref.n_rows * 8   # stopped early, rows readable
+    cut.store.close()
+    # resuming continues to the requested end with the same chunks: identical to an
+    # uninterrupted run with chunk_revs=1 (IDAS restarts at every chunk boundary in both)
+    full = _run(model, tmp_path / "full", chunk_revs=1)
+    res = _run(model, out, chunk_revs=1, resume=str(out))
+    assert res.status == "ok" and res.n_rows == full.n_rows
+    assert np.array_equal(res.x, full.x)
+    assert np.array_equal(res.t, full.t)
+    assert res.settings["resumed_at_chunk"]
+    # and chunk_revs=1 vs 8 agree to the integration tolerance (different restarts)
+    a, b = full["turbine_journal_x_m"], ref["turbine_journal_x_m"]
+    assert np.interp(ref.t, full.t, a) == pytest.approx(b, abs=2e-3 * model.scales.length * 50)
+    assert ref_x.shape[1] == model.n_x
+
+
+def test_resume_refuses_other_settings(model, tmp_path):
+    _run(model, tmp_path, duration=0.02)
+    with pytest.raises(ValueError, match="complete"):
+        _run(model, tmp_path, duration=0.02, resume=str(tmp_path))
+    with pytest.raises(ValueError, match="other settings"):
+        _run(model, tmp_path, duration=0.03, resume=str(tmp_path))
+
+
+def test_breakdown_keeps_rows_to_the_last_accepted_point_and_true_counts(model, tmp_path):
+    with pytest.raises(TransientError) as err:
+        _run(model, tmp_path, breakdown_fraction=0.35)
+    sol = err.value.solution
+    assert err.value.reason == "film_breakdown"
+    names = model.series_names
+    eps = np.max([sol[f"{b}_eps_{t}"] for b in model.bearing_names for t in ("inner", "outer")], axis=0)
+    assert np.all(1 - eps >= 0.35)          # every stored row is before the breakdown
+    # the stored run ends mid-chunk (not only at full chunks): its row count is not 1 + k n
+    n_per = sol.settings["outputs_per_chunk"]
+    assert (sol.n_rows - 1) % n_per != 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == "film_breakdown" and s["solver_steps"] == sol.solver_steps > 0
+    assert names  # the time series is in the CSV up to there
+    assert len((tmp_path / "timeseries.csv").read_text().splitlines()) == sol.n_rows + 1
+
+
+def test_idas_failure_message_in_ms_and_rpm(model, tmp_path, capsys):
+    with pytest.raises(TransientError) as err:
+        _run(model, tmp_path, max_steps=2)
+    msg = str(err.value)
+    assert err.value.reason == "solver_failure"
+    assert " ms (" in msg and "rpm)" in msg and "max_steps (2)" in msg and "try " in msg
+    # the time is a physical one inside the run (not IDAS's scaled chunk time)
+    import re
+    t_ms = float(re.search(r"at t = ([0-9.]+) ms", msg).group(1))
+    assert 0.0 <= t_ms <= RUNUP[2] * 1e3
+    # nothing from IDAS reached the console
+    captured = capsys.readouterr()
+    assert "mxstep" not in captured.out + captured.err
+    # the points before the failure are kept (re-integrated output by output)
+    assert err.value.solution.n_rows >= 1
+
+
+# ------------------------------------------------------------------ figures
+def test_directional_spectra_find_forward_and_backward_orders():
+    """Synthetic run-up 30,000 -> 60,000 rpm in 0.5 s: a forward 1x whirl of 2 um and a backward 0.4x whirl
+    of 0.5 um.  The peaks come out at +1x and -0.4x (within the resolution of a 16-revolution
+    window, 1/16 order) with their amplitudes (Hann window: within 20% between bins)."""
+    from frbcas.plots import directional_spectra, order_peaks
+    ppr, revs_per_win = 32, 16
+    T = 0.5
+    w0, w1 = 30000 * np.pi / 30, 60000 * np.pi / 30
+    # sample at equal angle increments per window, as the integrator does
+    t = []
+    psi = lambda s: w0 * s + 0.5 * (w1 - w0) / T * s * s  # noqa: E731
+    tt = np.linspace(0, T, 200001)
+    ang = psi(tt)
+    n_rev = ang[-1] / (2 * np.pi)
+    edges = np.interp(np.arange(0, n_rev, revs_per_win) * 2 * np.pi, ang, tt)
+    wins = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        k0 = len(t)
+        t.extend(np.linspace(a, b, ppr * revs_per_win, endpoint=False))
+        wins.append((k0, len(t)))
+    t = np.array(t)
+    ph = psi(t)
+    z = 2.0 * np.exp(1j * ph) + 0.5 * np.exp(-1j * 0.4 * ph)
+    rpm = (w0 + (w1 - w0) * t / T) * 30 / np.pi
+    speeds, f, A = directional_spectra(t, z.real, z.imag, rpm, wins)
+    sync, sub = order_peaks(speeds, f, A)
+    assert np.allclose(sync[:, 2], 1.0, atol=1 / 16)
+    assert np.allclose(sync[:, 3], 2.0, rtol=0.2)
+    assert len(sub) >= len(wins) and np.allclose(sub[:, 2], -0.4, atol=1 / 16)
+    assert np.allclose(sub[:, 3], 0.5, rtol=0.25)
+
+
+def test_runup_figures_render(model, tmp_path):
+    from frbcas.plots import ring_speed_ratio_vs_speed, runup_figures, runup_spectrogram
+    sol = _run(model, None)
+    runup_figures(sol, str(tmp_path))
+    for b in model.bearing_names:
+        for kind in ("spectrogram", "waterfall"):
+            assert os.path.getsize(tmp_path / f"{kind}_{b}.png") > 10000
+    sync, sub = runup_spectrogram(sol, str(tmp_path / "s.png"), "turbine")
+    # one window per chunk of 8 revolutions; the synchronous peak is found at +1x (the unbalance
+    # response whirls forward) at every speed
+    assert len(sync) == (sol.n_rows - 1) // sol.settings["outputs_per_chunk"]
+    assert np.allclose(sync[:, 2], 1.0, atol=1 / 8)
+    assert np.all(np.diff(sync[:, 0]) > 0)
+    r = ring_speed_ratio_vs_speed(sol, str(tmp_path / "r.png"))
+    sp, rr = r["turbine"]
+    assert np.all((rr > 0.05) & (rr < 0.6)) and sp[0] < sp[-1]
