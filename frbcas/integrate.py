@@ -211,12 +211,16 @@ def state_jacobian(model) -> ca.Function:
     return model._state_jac
 
 
+#: further options of CasADi's IDAS plugin for every transient (tuning; empty by default)
+IDAS_OPTIONS: dict = {}
+
+
 def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=False):
     """IDAS integrator over one chunk in the chunk-local time sigma in [0, n_out] with outputs at
     sigma = 1 .. n_out; parameters [p, tau0, s1, s2]: the model time is
     tau = tau0 + s1 sigma + s2 sigma^2 (s1 > 0, s1 + 2 s2 n_out > 0), so
     dx/dsigma = (s1 + 2 s2 sigma) f(tau(sigma), x).  Built once per (n_out, tolerances), cached."""
-    key = ("idas", n_out, rtol, atol, max_steps, compiled, verbose)
+    key = ("idas", n_out, rtol, atol, max_steps, compiled, verbose, tuple(sorted(IDAS_OPTIONS.items())))
     cache = model.__dict__.setdefault("_integrators", {})
     if key in cache:
         return cache[key]
@@ -241,6 +245,7 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
             "print_stats": bool(verbose), "verbose": False, "max_order": 5,
             # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
             "linear_solver": "lapacklu" if model.n_z == 0 else "csparse"}
+    opts.update(IDAS_OPTIONS)
     F = ca.integrator("frb_idas", "idas", dae, 0.0, grid, opts)
     cache[key] = F
     return F
@@ -627,8 +632,9 @@ def _good_rows(model, Y, fraction):
     return int(np.argmin(good)) if not good.all() else len(good)
 
 
-def _accept(model, sol, X, t_rows, fraction):
+def _accept(model, sol, X, t_rows, fraction, timers=None):
     """Evaluate, check and store a block of rows; a breakdown keeps the rows before it."""
+    c0 = _time.perf_counter()
     Y = sol.evaluate_outputs(X, t_rows)
     try:
         _check_breakdown(model, sol, Y, t_rows, fraction)
@@ -636,7 +642,11 @@ def _accept(model, sol, X, t_rows, fraction):
         k = _good_rows(model, Y, fraction)
         sol.append(t_rows[:k], X[:k], Y[:k])
         raise
+    c1 = _time.perf_counter()
     sol.append(t_rows, X, Y)
+    if timers is not None:
+        timers["outputs"] = timers.get("outputs", 0.0) + c1 - c0
+        timers["store"] = timers.get("store", 0.0) + _time.perf_counter() - c1
 
 
 def _time_map(t0, tm, t1, n, omega_ref):
@@ -656,13 +666,19 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
     x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
     F = _idas_function(model, n_per, rtol, atol, max_steps, compiled, verbose)
+    # wall time of the run's parts (s): the integrator calls, the outputs, the store
+    timers = sol.settings.setdefault("timers_s", {})
+    clock = _time.perf_counter
     for k in range(start_chunk, len(bounds) - 1):
         tau0, s1, s2 = _time_map(bounds[k], mids[k], bounds[k + 1], n_per, omega_ref)
+        c0 = clock()
         try:
             res, _ = _call(F, verbose, x0=x, z0=z, p=np.r_[p, tau0, s1, s2])
         except RuntimeError as err:
             _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction,
                                compiled, verbose, err)
+        c1 = clock()
+        timers["integrator"] = timers.get("integrator", 0.0) + c1 - c0
         _add_stats(sol, F)
         xf = np.asarray(res["xf"])
         if model.n_z:
@@ -673,11 +689,16 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
         sig = np.arange(1, n_per + 1, dtype=float)
         t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
         t_rows[-1] = bounds[k + 1]
-        _accept(model, sol, xf.T, t_rows, fraction)
+        c2 = clock()
+        _accept(model, sol, xf.T, t_rows, fraction, timers)
         sol.n_steps += n_per  # output points
         sol.chunks_done = k + 1
         x = xf[:, -1].copy()
+        c3 = clock()
         sol.checkpoint()
+        c4 = clock()
+        timers["store"] = timers.get("store", 0.0) + c4 - c3
+        timers["other"] = timers.get("other", 0.0) + c2 - c1
         if bar is not None:
             bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))
         if sigint is not None and sigint.flag and k + 1 < len(bounds) - 1:

@@ -1,0 +1,178 @@
+#!/usr/bin/env python
+"""Benchmark of long run-ups: shaft revolutions per wall second, IDAS steps, right-hand-side
+evaluations, peak memory, and where the time goes.
+
+In one process:
+
+* the Jeffcott preset on two FRBs with short-bearing films (closed form, right-hand side and
+  Jacobian compiled to C: ``compiled="full"``) run up 0 -> 120,000 rpm in 10 s (10,000 shaft
+  revolutions), output to an HDF5 store in a temporary folder (as ``run_transient.py`` does);
+* the baseline in the same process: the same run-up with the Gauss-quadrature short films
+  (ShortBearingFilm(method="quadrature"), the previous default) over its first ``--baseline-seconds``;
+* the default turbocharger (preset table1) with FD films (compiled right-hand side) run up
+  20,000 -> 160,000 rpm in 5 s, of which the first ``--fd-seconds`` are run (default: all).
+
+Starting from rest the journals sink under gravity before the films lift them (the hmin minimum
+is ~4% of the outer clearance at 0.2 s): the breakdown limit is set to 1% of the clearance
+(``--breakdown``) so the run-up goes through.  Compilation and integrator construction are done
+in a short warm-up run first and are not timed.  Memory: peak resident set size of the process
+(``resource.getrusage``; tracemalloc is not used: it slows the run's Python parts several times).
+Reports the load average seen (the machine is shared).  Last line: one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import tempfile
+import time
+
+
+def _rss_mb():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _load():
+    try:
+        return os.getloadavg()
+    except OSError:  # pragma: no cover
+        return (float("nan"),) * 3
+
+
+def _rhs_cost(model, compiled, n=4096):
+    """Wall time (s) of one right-hand-side evaluation in C (mapped over n states: no Python
+    overhead per evaluation), and of one state Jacobian."""
+    import casadi as ca
+    import numpy as np
+    from frbcas.integrate import compiled_functions
+    from frbcas.steady import initial_guess
+    c = compiled_functions(model, full=compiled == "full")
+    p = model.default_parameters(100000.0)
+    x = initial_guess(model, p)
+    X = np.tile(x[:, None], (1, n)) * (1 + 1e-3 * np.random.default_rng(0).normal(size=(model.n_x, n)))
+    P = np.tile(np.r_[p, 0.0][:, None], (1, n))
+    f = c["ode"].map(n)
+    f(0.0, X, P)
+    t0 = time.perf_counter()
+    f(0.0, X, P)
+    rhs = (time.perf_counter() - t0) / n
+    jac = c["ode"].jacobian()
+    tM, xM, pM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"])
+    J = ca.Function("J", [tM, xM, pM], [jac(tM, xM, pM, c["ode"](tM, xM, pM))[1]]).map(256)
+    J(0.0, X[:, :256], P[:, :256])
+    t0 = time.perf_counter()
+    J(0.0, X[:, :256], P[:, :256])
+    return rhs, (time.perf_counter() - t0) / 256
+
+
+def run_case(label, model, runup, seconds, compiled, breakdown, out_dir):
+    from frbcas.integrate import TransientError, simulate
+    # warm-up: compilation (cached on disk) and the integrator objects
+    simulate(model, runup=runup, duration=min(0.002, seconds), compiled=compiled, breakdown_fraction=breakdown)
+    load0 = _load()
+    t0 = time.perf_counter()
+    status = "ok"
+    try:
+        sol = simulate(model, runup=runup, duration=seconds, compiled=compiled, breakdown_fraction=breakdown,
+                       out_dir=out_dir)
+    except TransientError as err:
+        sol, status = err.solution, f"{err.reason}: {err}"
+    wall = time.perf_counter() - t0
+    load1 = _load()
+    st = sol.settings.get("solver_stats", {})
+    tm = sol.settings.get("timers_s", {})
+    r = {"label": label, "status": status, "simulated_s": float(sol.t[-1]), "revolutions": sol.revolutions,
+         "wall_s": wall, "revs_per_s": sol.revolutions / wall, "steps": sol.solver_steps,
+         "rhs_evals": sol.rhs_evals, "jacobians": int(st.get("nlinsetups", 0)),
+         "t_jacobian_s": float(st.get("t_wall_jacF", 0.0)), "timers_s": tm, "rows": sol.n_rows, "load": (load0[0], load1[0])}
+    print(f"{label}: {r['revolutions']:.0f} rev in {wall:.1f} s = {r['revs_per_s']:.0f} rev/s; "
+          f"{r['steps']} IDAS steps ({r['steps'] / max(r['revolutions'], 1e-9):.1f}/rev), "
+          f"{r['rhs_evals']} RHS, {r['jacobians']} Jacobians; {sol.n_rows} output rows; status {status[:80]}; "
+          f"load {load0[0]:.2f} -> {load1[0]:.2f}")
+    return r, sol
+
+
+def breakdown_report(r, rhs_s, jac_s):
+    """Where the wall time of a run went (s and share)."""
+    tm = r["timers_s"]
+    integ = tm.get("integrator", 0.0)
+    rhs = r["rhs_evals"] * rhs_s
+    jac = r["t_jacobian_s"] or r["jacobians"] * jac_s
+    rest = max(integ - rhs - jac, 0.0)
+    parts = {"RHS evaluations (C)": rhs, "Jacobians": jac, "IDAS (steps, LU, overhead)": rest,
+             "outputs (evaluation + breakdown check)": tm.get("outputs", 0.0),
+             "store (HDF5 appends, checkpoints)": tm.get("store", 0.0),
+             "other Python (per chunk)": tm.get("other", 0.0)}
+    other = r["wall_s"] - sum(parts.values())
+    parts["end (CSV, summary)"] = max(other, 0.0)
+    print(f"  where the {r['wall_s']:.1f} s went:")
+    for k, v in parts.items():
+        print(f"    {k:<40}{v:8.2f} s {100 * v / r['wall_s']:6.1f}%")
+    return parts
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--short-seconds", type=float, default=10.0, help="seconds of the 10 s Jeffcott run-up to run")
+    ap.add_argument("--baseline-seconds", type=float, default=1.0,
+                    help="seconds of the same run-up with the quadrature short films (baseline)")
+    ap.add_argument("--fd-seconds", type=float, default=5.0, help="seconds of the 5 s FD run-up to run")
+    ap.add_argument("--breakdown", type=float, default=0.01, help="breakdown limit, fraction of the clearance")
+    ap.add_argument("--skip-fd", action="store_true")
+    args = ap.parse_args(argv)
+
+    import frbcas.ring as ring
+    from frbcas.config import load_preset
+    from frbcas.system import TurbochargerModel
+
+    print(f"load average at start: {_load()}")
+    tmp = tempfile.mkdtemp(prefix="bench_runup_")
+    short = TurbochargerModel(load_preset("jeffcott"), film="short")
+    print(short.describe(), "|", short.films[0].describe())
+    res = {}
+    r, sol = run_case("short films, closed form, 0 -> 120,000 rpm / 10 s", short, (0.0, 120000.0, 10.0),
+                      args.short_seconds, "full", args.breakdown, os.path.join(tmp, "short"))
+    res["short"] = r
+    rhs_s, jac_s = _rhs_cost(short, "full")
+    print(f"  one RHS evaluation {rhs_s * 1e6:.2f} us, one state Jacobian {jac_s * 1e6:.1f} us (C, batched)")
+    res["short"]["breakdown"] = breakdown_report(r, rhs_s, jac_s)
+    rss_short = _rss_mb()
+    del sol
+
+    ring.SHORT_FILM_METHOD = "quadrature"
+    try:
+        quad = TurbochargerModel(load_preset("jeffcott"), film="short")
+    finally:
+        ring.SHORT_FILM_METHOD = "closed"
+    rb, _ = run_case("baseline: quadrature short films 32x3", quad, (0.0, 120000.0, 10.0),
+                     args.baseline_seconds, "full", args.breakdown, os.path.join(tmp, "quad"))
+    # the same first seconds with the closed form, for a ratio at equal work
+    rc, _ = run_case("closed form, same seconds", short, (0.0, 120000.0, 10.0), args.baseline_seconds, "full",
+                     args.breakdown, os.path.join(tmp, "short_b"))
+    ratio = rc["revs_per_s"] / rb["revs_per_s"]
+    print(f"closed form / quadrature over the first {args.baseline_seconds:g} s: {ratio:.2f}x "
+          f"(steps {rc['steps']} vs {rb['steps']})")
+
+    fd_rate = None
+    if not args.skip_fd:
+        fd = TurbochargerModel(load_preset("table1"))
+        print(fd.describe())
+        r, _ = run_case("FD films, 20,000 -> 160,000 rpm / 5 s", fd, (20000.0, 160000.0, 5.0), args.fd_seconds,
+                        True, args.breakdown, os.path.join(tmp, "fd"))
+        rhs_f, jac_f = _rhs_cost(fd, True)
+        print(f"  one RHS evaluation {rhs_f * 1e6:.1f} us, one state Jacobian {jac_f * 1e6:.1f} us")
+        r["breakdown"] = breakdown_report(r, rhs_f, jac_f)
+        res["fd"] = r
+        fd_rate = r["revs_per_s"]
+    peak = _rss_mb()
+    print(f"peak RSS: {rss_short:.0f} MB after the short-film run-up, {peak:.0f} MB at the end")
+    print(f"load average at end: {_load()}")
+    print(json.dumps({"short_revs_per_s": res["short"]["revs_per_s"], "fd_revs_per_s": fd_rate,
+                      "peak_rss_mb": rss_short, "closed_over_quadrature": ratio,
+                      "short_steps": res["short"]["steps"], "fd_seconds": None if args.skip_fd else args.fd_seconds}))
+
+
+if __name__ == "__main__":
+    main()
