@@ -241,3 +241,37 @@ def test_runup_figures_render(model, tmp_path):
     r = ring_speed_ratio_vs_speed(sol, str(tmp_path / "r.png"))
     sp, rr = r["turbine"]
     assert np.all((rr > 0.05) & (rr < 0.6)) and sp[0] < sp[-1]
+
+
+def test_run_transient_resume_cli(tmp_path):
+    """scripts/run_transient.py --resume DIR: a run cut after its first chunks (as a crash leaves
+    it: status running, rows of an incomplete chunk) is continued with its stored options and
+    configuration and ends equal to the uninterrupted run."""
+    import importlib.util
+    import pathlib
+    spec = importlib.util.spec_from_file_location(
+        "run_transient", pathlib.Path(__file__).resolve().parents[1] / "scripts" / "run_transient.py")
+    rt = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rt)
+    argv = ["--config", "jeffcott", "--film", "short", "--runup", "30000:60000:0.04", "--points-per-rev", "8",
+            "--compiled", "yes", "--no-progress"]
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    assert rt.main(argv + ["--out", str(full)]) == 0
+    assert rt.main(argv + ["--out", str(cut)]) == 0
+    st = RunStore.open(str(cut / "run.h5"), "a")
+    meta = st.read_meta()
+    n_per = meta["settings"]["outputs_per_chunk"]
+    st.truncate(1 + n_per + 5)           # one chunk and 5 rows of the next
+    meta["status"] = "running"
+    st.write_meta(meta)
+    st.close()
+    assert rt.main(["--resume", str(cut), "--no-progress"]) == 0
+    a = RunStore.open(str(full / "run.h5"))
+    b = RunStore.open(str(cut / "run.h5"))
+    assert a.n == b.n and np.array_equal(a.block("x", 0, a.n), b.block("x", 0, b.n))
+    a.close()
+    b.close()
+    s = json.loads((cut / "summary.json").read_text())
+    assert s["status"] == "ok" and s["settings"]["resumed_at_chunk"] == [1]
+    assert len((cut / "timeseries.csv").read_text().splitlines()) == s["output_points"] + 1
+    assert rt.main(["--resume", str(tmp_path / "nothing"), "--no-progress"]) == 2
