@@ -75,7 +75,10 @@ them (:func:`_pos_quadratic_integral`).  What remains is an angular integral:
   w = A^4 / (A^4 + delta^4), delta = WHIRL_SMOOTHING c sqrt(Omega_m^2 + (1e-6 omega_ref)^2): the
   relative change is below (delta / A)^4, i.e. < 1e-6 for a journal rotating at eps >= 0.1 about
   a fixed position (A = eps c Omega_m), and the whirl condition itself is smoothed over
-  |G| <~ 0.003 c |Omega_m| (a force change below 0.3% of eps c Omega_m-scale forces).
+  |G| <~ 0.003 c |Omega_m| (a force change below 0.3% of eps c Omega_m-scale forces).  Measured in
+  the Jeffcott preset's oil whip at 72,000 rpm (150 revolutions): delta = 1e-3 / 3e-3 / 1e-2 c Omega_m
+  change the mean eccentricities by < 0.7% and the whirl orders by < 0.003x, while the Newton
+  convergence failures drop from 662 to 25 to 0 (and the steps from 123 to 104 per revolution).
 * a land with a feed groove (Pe = p_feed > 0), or p_cav != 0: the angular integrand, the exact
   axial integral as a function of K(theta), is C1 (the excluded part vanishes to first order where
   the roots enter the land) but not closed form (the boundary K(theta) = Pe is a root of a
