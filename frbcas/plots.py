@@ -195,19 +195,26 @@ def _bearing_spectra(sol, bearing):
                                sol["speed_rpm"], runup_windows(sol))
 
 
-def _label_orders(ax, sub, x_is_order=False):
-    """Mark sub-synchronous peaks and label each distinct order (rounded to 0.05) once."""
+def _label_orders(ax, sub, x_is_order=False, n_labels=6, n_rows=80):
+    """Mark sub-synchronous peaks (at most ``n_rows`` speed steps) and label the ``n_labels``
+    strongest order tracks (peaks grouped by order to 0.05, summed amplitude) once each, at the
+    track's 80th-percentile speed, with the track's mean order and its whirl direction."""
     if not sub.size:
         return
-    seen = set()
-    for sp, f, o, a in sub:
-        ax.plot(o if x_is_order else f, sp, "o", ms=2.5, mfc="none", mec="r", mew=0.6)
-        key = round(o / 0.05) * 0.05
-        if key not in seen:
-            seen.add(key)
-            direction = "forward" if o > 0 else "backward"
-            ax.annotate(f"{o:+.2f}x {direction}", (o if x_is_order else f, sp), fontsize=6, color="r",
-                        xytext=(4, 2), textcoords="offset points")
+    speeds = np.unique(sub[:, 0])
+    keep = set(speeds[np.unique(np.linspace(0, len(speeds) - 1, min(n_rows, len(speeds))).astype(int))])
+    rows = np.array([r for r in sub if r[0] in keep])
+    ax.plot(rows[:, 2] if x_is_order else rows[:, 1], rows[:, 0], "o", ms=2.5, mfc="none", mec="r", mew=0.6)
+    keys = np.round(sub[:, 2] / 0.05).astype(int)
+    score = {k: sub[keys == k, 3].sum() for k in np.unique(keys)}
+    for k in sorted(score, key=lambda k: -score[k])[:n_labels]:
+        g = sub[keys == k]
+        r = g[np.argsort(g[:, 0])[int(0.8 * (len(g) - 1))]]   # inside the plot, high on the track
+        o = float(np.mean(g[:, 2]))
+        direction = "forward" if o > 0 else "backward"
+        ax.annotate(f"{o:+.2f}x {direction}", (r[2] if x_is_order else r[1], r[0]), fontsize=7, color="r",
+                    xytext=(4, 4), textcoords="offset points",
+                    bbox=dict(boxstyle="round,pad=0.15", fc="w", ec="none", alpha=0.7))
 
 
 def runup_spectrogram(sol, path, bearing=None):
