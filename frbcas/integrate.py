@@ -392,6 +392,12 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         raise ValueError(f"duration must be > 0 s, got {duration!r}")
     if outputs_per_rev < 4:
         raise ValueError(f"outputs_per_rev must be >= 4, got {outputs_per_rev!r}")
+    if integrator not in ("idas", "newmark"):
+        raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+    if resume is not None and integrator != "idas":
+        raise ValueError("resume is implemented for integrator='idas'")
+    if not (isinstance(chunk_revs, (int, float)) and chunk_revs > 0):
+        raise ValueError(f"chunk_revs must be > 0 revolutions, got {chunk_revs!r}")
     compiled = use_compiled(compiled, model)
     settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
@@ -436,17 +442,13 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
                 if integrator == "idas":
                     _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps,
                               breakdown_fraction, bar, compiled, verbose, sigint)
-                elif integrator == "newmark":
-                    if resume is not None:
-                        raise ValueError("resume is implemented for integrator='idas'")
+                else:
                     from .newmark import run_newmark
                     dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
                     n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
                     dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
                     run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
                                 newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
-                else:
-                    raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
             except KeyboardInterrupt:
                 t_end = float(sol.t[-1])
                 raise TransientError(f"interrupted (Ctrl-C) at t = {t_end * 1e3:.4f} ms; results kept up to there"
@@ -743,5 +745,5 @@ def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max
     if kept == n_per:
         where += (f" (the chunk from {tau0 / omega_ref * 1e3:.4f} ms failed in one piece; integrated again "
                   "output by output it went through: results kept to its end)")
-    raise TransientError(f"IDAS failed{where}: {reason}; try {hint}; results saved up to "
+    raise TransientError(f"IDAS failed{where}: {reason}; what can help: {hint}; results saved up to "
                          f"t = {float(sol.t[-1]) * 1e3:.4f} ms", reason="solver_failure") from err

@@ -180,7 +180,7 @@ def test_idas_failure_message_in_ms_and_rpm(model, tmp_path, capsys):
         _run(model, tmp_path, max_steps=2)
     msg = str(err.value)
     assert err.value.reason == "solver_failure"
-    assert " ms (" in msg and "rpm)" in msg and "max_steps (2)" in msg and "try " in msg
+    assert " ms (" in msg and "rpm)" in msg and "max_steps (2)" in msg and "what can help: " in msg
     # the time is a physical one inside the run (not IDAS's scaled chunk time)
     import re
     t_ms = float(re.search(r"at t = ([0-9.]+) ms", msg).group(1))
