@@ -66,19 +66,15 @@ them (:func:`_pos_quadratic_integral`).  What remains is an angular integral:
   Fourier coefficients follow exactly from 8 nodes; they are integrated in closed form between the
   arc's ends (:func:`_arc_integrals`).  Forces (Gumbel's short-bearing forces with squeeze),
   pmean, the pressurized Couette integral int dtheta / h = (arc length in phi) / (c sqrt(1 - eps^2)),
-  the cavitated share (1/2) and the flows (int pos(-G) dtheta = 2 A) are exact.  One regularisation:
-  these half-Sommerfeld outputs are homogeneous of degree 1 in G's coefficients (ga, gb) and not
-  differentiable where G vanishes identically -- pure whirl at the film's mean angular speed
-  Omega_m, where oil whirl and whip live -- and IDAS's Newton iteration then fails over and over
-  (measured in a run-up through oil whip: 15 convergence failures per revolution).  They are
-  therefore blended with half the uncavitated film (linear in (ga, gb), smooth) by the weight
-  w = A^4 / (A^4 + delta^4), delta = WHIRL_SMOOTHING c sqrt(Omega_m^2 + (1e-6 omega_ref)^2): the
-  relative change is below (delta / A)^4, i.e. < 1e-6 for a journal rotating at eps >= 0.1 about
-  a fixed position (A = eps c Omega_m), and the whirl condition itself is smoothed over
-  |G| <~ 0.003 c |Omega_m| (a force change below 0.3% of eps c Omega_m-scale forces).  Measured in
-  the Jeffcott preset's oil whip at 72,000 rpm (150 revolutions): delta = 1e-3 / 3e-3 / 1e-2 c Omega_m
-  change the mean eccentricities by < 0.7% and the whirl orders by < 0.003x, while the Newton
-  convergence failures drop from 662 to 25 to 0 (and the steps from 123 to 104 per revolution).
+  the cavitated share (1/2) and the flows (int pos(-G) dtheta = 2 A) are exact (the direction of G
+  is taken with |G| -> sqrt(A^2 + (1e-12 c omega_ref)^2), which only matters at rest).
+  Near pure whirl (G -> 0: the journal whirling at the film's mean angular speed Omega_m) these
+  half-Sommerfeld outputs are homogeneous of degree 1 in G's coefficients and not differentiable
+  at G = 0 -- Gumbel's condition itself, in either method.  The oil whip of the Jeffcott preset's
+  compressor bearing sits there (|G| ~ 2e-4 c Omega_m at eps 0.81) and IDAS's Newton iteration
+  fails ~15 times per revolution; a blend with the uncavitated film below |G| = 3e-3 c Omega_m
+  removed the failures but moved the whip orbit (eps 0.807 -> 0.857; 1e-5 c Omega_m kept the orbit
+  and the failures), so no smoothing is applied.
 * a land with a feed groove (Pe = p_feed > 0), or p_cav != 0: the angular integrand, the exact
   axial integral as a function of K(theta), is C1 (the excluded part vanishes to first order where
   the roots enter the land) but not closed form (the boundary K(theta) = Pe is a root of a
@@ -151,9 +147,6 @@ from .reynolds import grid_frame_kinematics, IDX, INPUTS, N_INPUTS
 
 #: Relative smoothing of the positive part (as :class:`frbcas.cavitation.Gumbel`).
 SMOOTHING = 1e-3
-#: closed form, plain land: below |G| ~ WHIRL_SMOOTHING c |Omega_m| (near pure whirl) the outputs
-#: are blended with half the uncavitated film (see the module docstring)
-WHIRL_SMOOTHING = 3e-3
 
 MIN_N_THETA = 16
 MAX_N_Z = 64
@@ -454,25 +447,17 @@ class ShortBearingFilm:
             cb, sb = ga / Ar, gb / Ar
             arcs = _arc_integrals(xg, yg, c, cb, sb, ga, gb)
             sq = ca.sqrt(1.0 - e2 / c**2)
-            # near pure whirl (|G| -> 0) the half-Sommerfeld outputs are homogeneous of degree 1 in
-            # G's coefficients, not differentiable at 0: blended there with half the uncavitated
-            # film (linear in them), weight w = A^4 / (A^4 + delta^4), delta = WHIRL_SMOOTHING c |Omega_m|
-            om_m = 0.5 * (om_a + om_b) - u[IDX["omega_frame"]]
-            d2 = (WHIRL_SMOOTHING * c) ** 2 * (om_m * om_m + (1e-6 * self.omega_ref) ** 2)
-            wgt = A2 * A2 / (A2 * A2 + d2 * d2)
-            half = 0.5
             # I0 = L (-K/6) on the arc: Fxg = -R p_ref L int(-K/6 cos) = R p_ref L kfac/6 int(G/H^3 cos)
             cF = R * p_ref * L * kfac / 6.0
-            Fxg_e = cF * (wgt * arcs["Gc"] + (1 - wgt) * half * arcs["Gc_full"])
-            Fyg_e = cF * (wgt * arcs["Gs"] + (1 - wgt) * half * arcs["Gs_full"])
-            I0_e = -L * kfac / 6.0 * (wgt * arcs["G"] + (1 - wgt) * half * arcs["G_full"])
+            Fxg_e = cF * arcs["Gc"]
+            Fyg_e = cF * arcs["Gs"]
+            I0_e = -L * kfac / 6.0 * arcs["G"]
             exact = P_cav == 0
             Fxg = ca.if_else(exact, Fxg_e, Fxg)
             Fyg = ca.if_else(exact, Fyg_e, Fyg)
             I0_int = ca.if_else(exact, I0_e, I0_int)
-            press_shear = ca.if_else(exact, L * (wgt * arcs["dphi"] + (1 - wgt) * np.pi) / sq, press_shear)
+            press_shear = ca.if_else(exact, L * arcs["dphi"] / sq, press_shear)
             press_area = ca.if_else(exact, L * np.pi, press_area)
-            flow_A = wgt * ca.sqrt(A2 + (1e-12 * c * self.omega_ref) ** 2)   # |G| amplitude, blended to 0
         Fx = cph * Fxg - sph * Fyg
         Fy = sph * Fxg + cph * Fyg
         # --- torques: Couette over the lands (closed form), the groove per groove_depth
@@ -505,7 +490,7 @@ class ShortBearingFilm:
             else:
                 # dens_side = -c^3 p_ref kfac G / (12 mu l): int pos(-G) dtheta = 2 |G| (exact), int G = 0
                 if self.side_flow == "outflow":
-                    q_out = R * c**3 * p_ref * kfac / (12.0 * mu * ell) * 2.0 * flow_A
+                    q_out = R * c**3 * p_ref * kfac / (12.0 * mu * ell) * 2.0 * Ar
                 else:
                     q_out = 0.0
                 q_in = q_out
@@ -748,7 +733,6 @@ def _arc_integrals(xg, yg, c, cb, sb, ga, gb):
     P2, P1 = powers(c2, s2), powers(c1, s1)
     res = {"dphi": dphi}
     for key, f in (("G", base), ("Gc", base * cos_t), ("Gs", base * sin_t)):
-        res[key + "_full"] = ca.sum1(f) * (2 * np.pi / M)     # the whole circle (uncavitated film)
         total = ca.sum1(f) / M * dphi
         for k in (1, 2):
             ck = ca.dot(f, ca.DM(np.cos(k * phi))) * (2.0 / M)

@@ -50,11 +50,9 @@ def plain():
 @pytest.mark.parametrize("eps", [0.1, 0.5, 0.9, 0.97])
 def test_closed_form_is_ocvirk_to_round_off(plain, eps):
     """Plain land, p_cav = 0: the closed form has no discretisation error (32 angles are used only
-    for pmax), so Ocvirk's pi-film forces hold to round-off at any orientation -- plus the
-    whirl regularisation, below (WHIRL_SMOOTHING / eps)^4 (A = eps c Omega_m here)."""
-    from frbcas.short import WHIRL_SMOOTHING
+    for pmax), so Ocvirk's pi-film forces hold to round-off at any orientation."""
     cf = plain[0]
-    tol = 1e-11 + (WHIRL_SMOOTHING / eps) ** 4   # 1e-11: round-off of ~100 operations
+    tol = 1e-11   # round-off of ~100 operations
     Fr, Ft = ocvirk(eps, 0.005)
     for psi in (0.013, 1.9, 4.0):
         s = cf.solve(x=eps * C * math.cos(psi), y=eps * C * math.sin(psi), omega_a=OMEGA, mu=MU)
@@ -64,7 +62,7 @@ def test_closed_form_is_ocvirk_to_round_off(plain, eps):
         assert s.force @ et == pytest.approx(Ft, rel=tol)
         assert s.cavitation_fraction == pytest.approx(0.5, abs=1e-12)
         # classic short-bearing leakage eps c L U, U = Omega R, out of the pressurized half
-        assert s.flow_side0 + s.flow_side1 == pytest.approx(eps * C * 0.005 * OMEGA * R, rel=1e-9 + tol)
+        assert s.flow_side0 + s.flow_side1 == pytest.approx(eps * C * 0.005 * OMEGA * R, rel=1e-9)
 
 
 @pytest.mark.parametrize("k", KINEMATICS)
@@ -130,34 +128,23 @@ def test_negative_cavitation_pressure(plain):
     assert a.cavitation_fraction == pytest.approx(b.cavitation_fraction, abs=2e-3)
 
 
-def test_whirl_regularisation_is_smooth_and_local():
-    """Near pure whirl (G -> 0: the journal whirling at the film's mean speed) the outputs are
-    blended with half the uncavitated film: continuous and differentiable through G = 0 (central
-    differences of the force along a path through pure whirl agree with AD), and unchanged where
-    |G| >> delta (relative change < (delta / A)^4)."""
-    from frbcas.short import WHIRL_SMOOTHING
+def test_force_through_pure_whirl_is_continuous_and_exact():
+    """Through pure whirl (G -> 0: the journal at (eps c, 0) whirling at the film's mean speed) the
+    half-Sommerfeld force is continuous and equals the fine quadrature on both sides (Gumbel's
+    condition: homogeneous of degree 1 in G, so not differentiable at G = 0 itself)."""
     g = FilmGeometry(R, 0.005, C)
     m = ShortBearingFilm(g, method="closed", n_theta=32)
-    eps = 0.6
-    # whirl velocity of a journal at (eps c, 0) whirling at Omega_m = OMEGA / 2: ydot = Omega_m x
-    v_whirl = 0.5 * OMEGA * eps * C
-    J = m.f_value_and_jacobian
-    path = np.linspace(-3, 3, 61) * WHIRL_SMOOTHING * C * 0.5 * OMEGA  # G amplitude = |ydot - v_whirl|
-    F = []
-    for dv in path:
-        u = m.inputs(x=eps * C, ydot=v_whirl + dv, omega_a=OMEGA, mu=MU)
-        F.append(np.asarray(m.f_outputs(u)).ravel()[:2])
-    F = np.array(F)
-    assert np.all(np.isfinite(F))
-    dF = np.gradient(F[:, 1], path)
-    iy = IDX["ydot"]
-    ad = [float(np.asarray(J(m.inputs(x=eps * C, ydot=v_whirl + dv, omega_a=OMEGA, mu=MU))[1])[1, iy])
-          for dv in path[20:41]]
-    assert np.allclose(dF[20:41], ad, rtol=0.05, atol=0.02 * np.max(np.abs(ad)))  # 2nd-order FD on a 1/10-delta grid
-    # far from whirl the blend is exact to (delta / A)^4
-    u = m.inputs(x=eps * C, ydot=0.0, omega_a=OMEGA, mu=MU)
-    Fr, Ft = ocvirk(eps, 0.005)
-    assert np.hypot(*m.solve(u).force) == pytest.approx(math.hypot(Fr, Ft), rel=1e-9)
+    qd = ShortBearingFilm(g, n_theta=4096, n_z=8)
+    eps = 0.8
+    v_whirl = 0.5 * OMEGA * eps * C          # ydot of a whirl at Omega_m = OMEGA / 2
+    for dv in (-1e-3, -1e-6, 0.0, 1e-6, 1e-3):
+        kw = dict(x=eps * C, ydot=v_whirl * (1 + dv), xdot=1e-4 * v_whirl, omega_a=OMEGA, mu=MU)
+        a, b = m.solve(**kw), qd.solve(**kw)
+        assert np.all(np.isfinite(a.force))
+        assert np.max(np.abs(a.force - b.force)) < 1e-6 * np.hypot(*b.force) + 1e-12
+    # at exactly zero G the force vanishes (no wedge, no squeeze)
+    z = m.solve(x=eps * C, ydot=v_whirl, omega_a=OMEGA, mu=MU)
+    assert np.hypot(*z.force) < 1e-9 * np.hypot(*m.solve(x=eps * C, omega_a=OMEGA, mu=MU).force)
 
 
 def test_built_model_branch_equals_general_one():
