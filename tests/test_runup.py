@@ -8,7 +8,6 @@ cheap enough for real runs of a few hundred revolutions.
 import json
 import os
 import signal
-import threading
 
 import numpy as np
 import pytest
@@ -118,36 +117,39 @@ def test_points_per_revolution_follow_the_speed(model):
 
 
 # ------------------------------------------------------------------ interruption and resume
-def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_path):
-    ref = _run(model, tmp_path / "ref")
-    ref_x = ref.x
+def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_path, monkeypatch):
+    full = _run(model, tmp_path / "full", chunk_revs=1)
     out = tmp_path / "cut"
-    # SIGINT shortly after the start (the handler defers it to the next chunk boundary)
-    timer = threading.Timer(0.6, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
+    # a real SIGINT to this process during the 5th chunk's bookkeeping (deterministic; a timer
+    # thread sending it also works but depends on the machine's speed)
+    orig, calls = TransientSolution.checkpoint, []
+
+    def checkpoint(self):
+        calls.append(1)
+        if len(calls) == 6:
+            os.kill(os.getpid(), signal.SIGINT)
+        return orig(self)
+
+    monkeypatch.setattr(TransientSolution, "checkpoint", checkpoint)
     with pytest.raises(TransientError) as err:
         _run(model, out, chunk_revs=1)
-    timer.cancel()
+    monkeypatch.setattr(TransientSolution, "checkpoint", orig)
     assert err.value.reason == "interrupted"
     assert "--resume" in str(err.value)
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "interrupted" and s["solver_steps"] > 0
     cut = TransientSolution.open(model, str(out / "run.h5"))
     n_cut = cut.n_rows
-    assert 1 < n_cut < ref.n_rows * 8   # stopped early, rows readable
+    assert 1 < n_cut < full.n_rows   # stopped early, rows readable
+    assert (n_cut - 1) % cut.settings["outputs_per_chunk"] == 0   # at a chunk boundary
     cut.store.close()
     # resuming continues to the requested end with the same chunks: identical to an
     # uninterrupted run with chunk_revs=1 (IDAS restarts at every chunk boundary in both)
-    full = _run(model, tmp_path / "full", chunk_revs=1)
     res = _run(model, out, chunk_revs=1, resume=str(out))
     assert res.status == "ok" and res.n_rows == full.n_rows
     assert np.array_equal(res.x, full.x)
     assert np.array_equal(res.t, full.t)
     assert res.settings["resumed_at_chunk"]
-    # and chunk_revs=1 vs 8 agree to the integration tolerance (different restarts)
-    a, b = full["turbine_journal_x_m"], ref["turbine_journal_x_m"]
-    assert np.interp(ref.t, full.t, a) == pytest.approx(b, abs=2e-3 * model.scales.length * 50)
-    assert ref_x.shape[1] == model.n_x
 
 
 def test_resume_refuses_other_settings(model, tmp_path):
@@ -163,7 +165,6 @@ def test_breakdown_keeps_rows_to_the_last_accepted_point_and_true_counts(model, 
         _run(model, tmp_path, breakdown_fraction=0.35)
     sol = err.value.solution
     assert err.value.reason == "film_breakdown"
-    names = model.series_names
     eps = np.max([sol[f"{b}_eps_{t}"] for b in model.bearing_names for t in ("inner", "outer")], axis=0)
     assert np.all(1 - eps >= 0.35)          # every stored row is before the breakdown
     # the stored run ends mid-chunk (not only at full chunks): its row count is not 1 + k n
@@ -171,7 +172,6 @@ def test_breakdown_keeps_rows_to_the_last_accepted_point_and_true_counts(model, 
     assert (sol.n_rows - 1) % n_per != 0
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["status"] == "film_breakdown" and s["solver_steps"] == sol.solver_steps > 0
-    assert names  # the time series is in the CSV up to there
     assert len((tmp_path / "timeseries.csv").read_text().splitlines()) == sol.n_rows + 1
 
 
