@@ -402,6 +402,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
                     model=model.describe(), compiled=compiled)
+    settings["films"] = sorted({f.describe() for f in model.films})
     if resume is not None and x0 is None:
         x0 = _stored_initial_state(resume, model)
     # consistent initial conditions from the static equilibrium at the start speed
@@ -482,7 +483,7 @@ def _resume_hint(out_dir):
 
 #: settings that must agree between a stored run and its resumption
 RESUME_KEYS = ("speed_rpm", "runup", "duration_s", "integrator", "rtol", "atol", "outputs_per_rev",
-               "breakdown_fraction", "model", "compiled", "chunk_revs", "n_chunks", "outputs_per_chunk")
+               "breakdown_fraction", "model", "films", "compiled", "chunk_revs", "n_chunks", "outputs_per_chunk")
 
 
 def _open_resume(model, resume, settings, p, compiled, n_per):
