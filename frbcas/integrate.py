@@ -92,7 +92,8 @@ MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 def use_compiled(compiled, model):
     """Resolve ``compiled="auto"|True|False|"full"``: auto compiles the right-hand side when a C
     compiler is available and the model has no algebraic states; "full" also compiles the exact
-    Jacobian (tens of seconds of compilation once, worth it for short-bearing films and long runs)."""
+    Jacobian (tens of seconds of compilation once for short-bearing films, the AD Jacobian; about
+    1.5 min for FD films, the implicit-function Jacobian: worth it for long runs)."""
     if compiled == "full":
         if model.n_z:
             raise ValueError("compiled='full' needs formulation='eliminated' (no algebraic states)")
@@ -118,8 +119,9 @@ def compiled_functions(model, full=False):
     The right-hand side carries the exact Jacobian with respect to the state as its
     ``custom_jacobian``: by default the chain rule through the films with each film's
     implicit-function Jacobian (:func:`_implicit_jacobian`, uncompiled; IDAS evaluates it only at
-    its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian compiled to C.  Derivatives with respect to time and
-    parameters are not provided by the compiled function (the integrator needs none).
+    its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian compiled to C
+    (short-bearing films) or the implicit-function one compiled to C (FD films).  Derivatives with
+    respect to time and parameters are not provided by the compiled function (the integrator needs none).
     """
     key = "_compiled_full" if full else "_compiled"
     if key in model.__dict__:
@@ -133,11 +135,18 @@ def compiled_functions(model, full=False):
     fe = compile_function(f_ode, flags=MODEL_CFLAGS).casadi
     n_pe = pe.numel()
     tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
-    if full:
+    from .short import ShortBearingFilm
+    if full and all(isinstance(f, ShortBearingFilm) for f in model.films):
         Jx = ca.jacobian(rhs, model.x_sym)
         f_jnz = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
         f_jnz = compile_function(f_jnz, flags=MODEL_CFLAGS).casadi
         Jm = ca.MX(Jx.sparsity(), f_jnz(tM, xM, pM))
+    elif full:
+        # FD films: the implicit-function Jacobian compiled (the AD one takes > 10 min to compile):
+        # ~1.5 min once; 0.95 ms instead of 1.95 ms per Jacobian for four 32x9 films (measured)
+        J_impl = _implicit_jacobian(model)
+        Jd = ca.Function("frb_ode_jac_x_implicit_dense", [tM, xM, pM], [ca.densify(J_impl(tM, xM, pM))])
+        Jm = compile_function(Jd, flags=MODEL_CFLAGS).casadi(tM, xM, pM)
     else:
         Jm = _implicit_jacobian(model)(tM, xM, pM)
     jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM], [ca.MX(model.n_x, 1), Jm, ca.MX(model.n_x, n_pe)])
@@ -359,7 +368,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         ``"auto"`` (default: when a C compiler is available), ``True`` or ``False``: compile the
         model's right-hand side and outputs to C (:func:`compiled_functions`; a few seconds once,
         cached on disk), 2-3x faster; ``"full"`` also compiles the exact Jacobian (about 40 s once
-        for short-bearing films, minutes for FD films).  The compiled right-hand side equals the uncompiled one to
+        for short-bearing films; about 1.5 min for FD films, whose Jacobian it makes 2x cheaper).  The compiled right-hand side equals the uncompiled one to
         round-off; trajectories agree within the integration tolerance (floating-point differences
         change IDAS's step choices).
     gravity, unbalance_scale, supply_pressure:

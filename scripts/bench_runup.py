@@ -9,7 +9,8 @@ In one process:
   revolutions), output to an HDF5 store in a temporary folder (as ``run_transient.py`` does);
 * the baseline in the same process: the same run-up with the Gauss-quadrature short films
   (ShortBearingFilm(method="quadrature"), the previous default) over its first ``--baseline-seconds``;
-* the default turbocharger (preset table1) with FD films (compiled right-hand side) run up
+* the default turbocharger (preset table1) with FD films (right-hand side and implicit-function
+  Jacobian compiled, ``--fd-compiled``) run up
   20,000 -> 160,000 rpm in 5 s, of which the first ``--fd-seconds`` are run (default: all).
 
 Starting from rest the journals sink under gravity before the films lift them (the hmin minimum
@@ -120,8 +121,11 @@ def main(argv=None):
                     help="seconds of the same run-up with the quadrature short films (baseline)")
     ap.add_argument("--fd-seconds", type=float, default=5.0, help="seconds of the 5 s FD run-up to run")
     ap.add_argument("--breakdown", type=float, default=0.01, help="breakdown limit, fraction of the clearance")
+    ap.add_argument("--fd-compiled", choices=("yes", "full"), default="full",
+                    help="FD case: right-hand side compiled (yes) or the Jacobian too (full, ~1.5 min once)")
     ap.add_argument("--skip-fd", action="store_true")
     args = ap.parse_args(argv)
+    args.fd_compiled = True if args.fd_compiled == "yes" else "full"
 
     import frbcas.ring as ring
     from frbcas.config import load_preset
@@ -160,8 +164,8 @@ def main(argv=None):
         fd = TurbochargerModel(load_preset("table1"))
         print(fd.describe())
         r, _ = run_case("FD films, 20,000 -> 160,000 rpm / 5 s", fd, (20000.0, 160000.0, 5.0), args.fd_seconds,
-                        True, args.breakdown, os.path.join(tmp, "fd"))
-        rhs_f, jac_f = _rhs_cost(fd, True)
+                        args.fd_compiled, args.breakdown, os.path.join(tmp, "fd"))
+        rhs_f, jac_f = _rhs_cost(fd, args.fd_compiled)
         print(f"  one RHS evaluation {rhs_f * 1e6:.1f} us, one state Jacobian {jac_f * 1e6:.1f} us")
         r["breakdown"] = breakdown_report(r, rhs_f, jac_f)
         res["fd"] = r
