@@ -275,3 +275,20 @@ def test_run_transient_resume_cli(tmp_path):
     assert s["status"] == "ok" and s["settings"]["resumed_at_chunk"] == [1]
     assert len((cut / "timeseries.csv").read_text().splitlines()) == s["output_points"] + 1
     assert rt.main(["--resume", str(tmp_path / "nothing"), "--no-progress"]) == 2
+
+
+def test_full_compilation_of_fd_films_keeps_the_exact_jacobian():
+    """compiled="full" with FD films compiles the implicit-function Jacobian: equal to the
+    uncompiled one (state_jacobian) to round-off.  Coarse 12 x 5 grid: compiles in seconds."""
+    import casadi as ca
+    from frbcas.integrate import compiled_functions, state_jacobian
+    from frbcas.steady import initial_guess
+    m = TurbochargerModel(load_preset("jeffcott"), grid=(12, 5))
+    c = compiled_functions(m, full=True)
+    p = m.default_parameters(80000.0)
+    x = initial_guess(m, p) * 0.5
+    x[: m.n_q] += 1e-2
+    J_ref = np.asarray(state_jacobian(m)(x, 0.0, p))
+    jac = c["ode"].jacobian()
+    J_c = np.asarray(jac(0.0, x, np.r_[p, 0.0], c["ode"](0.0, x, np.r_[p, 0.0]))[1])
+    assert np.allclose(J_c, J_ref, rtol=1e-10, atol=1e-10 * np.abs(J_ref).max())
