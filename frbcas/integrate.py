@@ -1,17 +1,30 @@
 """Time integration of the coupled model: IDAS (SUNDIALS, through ``casadi.integrator``) and the
 paper's Newmark-beta scheme (eqs. (19)-(30)) on the same model functions.
 
-IDAS integrates the model in chunks of ``chunk_revs`` shaft revolutions with one integrator
-object built once (the chunk's start time is a parameter), so that between chunks the run can
-report progress, check for film breakdown (minimum film thickness below ``breakdown_fraction`` of
-the clearance in any film) and keep what it has computed.  A failure stops the run with
-:class:`TransientError` naming the time and the reason; the solution computed up to there is on
-the exception (``err.solution``) and, with ``out_dir``, already written to disk.
+IDAS integrates the model in equal chunks of shaft angle (``chunk_revs`` revolutions, ``N`` output
+points each) with one integrator object built once: the chunk's start time and its length are
+parameters (the model is integrated in a chunk-local time sigma, tau = tau0 + s1 sigma + s2 sigma^2),
+so the output density follows the speed -- ``outputs_per_rev`` points per revolution through a run-up
+(:func:`output_chunks`).  Between chunks the run reports progress, checks for film breakdown
+(minimum film thickness below ``breakdown_fraction`` of the clearance in any film), appends the
+chunk to its store (:mod:`frbcas.store`, ``run.h5`` in ``out_dir``; linear cost, flushed per
+chunk) and honours Ctrl-C (SIGINT) at the chunk boundary.  A failure stops the run with
+:class:`TransientError` naming the time (ms), speed (rpm), the reason and the option that can
+help; the solution computed up to the last accepted output point is on the exception
+(``err.solution``) and, with ``out_dir``, on disk.  ``simulate(..., resume=out_dir)`` continues a
+stored run to its requested end (bit-for-bit the run it would have been: it restarts at a chunk
+boundary, where the uninterrupted run restarts IDAS too).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
+import os
+import re
+import signal
+import threading
 import time as _time
 import warnings
 
@@ -20,7 +33,7 @@ import numpy as np
 
 from .film import OUTPUTS
 from .solution import TransientSolution
-from .system import PIDX
+from .system import PIDX, speed_schedule
 
 
 class TransientError(RuntimeError):
@@ -34,6 +47,31 @@ class TransientError(RuntimeError):
 
 class FilmBreakdownError(TransientError):
     pass
+
+
+class _SigintFlag:
+    """During a run: the first Ctrl-C (SIGINT) sets a flag that stops the run at the next chunk
+    boundary (everything computed is kept); a second one interrupts at once (KeyboardInterrupt).
+    Only in the main thread (signal handlers cannot be installed elsewhere)."""
+
+    def __init__(self):
+        self.flag = False
+        self._old = None
+
+    def _handler(self, signum, frame):
+        if self.flag:
+            raise KeyboardInterrupt
+        self.flag = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
 
 
 def _progress(total, enabled):
@@ -57,7 +95,8 @@ MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 def use_compiled(compiled, model):
     """Resolve ``compiled="auto"|True|False|"full"``: auto compiles the right-hand side when a C
     compiler is available and the model has no algebraic states; "full" also compiles the exact
-    Jacobian (tens of seconds of compilation once, worth it for short-bearing films and long runs).
+    Jacobian (tens of seconds of compilation once for short-bearing films, the AD Jacobian; about
+    1.5 min for FD films, the implicit-function Jacobian: worth it for long runs).
 
     The compilation happens here (once per model, cached on disk), so that a run's wall time
     excludes it.  With "auto" a missing or failing compiler gives one
@@ -95,8 +134,9 @@ def compiled_functions(model, full=False):
     The right-hand side carries the exact Jacobian with respect to the state as its
     ``custom_jacobian``: by default the chain rule through the films with each film's
     implicit-function Jacobian (:func:`_implicit_jacobian`, uncompiled; IDAS evaluates it only at
-    its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian compiled to C.  Derivatives with respect to time and
-    parameters are not provided by the compiled function (the integrator needs none).
+    its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian compiled to C
+    (short-bearing films) or the implicit-function one compiled to C (FD films).  Derivatives with
+    respect to time and parameters are not provided by the compiled function (the integrator needs none).
     """
     key = "_compiled_full" if full else "_compiled"
     if key in model.__dict__:
@@ -110,11 +150,18 @@ def compiled_functions(model, full=False):
     fe = compile_function(f_ode, flags=MODEL_CFLAGS).casadi
     n_pe = pe.numel()
     tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
-    if full:
+    from .short import ShortBearingFilm
+    if full and all(isinstance(f, ShortBearingFilm) for f in model.films):
         Jx = ca.jacobian(rhs, model.x_sym)
         f_jnz = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
         f_jnz = compile_function(f_jnz, flags=MODEL_CFLAGS).casadi
         Jm = ca.MX(Jx.sparsity(), f_jnz(tM, xM, pM))
+    elif full:
+        # FD films: the implicit-function Jacobian compiled (the AD one takes > 10 min to compile):
+        # ~1.5 min once; 0.95 ms instead of 1.95 ms per Jacobian for four 32x9 films (measured)
+        J_impl = _implicit_jacobian(model)
+        Jd = ca.Function("frb_ode_jac_x_implicit_dense", [tM, xM, pM], [ca.densify(J_impl(tM, xM, pM))])
+        Jm = compile_function(Jd, flags=MODEL_CFLAGS).casadi(tM, xM, pM)
     else:
         Jm = _implicit_jacobian(model)(tM, xM, pM)
     jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM], [ca.MX(model.n_x, 1), Jm, ca.MX(model.n_x, n_pe)])
@@ -188,40 +235,120 @@ def state_jacobian(model) -> ca.Function:
     return model._state_jac
 
 
-def _idas_function(model, n_out, dtau, rtol, atol, max_steps, compiled=False):
-    key = ("idas", n_out, dtau, rtol, atol, max_steps, compiled)
+#: further options of CasADi's IDAS plugin for every transient (tuning; empty by default)
+IDAS_OPTIONS: dict = {}
+
+
+def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=False):
+    """IDAS integrator over one chunk in the chunk-local time sigma in [0, n_out] with outputs at
+    sigma = 1 .. n_out; parameters [p, tau0, s1, s2]: the model time is
+    tau = tau0 + s1 sigma + s2 sigma^2 (s1 > 0, s1 + 2 s2 n_out > 0), so
+    dx/dsigma = (s1 + 2 s2 sigma) f(tau(sigma), x).  Built once per (n_out, tolerances), cached."""
+    key = ("idas", n_out, rtol, atol, max_steps, compiled, verbose, tuple(sorted(IDAS_OPTIONS.items())))
     cache = model.__dict__.setdefault("_integrators", {})
     if key in cache:
         return cache[key]
     if compiled:
         c = compiled_functions(model, full=compiled == "full")
-        tM, xM, pM = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"])
-        dae = {"x": xM, "p": pM, "t": tM, "ode": c["ode"](tM, xM, pM)}
+        sig, xM, pM = ca.MX.sym("sigma"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"] + 2)
+        s1, s2 = pM[-2], pM[-1]
+        dae = {"x": xM, "p": pM, "t": sig,
+               "ode": (s1 + 2 * s2 * sig) * c["ode"]((s1 + s2 * sig) * sig, xM, pM[:-2])}
     else:
-        off = ca.SX.sym("tau0")
-        pe = ca.vertcat(model.p_sym, off)
-        tau = ca.SX.sym("tau_rel")
-        rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
-        alg = ca.substitute(model.alg, model.t_sym, tau + off)
-        dae = {"x": model.x_sym, "p": pe, "t": tau, "ode": rhs}
+        off, s1, s2 = ca.SX.sym("tau0"), ca.SX.sym("s1"), ca.SX.sym("s2")
+        pe = ca.vertcat(model.p_sym, off, s1, s2)
+        sig = ca.SX.sym("sigma")
+        tau = off + (s1 + s2 * sig) * sig
+        rhs = (s1 + 2 * s2 * sig) * ca.substitute(model.rhs, model.t_sym, tau)
+        dae = {"x": model.x_sym, "p": pe, "t": sig, "ode": rhs}
         if model.n_z:
             dae["z"] = model.z_sym
-            dae["alg"] = alg
-    grid = [dtau * k for k in range(1, n_out + 1)]
+            dae["alg"] = ca.substitute(model.alg, model.t_sym, tau)
+    grid = [float(k) for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
-            "print_stats": False, "max_order": 5,
+            "print_stats": bool(verbose), "verbose": False, "max_order": 5,
             # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
             "linear_solver": "lapacklu" if model.n_z == 0 else "csparse"}
+    opts.update(IDAS_OPTIONS)
     F = ca.integrator("frb_idas", "idas", dae, 0.0, grid, opts)
     cache[key] = F
     return F
+
+
+#: below this fraction of the run's top speed, output points are spaced as at that speed
+#: (a run-up from rest would otherwise put its first chunk over a long, slow start)
+OUTPUT_SPEED_FLOOR = 0.05
+
+
+def output_angle(t, p, omega_floor):
+    """Output angle A(t) = int_0^t max(Omega(s), omega_floor) ds (rad) of the linear speed
+    schedule (:func:`frbcas.system.speed_schedule`): exact, piecewise quadratic."""
+    w0, w1 = p[PIDX["speed_start"]], p[PIDX["speed_end"]]
+    t0, T = p[PIDX["ramp_start"]], p[PIDX["ramp_duration"]]
+    knots = {0.0, float(t)}
+    for b in (t0, t0 + T):
+        if 0.0 < b < t:
+            knots.add(float(b))
+    a = (w1 - w0) / T if T > 0 else 0.0
+    if a != 0.0:
+        tc = t0 + (omega_floor - w0) / a
+        if 0.0 < tc < t and t0 < tc < t0 + T:
+            knots.add(float(tc))
+    ks = sorted(knots)
+    total = 0.0
+    for lo, hi in zip(ks[:-1], ks[1:]):
+        # max(Omega, floor) is linear on each piece: the midpoint rule with the end values is exact
+        f = [max(speed_schedule(v, p)[0], omega_floor) for v in (lo, hi)]
+        total += 0.5 * (f[0] + f[1]) * (hi - lo)
+    return total
+
+
+def _invert_angle(targets, p, omega_floor, duration):
+    """Times at which the output angle :func:`output_angle` reaches ``targets`` (rad): a table of
+    the exact A(t) inverted by interpolation, then Newton steps with dA/dt = max(Omega, floor)
+    (A is monotone and piecewise quadratic: converged to round-off in a few steps)."""
+    grid = np.linspace(0.0, duration, 2049)
+    table = np.array([output_angle(v, p, omega_floor) for v in grid])
+    out = []
+    for a in np.atleast_1d(targets):
+        t = float(np.interp(a, table, grid))
+        for _ in range(6):
+            dt = (output_angle(t, p, omega_floor) - a) / max(speed_schedule(t, p)[0], omega_floor)
+            t = min(max(t - dt, 0.0), duration)
+            if abs(dt) <= 1e-15 * duration:
+                break
+        out.append(t)
+    return np.array(out)
+
+
+def output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run):
+    """Chunk boundaries and mid-points (s) and output points per chunk of a run: equal chunks of
+    output angle (:func:`output_angle`, floor ``OUTPUT_SPEED_FLOOR`` x the run's top speed), each of
+    at most ``chunk_revs`` revolutions and ``n`` points, together at least ``outputs_per_rev`` points
+    per revolution.  Within a chunk the points follow a time map quadratic in the point index
+    through the chunk's start, middle and end (:func:`_idas_function`), so they are equally spaced
+    in angle to third order in the chunk's speed change; at constant speed the spacing is the
+    uniform 2 pi / (outputs_per_rev Omega), adjusted so that the last point falls on the end.
+
+    Returns (bounds, mids, n): ``bounds`` has n_chunks + 1 times, ``mids`` n_chunks."""
+    floor = OUTPUT_SPEED_FLOOR * omega_run
+    A_end = output_angle(duration, p, floor)
+    n_total = max(1, int(math.ceil(A_end / (2 * math.pi) * outputs_per_rev - 1e-9)))
+    per_chunk = max(1, int(round(chunk_revs * outputs_per_rev)))
+    n_chunks = max(1, math.ceil(n_total / per_chunk))
+    n = math.ceil(n_total / n_chunks)
+    k = np.arange(2 * n_chunks + 1)
+    times = _invert_angle(A_end * k / (2 * n_chunks), p, floor, duration)
+    times[0], times[-1] = 0.0, float(duration)
+    return times[0::2], times[1::2], n
 
 
 def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
              rtol=1e-5, atol=1e-5, outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05,
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
-             supply_pressure=None, tc=None, compiled="auto") -> TransientSolution:
+             supply_pressure=None, tc=None, compiled="auto", resume=None,
+             verbose=False) -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -230,8 +357,22 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         Constant speed (default: the configured one) or ``(rpm_start, rpm_end, seconds)``.
     duration / revolutions:
         Simulated time (s), or shaft revolutions at the run's constant speed.
-    outputs_per_rev:
-        Output points per shaft revolution (at the run's speed; at the top speed of a run-up).
+    outputs_per_rev, chunk_revs:
+        Output points per shaft revolution, following the speed through a run-up
+        (:func:`output_chunks`; below 5% of the top speed spaced as at 5%), and revolutions per
+        IDAS chunk (the unit of progress, store appends, breakdown checks and Ctrl-C).  Newmark
+        keeps equal time steps (spaced for the run's top speed).
+    out_dir:
+        Folder of the run: ``run.h5`` (the store, appended and flushed per chunk), and at the end
+        (also after a failure or Ctrl-C) ``timeseries.csv`` and ``summary.json``.
+    resume:
+        Folder (or ``run.h5``) of a stored run that stopped early (Ctrl-C, crash, solver failure):
+        continue it to its requested end with the same settings (which must be given again, as
+        ``scripts/run_transient.py --resume`` does); the rows after its last complete chunk are
+        recomputed.  The result equals the uninterrupted run bit for bit.
+    verbose:
+        Let IDAS print its statistics and messages to the console (default: captured and
+        translated into the exception's message).
     integrator:
         ``"idas"`` or ``"newmark"``.
     rtol, atol:
@@ -242,7 +383,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         ``"auto"`` (default: when a C compiler is available), ``True`` or ``False``: compile the
         model's right-hand side and outputs to C (:func:`compiled_functions`; a few seconds once,
         cached on disk), 2-3x faster; ``"full"`` also compiles the exact Jacobian (about 40 s once
-        for short-bearing films, minutes for FD films).  The compiled right-hand side equals the uncompiled one to
+        for short-bearing films; about 1.5 min for FD films, whose Jacobian it makes 2x cheaper).  The compiled right-hand side equals the uncompiled one to
         round-off; trajectories agree within the integration tolerance (floating-point differences
         change IDAS's step choices).
     gravity, unbalance_scale, supply_pressure:
@@ -277,10 +418,19 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         raise ValueError(f"duration must be > 0 s, got {duration!r}")
     if outputs_per_rev < 4:
         raise ValueError(f"outputs_per_rev must be >= 4, got {outputs_per_rev!r}")
+    if integrator not in ("idas", "newmark"):
+        raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+    if resume is not None and integrator != "idas":
+        raise ValueError("resume is implemented for integrator='idas'")
+    if not (isinstance(chunk_revs, (int, float)) and chunk_revs > 0):
+        raise ValueError(f"chunk_revs must be > 0 revolutions, got {chunk_revs!r}")
     compiled = use_compiled(compiled, model)
     settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
                     model=model.describe(), compiled=compiled)
+    settings["films"] = sorted({f.describe() for f in model.films})
+    if resume is not None and x0 is None:
+        x0 = _stored_initial_state(resume, model)
     # consistent initial conditions from the static equilibrium at the start speed
     if x0 is None:
         p_eq = p.copy()
@@ -302,39 +452,112 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         settings["start"] = "x0 given"
     x0 = np.asarray(x0, float)
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
-    dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
-    n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
-    dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
-    sol = TransientSolution(model, p, settings, compiled=compiled)
-    sol.append(np.array([0.0]), x0[None, :])
+    bounds, mids, n_per = output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run)
+    settings.update(chunk_revs=chunk_revs, n_chunks=len(bounds) - 1, outputs_per_chunk=n_per,
+                    output_speed_floor=OUTPUT_SPEED_FLOOR, max_steps=max_steps)
+    store_path = os.path.join(out_dir, "run.h5") if out_dir is not None else None
+    if resume is not None:
+        sol, start_chunk = _open_resume(model, resume, settings, p, compiled, n_per)
+        x_start = sol.store.last_state()[1]
+    else:
+        sol = TransientSolution(model, p, settings, compiled=compiled, path=store_path)
+        sol.append(np.array([0.0]), x0[None, :])
+        start_chunk, x_start = 0, x0
+    wall_before = sol.wall_time
     bar = _progress(duration * 1e3, progress)
+    if bar is not None and start_chunk:
+        bar.update(bounds[start_chunk] * 1e3)
     t_wall = _time.perf_counter()
+    sol.status = "running"
+    sol.checkpoint()
     try:
-        if integrator == "idas":
-            _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk_revs * outputs_per_rev, max_steps,
-                      breakdown_fraction, bar, out_dir, compiled)
-        elif integrator == "newmark":
-            from .newmark import run_newmark
-            run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
-                        newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
-        else:
-            raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+        with _SigintFlag() as sigint:
+            try:
+                if integrator == "idas":
+                    _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps,
+                              breakdown_fraction, bar, compiled, verbose, sigint)
+                else:
+                    from .newmark import run_newmark
+                    dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
+                    n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
+                    dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
+                    run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
+                                newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
+            except KeyboardInterrupt:
+                t_end = float(sol.t[-1])
+                raise TransientError(f"interrupted (Ctrl-C) at t = {t_end * 1e3:.4f} ms; results kept up to there"
+                                     + _resume_hint(out_dir), reason="interrupted") from None
     except TransientError as err:
-        sol.wall_time = _time.perf_counter() - t_wall
+        sol.wall_time = wall_before + _time.perf_counter() - t_wall
         sol.status = err.reason
         sol.message = str(err)
         if out_dir is not None:
             sol.save(out_dir)
+        else:
+            sol.checkpoint()
         err.solution = sol
         raise
     finally:
         if bar is not None:
             bar.close()
-    sol.wall_time = _time.perf_counter() - t_wall
+    sol.wall_time = wall_before + _time.perf_counter() - t_wall
     sol.status = "ok"
     if out_dir is not None:
         sol.save(out_dir)
+    else:
+        sol.checkpoint()
     return sol
+
+
+def _resume_hint(out_dir):
+    return (f"; continue with scripts/run_transient.py --resume {out_dir} (or simulate(..., resume={out_dir!r}))"
+            if out_dir is not None else "")
+
+
+#: settings that must agree between a stored run and its resumption
+RESUME_KEYS = ("speed_rpm", "runup", "duration_s", "integrator", "rtol", "atol", "outputs_per_rev",
+               "breakdown_fraction", "model", "films", "compiled", "chunk_revs", "n_chunks", "outputs_per_chunk")
+
+
+def _open_resume(model, resume, settings, p, compiled, n_per):
+    path = os.path.join(resume, "run.h5") if os.path.isdir(resume) else resume
+    sol = TransientSolution.open(model, path, mode="a")
+    old = sol.settings
+    diff = [k for k in RESUME_KEYS if _norm(old.get(k)) != _norm(settings.get(k))]
+    if diff or not np.array_equal(np.asarray(sol.p), np.asarray(p)):
+        sol.store.close()
+        what = ", ".join(f"{k}: stored {old.get(k)!r}, now {settings.get(k)!r}" for k in diff) or "parameter vector"
+        raise ValueError(f"resume: {path!r} was run with other settings ({what})")
+    if sol.status == "film_breakdown":
+        sol.store.close()
+        raise ValueError(f"resume: {path!r} ended with a film breakdown ({sol.message}); nothing to continue")
+    if sol.status == "ok":
+        sol.store.close()
+        raise ValueError(f"resume: {path!r} is complete (status ok)")
+    n = sol.store.n
+    done = (n - 1) // n_per   # complete chunks; later rows (an incomplete chunk) are recomputed
+    sol.store.truncate(1 + done * n_per)
+    sol.chunks_done = done
+    sol.settings["resumed_at_chunk"] = sol.settings.get("resumed_at_chunk", []) + [done]
+    return sol, done
+
+
+def _stored_initial_state(resume, model):
+    from .store import RunStore
+    if model.n_z:
+        raise ValueError("resume needs formulation='eliminated' (the store keeps no film pressures)")
+    path = os.path.join(resume, "run.h5") if os.path.isdir(resume) else resume
+    st = RunStore.open(path)
+    try:
+        if st.n == 0:
+            raise ValueError(f"resume: {path!r} holds no rows")
+        return st.f["x"][:, 0]
+    finally:
+        st.close()
+
+
+def _norm(v):
+    return list(v) if isinstance(v, tuple) else v
 
 
 def _check_breakdown(model, sol, y_rows, t_rows, fraction):
@@ -366,59 +589,198 @@ def consistent_pressures(model, x, p, tau=0.0):
     return np.concatenate(parts)
 
 
-def _run_idas(model, sol, x0, z0, p, n_total, dtau, rtol, atol, chunk, max_steps, fraction, bar, out_dir,
-              compiled=False):
+#: IDAS's messages (printed by CasADi) and what they mean for this model
+_IDAS_REASONS = (
+    ("corrector convergence failed", "the Newton iteration of the implicit step did not converge even at the "
+     "smallest step (a film close to breakdown, or a very fast transient)",
+     "a tighter --rtol (e.g. 1e-6); check the eccentricities and film thicknesses just before the stop "
+     "(timeseries.csv)"),
+    ("error test failed", "the local error test failed repeatedly at the smallest step",
+     "a tighter --rtol (e.g. 1e-6) or a shorter --duration to look at the state before the stop"),
+    ("mxstep", "IDAS took max_steps internal steps between two output points",
+     "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
+    ("too much work", "IDAS took max_steps internal steps between two output points",
+     "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
+    ("too much accuracy", "the tolerances are below what round-off allows", "a looser --rtol (>= 1e-10)"),
+)
+
+
+def _translate_idas(text, tau0, time_map, omega_ref, p, max_steps):
+    """IDAS's message (in the chunk-local scaled time sigma, tau = tau0 + s1 sigma + s2 sigma^2) in
+    ms and rpm, with its meaning and the option that can help."""
+    s1, s2 = time_map
+    m = re.search(r"At t\s*=\s*([-+0-9.eE]+)", text)
+    h = re.search(r"h\s*=\s*([-+0-9.eE]+)", text)
+    where = ""
+    if m:
+        sg = float(m.group(1))
+        s = s1 + 2 * s2 * sg
+        t = (tau0 + (s1 + s2 * sg) * sg) / omega_ref
+        rpm = speed_schedule(t, p)[0] * 60.0 / (2 * math.pi)
+        where = f" at t = {t * 1e3:.4f} ms ({rpm:,.0f} rpm)"
+        if h:
+            where += f" with step {s * float(h.group(1)) / omega_ref * 1e3:.3g} ms"
+    low = text.lower()
+    for key, reason, hint in _IDAS_REASONS:
+        if key in low:
+            return where, f"{reason}".replace("max_steps", f"max_steps ({max_steps})"), hint
+    code = re.search(r"returned \"?(IDA_[A-Z_]+)", text)
+    return where, (code.group(1) if code else text.strip().splitlines()[-1] if text.strip() else "unknown"), \
+        "a tighter --rtol or a shorter --duration"
+
+
+def _call(F, verbose, **kw):
+    """Call an integrator; CasADi/IDAS console messages are captured unless ``verbose``."""
+    if verbose:
+        return F(**kw), ""
+    buf = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+            res = F(**kw)
+    except RuntimeError as err:
+        err.idas_output = buf.getvalue()
+        raise
+    return res, buf.getvalue()
+
+
+#: IDAS counters and timers summed over a run's calls (``sol.solver_stats``)
+STAT_KEYS = ("nsteps", "nfevals", "nlinsetups", "netfails", "nncfails", "nniters", "n_call_dae", "n_call_jacF",
+             "t_wall_dae", "t_wall_jacF", "t_wall_total")
+
+
+def _add_stats(sol, F):
+    st = F.stats()
+    missing = [k for k in ("nsteps", "nfevals") if k not in st]
+    if missing:
+        raise RuntimeError(f"IDAS statistics lack {missing} (keys: {sorted(st)})")
+    sol.solver_steps += int(st["nsteps"])
+    sol.rhs_evals += int(st.get("nfevals", 0))
+    acc = sol.settings.setdefault("solver_stats", {})
+    for k in STAT_KEYS:
+        v = st.get(k)
+        if isinstance(v, (int, float)) and math.isfinite(v):
+            acc[k] = acc.get(k, 0) + v
+
+
+def _good_rows(model, Y, fraction):
+    names = model.series_names
+    good = np.ones(Y.shape[0], bool)
+    for b in model.bearings:
+        for tag in ("inner", "outer"):
+            good &= 1.0 - Y[:, names.index(f"{b.name}_eps_{tag}")] >= fraction
+    return int(np.argmin(good)) if not good.all() else len(good)
+
+
+def _accept(model, sol, X, t_rows, fraction, timers=None):
+    """Evaluate, check and store a block of rows; a breakdown keeps the rows before it."""
+    c0 = _time.perf_counter()
+    Y = sol.evaluate_outputs(X, t_rows)
+    try:
+        _check_breakdown(model, sol, Y, t_rows, fraction)
+    except FilmBreakdownError:
+        k = _good_rows(model, Y, fraction)
+        sol.append(t_rows[:k], X[:k], Y[:k])
+        raise
+    c1 = _time.perf_counter()
+    sol.append(t_rows, X, Y)
+    if timers is not None:
+        timers["outputs"] = timers.get("outputs", 0.0) + c1 - c0
+        timers["store"] = timers.get("store", 0.0) + _time.perf_counter() - c1
+
+
+def _time_map(t0, tm, t1, n, omega_ref):
+    """(tau0, s1, s2) of tau = tau0 + s1 sigma + s2 sigma^2 through (0, t0), (n/2, tm), (n, t1)
+    (times in s, tau scaled); monotone (the middle is kept within the middle half of the chunk)."""
+    tm = min(max(tm, t0 + 0.25 * (t1 - t0)), t0 + 0.75 * (t1 - t0))
+    a, m, b = t0 * omega_ref, tm * omega_ref, t1 * omega_ref
+    s2 = 2.0 * (a + b - 2.0 * m) / (n * n)
+    s1 = (b - a) / n - s2 * n
+    return a, s1, s2
+
+
+def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps, fraction, bar,
+              compiled=False, verbose=False, sigint=None):
+    """Chunks ``start_chunk`` .. of the schedule ``bounds`` / ``mids`` (s), ``n_per`` outputs each."""
     omega_ref = model.scales.omega
-    x = x0.copy()
+    x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
-    # equal chunks (one integrator, built once and cached); the last one may run past the end by
-    # fewer outputs than there are chunks, and those rows are dropped
-    n_chunks = max(1, math.ceil(n_total / chunk))
-    chunk = math.ceil(n_total / n_chunks)
-    F = _idas_function(model, chunk, dtau, rtol, atol, max_steps, compiled)
-    done = 0
-    while done < n_total:
-        tau0 = done * dtau
+    F = _idas_function(model, n_per, rtol, atol, max_steps, compiled, verbose)
+    # wall time of the run's parts (s): the integrator calls, the outputs, the store
+    timers = sol.settings.setdefault("timers_s", {})
+    clock = _time.perf_counter
+    for k in range(start_chunk, len(bounds) - 1):
+        tau0, s1, s2 = _time_map(bounds[k], mids[k], bounds[k + 1], n_per, omega_ref)
+        c0 = clock()
         try:
-            res = F(x0=x, z0=z, p=np.r_[p, tau0])
+            res, _ = _call(F, verbose, x0=x, z0=z, p=np.r_[p, tau0, s1, s2])
         except RuntimeError as err:
-            raise TransientError(f"IDAS failed between t = {tau0 / omega_ref * 1e3:.4f} ms and "
-                                 f"{(tau0 + chunk * dtau) / omega_ref * 1e3:.4f} ms: {str(err).splitlines()[-1]}; "
-                                 "results saved up to the last completed chunk", reason="solver_failure") from err
+            _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction,
+                               compiled, verbose, err)
+        c1 = clock()
+        timers["integrator"] = timers.get("integrator", 0.0) + c1 - c0
+        _add_stats(sol, F)
         xf = np.asarray(res["xf"])
         if model.n_z:
             z = np.asarray(res["zf"])[:, -1]
         if not np.all(np.isfinite(xf)):
             raise TransientError(f"IDAS returned non-finite states after t = {tau0 / omega_ref * 1e3:.4f} ms",
                                  reason="solver_failure")
-        n_keep = min(chunk, n_total - done)
-        taus = tau0 + dtau * np.arange(1, n_keep + 1)
-        X = xf[:, :n_keep].T
-        t_rows = taus / omega_ref
-        Y = sol.evaluate_outputs(X, t_rows)
-        try:
-            _check_breakdown(model, sol, Y, t_rows, fraction)
-        except FilmBreakdownError:
-            # keep the rows before the breakdown
-            names = model.series_names
-            good = np.ones(len(t_rows), bool)
-            for b in model.bearings:
-                for tag in ("inner", "outer"):
-                    good &= 1.0 - Y[:, names.index(f"{b.name}_eps_{tag}")] >= fraction
-            first_bad = int(np.argmin(good)) if not good.all() else len(good)
-            sol.append(t_rows[:first_bad], X[:first_bad], Y[:first_bad])
-            raise
-        sol.append(t_rows, X, Y)
-        sol.n_steps += chunk  # outputs; IDAS internal steps are in stats below
-        st = F.stats()
-        try:
-            sol.solver_steps += int(st["nsteps"])
-            sol.rhs_evals += int(st["nfevals"])
-        except KeyError as err:
-            raise RuntimeError(f"IDAS statistics lack {err} (keys: {sorted(st)})") from err
-        x = xf[:, n_keep - 1].copy()
-        done += n_keep
+        sig = np.arange(1, n_per + 1, dtype=float)
+        t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
+        t_rows[-1] = bounds[k + 1]
+        c2 = clock()
+        _accept(model, sol, xf.T, t_rows, fraction, timers)
+        sol.n_steps += n_per  # output points
+        sol.chunks_done = k + 1
+        x = xf[:, -1].copy()
+        c3 = clock()
+        sol.checkpoint()
+        c4 = clock()
+        timers["store"] = timers.get("store", 0.0) + c4 - c3
+        timers["other"] = timers.get("other", 0.0) + c2 - c1
         if bar is not None:
-            bar.update(min(n_keep * dtau / omega_ref * 1e3, bar.total - bar.n))
-        if out_dir is not None and done % (chunk * 25) == 0:
-            sol.save(out_dir)
+            bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))
+        if sigint is not None and sigint.flag and k + 1 < len(bounds) - 1:
+            raise KeyboardInterrupt
+
+
+def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction, compiled,
+                       verbose, err):
+    """IDAS failed inside a chunk: integrate the chunk again one output point at a time (an
+    integrator with one output, built on failure only) to keep every point before the failure,
+    then raise TransientError with IDAS's message in ms / rpm.  Raises KeyboardInterrupt when
+    the failure was a Ctrl-C."""
+    text = str(err) + "\n" + getattr(err, "idas_output", "")
+    if "KeyboardInterrupt" in text or "nterrupt" in text:
+        raise KeyboardInterrupt
+    omega_ref = model.scales.omega
+    F1 = _idas_function(model, 1, rtol, atol, max_steps, compiled, verbose)
+    kept, fail_text, tau_fail, fail_map = 0, text, tau0, (s1, s2)
+    xj = x.copy()
+    for j in range(n_per):
+        # output j -> j + 1 of the chunk's time map, as a one-output map of its own
+        tj = tau0 + (s1 + s2 * j) * j
+        sj1, sj2 = s1 + 2 * s2 * j, s2
+        try:
+            res, _ = _call(F1, verbose, x0=xj, z0=z, p=np.r_[p, tj, sj1, sj2])
+        except RuntimeError as err2:
+            fail_text, tau_fail, fail_map = str(err2) + "\n" + getattr(err2, "idas_output", ""), tj, (sj1, sj2)
+            break
+        _add_stats(sol, F1)
+        xj = np.asarray(res["xf"])[:, -1]
+        if model.n_z:
+            z = np.asarray(res["zf"])[:, -1]
+        if not np.all(np.isfinite(xj)):
+            tau_fail = tj
+            break
+        _accept(model, sol, xj[None, :], np.array([(tj + sj1 + sj2) / omega_ref]), fraction)
+        kept += 1
+    where, reason, hint = _translate_idas(fail_text, tau_fail, fail_map, omega_ref, p, max_steps)
+    if not where:
+        t = tau_fail / omega_ref
+        where = f" after t = {t * 1e3:.4f} ms ({speed_schedule(t, p)[0] * 60 / (2 * math.pi):,.0f} rpm)"
+    if kept == n_per:
+        where += (f" (the chunk from {tau0 / omega_ref * 1e3:.4f} ms failed in one piece; integrated again "
+                  "output by output it went through: results kept to its end)")
+    raise TransientError(f"IDAS failed{where}: {reason}; what can help: {hint}; results saved up to "
+                         f"t = {float(sol.t[-1]) * 1e3:.4f} ms", reason="solver_failure") from err

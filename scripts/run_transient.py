@@ -8,6 +8,7 @@ figures and summary.json into results/transient (the copy the repository keeps).
     python scripts/run_transient.py                              # the default job
     python scripts/run_transient.py --speed 80000 --duration 0.05 --out output/t80
     python scripts/run_transient.py --runup 20000:110000:0.2
+    python scripts/run_transient.py --resume output/transient     # continue a stored run
 """
 
 from __future__ import annotations
@@ -58,12 +59,31 @@ def parse_args(argv=None):
                 what="data folder: timeseries.csv, summary.json, figures")
     ap.add_argument("--figures", default=None, metavar="DIR",
                     help="a second folder for the figures and summary.json (default: none)")
+    ap.add_argument("--points-per-rev", type=cli.number(4, 4096, integer=True), default=16,
+                    help="output points per shaft revolution, following the speed through a run-up, allowed [4, 4096]")
+    ap.add_argument("--resume", metavar="DIR", default=None,
+                    help="continue the stored run in DIR (run.h5, after Ctrl-C, a crash or a solver failure) to its "
+                         "requested end, with its own settings; results go to DIR (default: a new run)")
+    ap.add_argument("--verbose", action="store_true", help="let IDAS print its messages and statistics")
     cli.add_progress(ap)
     return ap.parse_args(argv)
 
 
 def _main(argv=None):
     args = parse_args(argv)
+    resume = args.resume
+    if resume is not None:
+        # the stored run's own options (saved when it started); only progress/verbosity are taken from now
+        try:
+            with open(os.path.join(resume, "run_args.json")) as fh:
+                stored = json.load(fh)
+        except (OSError, ValueError) as err:
+            raise cli.UsageError("--resume", f"{resume!r} holds no readable run_args.json ({err})") from None
+        for k, v in stored.items():
+            if k not in ("no_progress", "verbose", "resume", "results", "figures"):
+                setattr(args, k, _from_json(v))
+        args.config = os.path.join(resume, "config.toml")
+        args.out = resume
     # everything checked before any computation: configuration, output folders
     tc = cli.load_config(args.config)
     out = cli.check_out_dir(Path(args.out), "--out")
@@ -99,11 +119,17 @@ def _main(argv=None):
         print(f"compiled to C in {compile_s:.1f} s (cached for later runs)")
     duration = args.duration if args.duration is not None else (args.runup[2] if args.runup else 0.08)
     out.mkdir(parents=True, exist_ok=True)
+    if resume is None:
+        # what --resume needs: the options and the configuration as run
+        with open(out / "run_args.json", "w") as fh:
+            json.dump({k: v for k, v in vars(args).items() if k != "resume"}, fh, indent=1)
+        tc.to_toml(str(out / "config.toml"))
     code = cli.EXIT_OK
     try:
         sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
                        integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
-                       progress=not args.no_progress, out_dir=str(out), compiled=compiled)
+                       progress=not args.no_progress, out_dir=str(out), compiled=compiled,
+                       outputs_per_rev=args.points_per_rev, resume=resume, verbose=args.verbose)
     except ValueError as err:
         raise cli.UsageError("", str(err)) from None
     except TransientError as err:
@@ -148,6 +174,13 @@ def _main(argv=None):
         print(f"  {b}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, eps_inner max {e['eps_inner_max']:.3f}, "
               f"eps_outer max {e['eps_outer_max']:.3f}, journal peaks {doms}")
     return code
+
+
+def _from_json(v):
+    """A stored option value as parsed (lists back to tuples, nested for grids)."""
+    if isinstance(v, list):
+        return tuple(_from_json(x) for x in v)
+    return v
 
 
 def main(argv=None) -> int:
