@@ -650,9 +650,9 @@ STAT_KEYS = ("nsteps", "nfevals", "nlinsetups", "netfails", "nncfails", "nniters
 
 def _add_stats(sol, F):
     st = F.stats()
-    missing = [k for k in ("nsteps", "nfevals") if k not in st]
-    if missing:
-        raise RuntimeError(f"IDAS statistics lack {missing} (keys: {sorted(st)})")
+    for k in ("nsteps", "nfevals"):
+        if k not in st:
+            raise RuntimeError(f"IDAS statistics lack '{k}' (keys: {sorted(st)})")
     sol.solver_steps += int(st["nsteps"])
     sol.rhs_evals += int(st.get("nfevals", 0))
     acc = sol.settings.setdefault("solver_stats", {})

@@ -625,6 +625,10 @@ def run_study(spec: ModelSpec, points: Sequence[StudyPoint], csv_path=None, *, w
         bar = tqdm(total=len(todo), unit="pt", desc="working points")
 
     def take(row):
+        if row.get("status") == "interrupted":
+            # the transient was stopped by a Ctrl-C (simulate keeps it as a partial run): not a
+            # result, the point is computed again on resume
+            raise KeyboardInterrupt
         new_rows.append(row)
         if writer is not None:
             writer.writerow([_fmt(row[c]) for c in cols])
@@ -1233,14 +1237,8 @@ def _conclusion(L, steady_rows, base, b, speed_rpm, studied):
     if len(studied) < len(RATIOS):
         verdict += f" (among the {' and '.join(studied)} ratios only)"
     L += ["", f"The clearance ratio has the largest elasticity for {n_c} of {len(votes)} characteristics "
-          f"({', '.join(by_c) or 'none'}); the others are led by {', '.join(not_c) or 'none'}. {verdict}: "
-          "flow and film thickness follow the outer clearance directly (pressure-fed side flow ~ C_o^3, "
-          "h_min ~ C_o for a lightly loaded film), whereas friction loss and ring speed are set by the ring's torque "
-          "balance, in which the outer film's drag ~ mu_o L_o R_o^3 / C_o weighs the diameter (third power) more "
-          "than the clearance (first power).",
-          "", "The clearance is also the ratio that changes without changing the housing, the shaft or the ring's "
-          "axial space (a different ring outer grind), which supports the paper's 'most convenient to change' "
-          "(a design-practice statement that the model cannot test).", ""]
+          f"({', '.join(by_c) or 'none'}); the others are led by {', '.join(not_c) or 'none'}. {verdict}.  "
+          "The paper's 'most convenient to change' is a design-practice statement that the model cannot test.", ""]
 
 
 def _other_statements(L, steady_rows, base, transient_rows, b, speed_rpm):
@@ -1292,13 +1290,13 @@ def _other_statements(L, steady_rows, base, transient_rows, b, speed_rpm):
         slope = np.polyfit(np.log(n), np.log(pw), 1)[0]
         qi = np.array([r[f"{b}_inner_flow_m3s"] for r in ok])
         L += ["", "## Figure 5 (against speed)", "",
-              f"* Friction loss grows as speed^{slope:.2f} over {n.min():.0f}-{n.max():.0f} rpm (Petroff: 2 with "
-              "fixed viscosities; the model's film temperatures are fixed, so the ring speed ratio "
-              f"({ok[0][f'{b}_ring_speed_ratio']:.3f} -> {ok[-1][f'{b}_ring_speed_ratio']:.3f}) does not fall with "
-              "speed as measured FRB ring speeds do through the inner film's heating).",
+              f"* Friction loss grows as speed^{slope:.2f} over {n.min():.0f}-{n.max():.0f} rpm (Petroff's law with "
+              "fixed viscosities gives 2; the film temperatures of this model are fixed) and the ring speed ratio "
+              f"goes {ok[0][f'{b}_ring_speed_ratio']:.3f} -> {ok[-1][f'{b}_ring_speed_ratio']:.3f} (measured FRB "
+              "ring speed ratios fall with speed: San Andres & Kerth 2004).",
               f"* The inner film's supply flow falls from {qi[0] * 6e4:.3g} to {qi[-1] * 6e4:.3g} L/min: the "
               "centrifugal pressure rise in the ring's holes, rho Omega_r^2 (R_o^2 - R_b^2)/2, exceeds the supply "
               "pressure above about "
               + (f"{n[np.argmax(qi < 1e-3 * qi[0])]:.0f} rpm" if np.any(qi < 1e-3 * qi[0]) else "the studied range")
-              + " and the inner feed starves (hole losses neglected; the Gumbel film then still carries load with no "
-                "feed, a limit of the non-mass-conserving cavitation model).", ""]
+              + " and the inner feed starves (hole losses neglected); the Gumbel inner film carries the journal's "
+                "load with no oil entering (it does not conserve mass).", ""]

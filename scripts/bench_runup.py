@@ -23,12 +23,17 @@ Reports the load average seen (the machine is shared).  Last line: one JSON obje
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
+import pathlib
 import resource
+import sys
 import tempfile
 import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
+
+from frbcas import cli  # noqa: E402
 
 
 def _rss_mb():
@@ -114,8 +119,8 @@ def breakdown_report(r, rhs_s, jac_s):
     return parts
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
+def _main(argv=None):
+    ap = cli.parser(__doc__)
     ap.add_argument("--short-seconds", type=float, default=10.0, help="seconds of the 10 s Jeffcott run-up to run")
     ap.add_argument("--baseline-seconds", type=float, default=1.0,
                     help="seconds of the same run-up with the quadrature short films (baseline)")
@@ -123,7 +128,7 @@ def main(argv=None):
     ap.add_argument("--breakdown", type=float, default=0.01, help="breakdown limit, fraction of the clearance")
     ap.add_argument("--fd-compiled", choices=("yes", "full"), default="full",
                     help="FD case: right-hand side compiled (yes) or the Jacobian too (full, ~1.5 min once)")
-    ap.add_argument("--skip-fd", action="store_true")
+    ap.add_argument("--skip-fd", action="store_true", help="run only the short-film run-up")
     args = ap.parse_args(argv)
     args.fd_compiled = True if args.fd_compiled == "yes" else "full"
 
@@ -176,7 +181,12 @@ def main(argv=None):
     print(json.dumps({"short_revs_per_s": res["short"]["revs_per_s"], "fd_revs_per_s": fd_rate,
                       "peak_rss_mb": rss_short, "closed_over_quadrature": ratio,
                       "short_steps": res["short"]["steps"], "fd_seconds": None if args.skip_fd else args.fd_seconds}))
+    return cli.EXIT_OK
+
+
+def main(argv=None) -> int:
+    return cli.run(_main, argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

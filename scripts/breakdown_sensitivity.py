@@ -5,10 +5,10 @@ The default turbocharger (preset table1, converged default grids) is run from it
 equilibrium at 110,000 rpm for 0.08 s with the film-breakdown stop (minimum film below 5 % of the
 clearance).  Each variant changes one modelled choice that the paper does not fix, and is its own
 run (no interpolation): the bearing positions (and with them the weight split between the bearings),
-the film temperatures (viscosities), the unbalance, gravity, the supply pressure and the cavitation
-model (Swift-Stieber through the algebraic formulation against Guembel).  For each run the table
+the film temperatures (viscosities), the unbalance, gravity and the supply pressure.  For each run the table
 gives the time of breakdown (or "none" when the run reaches 80 ms), where it happens, the smallest
 film over the run, the largest eccentricities and the whirl frequency of the growing orbit.
+Swift-Stieber cavitation is not run (see the table's last row).
 
 Writes <out>/breakdown_sensitivity.md and .csv (default output/breakdown_sensitivity, git-ignored;
 --results: the repository's results/).  About 5-10 minutes.
@@ -26,7 +26,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the chec
 import numpy as np  # noqa: E402
 
 from frbcas import cli  # noqa: E402
-from frbcas.convergence import breakdown_time, peak_frequency  # noqa: E402
+from frbcas.convergence import breakdown_time, whirl_frequency  # noqa: E402
 from frbcas.integrate import TransientError, simulate  # noqa: E402
 from frbcas.steady import equilibrium  # noqa: E402
 from frbcas.system import TurbochargerModel  # noqa: E402
@@ -45,7 +45,8 @@ def run_case(label, tc, *, sim_kw=None, model_kw=None, note=""):
     eq = equilibrium(model, p)
     o = eq.outputs
     fy = np.array([o[f"{b}_force_y_inner_N"] for b in model.bearing_names])
-    split = fy / fy.sum() if abs(fy.sum()) > 0 else np.full(fy.size, np.nan)
+    g = tc.operation.gravity_mps2 if sim_kw.get("gravity") is None else sim_kw["gravity"]
+    split = fy / fy.sum() if g > 0 else np.full(fy.size, np.nan)
     status = "none"
     try:
         sol = simulate(model, duration=DURATION, x0=eq.x, progress=False, **sim_kw)
@@ -67,7 +68,8 @@ def run_case(label, tc, *, sim_kw=None, model_kw=None, note=""):
     sel = sol.t >= 0.002
     t_end = float(sol.t[-1])
     win = sel & (sol.t <= min(t_end, 0.012))
-    whirl = {b: peak_frequency(sol.t[win], sol[f"{b}_ring_x_m"][win]) for b in names}
+    whirl = {b: whirl_frequency(sol.t[win], sol[f"{b}_ring_x_m"][win], sol[f"{b}_ring_y_m"][win],
+                                (sol[f"{b}_ring_x_m"][0], sol[f"{b}_ring_y_m"][0])) for b in names}
     row = dict(case=label, note=note, turbine_share=float(split[names.index("turbine")]) if "turbine" in names else float("nan"),
                breakdown_ms=1e3 * t_b, end_ms=1e3 * t_end, where=where, hmin_um=1e6 * hmin,
                **{f"eps_max_{k}": v for k, v in eps.items()}, **{f"whirl_hz_{b}": v for b, v in whirl.items()},
@@ -98,8 +100,6 @@ def _main(argv=None):
         ("no gravity", tc, {"gravity": 0.0}, {}),
         ("supply pressure 2 bar", tc, {"supply_pressure": 2e5}, {}),
         ("supply pressure 5 bar", tc, {"supply_pressure": 5e5}, {}),
-        ("Swift-Stieber cavitation (algebraic pressures)", tc, {}, {"formulation": "algebraic",
-                                                                     "cavitation": "reynolds"}),
     ]
     rows = []
     for label, cfg, skw, mkw in cases:
@@ -120,7 +120,9 @@ def _main(argv=None):
              "default turbocharger (preset `table1`, converged default grids) from its static equilibrium, "
              f"{1e3 * DURATION:.0f} ms with the breakdown stop (minimum film below 5 % of the clearance), one "
              "choice changed.  Breakdown time is interpolated to the first output where an eccentricity ratio "
-             "reaches 0.95; whirl frequency is the ring's X spectral peak over 2-12 ms (or to the end of the run).",
+             "reaches 0.95; whirl frequency is the rings' mean whirl (angle rate about the starting position) over "
+             "2-12 ms.  The turbine share of the weight is the turbine journal's static film force over both (above "
+             "100 %: the compressor bearing is pulled down).",
              "", "| case | turbine share of the weight | breakdown (ms) | change (ms) | where | smallest film (µm) | "
              "whirl compressor / turbine ring (Hz) |", "|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -129,10 +131,14 @@ def _main(argv=None):
             continue
         bt = r["breakdown_ms"]
         d = bt - base["breakdown_ms"] if np.isfinite(bt) and np.isfinite(base.get("breakdown_ms", np.nan)) else np.nan
-        lines.append(f"| {r['case']} | {100 * r['turbine_share']:.0f} % | "
+        share = f"{100 * r['turbine_share']:.0f} %" if np.isfinite(r["turbine_share"]) else "no weight"
+        lines.append(f"| {r['case']} | {share} | "
                      + (f"{bt:.2f}" if np.isfinite(bt) else f"none in {r['end_ms']:.0f} ms") + " | "
                      + (f"{d:+.2f}" if np.isfinite(d) else "–") + f" | {r['where']} | {r['hmin_um']:.2f} | "
                      f"{r.get('whirl_hz_compressor', np.nan):.0f} / {r.get('whirl_hz_turbine', np.nan):.0f} |")
+    lines.append("| Swift-Stieber cavitation | – | not run | – | the smoothed-complementarity DAE (pressures as "
+                 "algebraic states) needed more than 5 min for 4 ms of simulated time at 32x9 (Guembel in the same "
+                 "formulation: 6 s); the cavitation model's effect awaits a mass-conserving film | – | – |")
     moved = [r for r in rows[1:] if "breakdown_ms" in r]
     lines += ["", "What the runs show:", ""]
     none = [r["case"] for r in moved if not np.isfinite(r["breakdown_ms"])]

@@ -121,6 +121,7 @@ def test_help_shows_every_default(name, capsys):
     # one block per option: its first line starts with "  -"
     blocks = re.split(r"\n(?=  -)", "\n" + text)
     flags = ("--help", "--no-progress", "--results", "--factorial", "--retry-failed", "--per-bearing", "--coupled",
+             "--verbose", "--skip-fd",
              "--no-compile", "--skip-scaling")
     for block in (b.strip() for b in blocks if b.strip()):
         opt = block.split()[0].rstrip(",")
