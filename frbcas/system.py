@@ -16,7 +16,7 @@ exact Jacobian of the whole model from CasADi's AD.  Why this formulation (measu
 Swift-Stieber then forces tiny steps.  The elimination keeps the step count set by the mechanics
 (whirl and unbalance), and the band structure keeps each force evaluation at O(n bw^2).
 The algebraic formulation is kept (``formulation="algebraic"``) for comparison and for
-Swift-Stieber cavitation in the time domain.  Measured at the default 32x9 grid, 110,000 rpm, 3
+Swift-Stieber cavitation in the time domain.  Measured at 32x9 on every film (the v0.1 default), 110,000 rpm, 3
 revolutions from the equilibrium, rtol 1e-5: eliminated 171 IDAS steps in 2.6 s, algebraic (440
 algebraic pressures, Gumbel) 150 steps in 6.9 s, orbits within 8e-4 clearances of each other --
 the elimination is kept as the default because each step is ~3x cheaper at equal step counts.
