@@ -92,9 +92,32 @@ def _progress(total, enabled):
 MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 
 
+#: Largest right-hand side (CasADi instructions) that ``compiled="auto"`` compiles.  Above it the
+#: straight-line C takes gcc -O1 about a minute or more to compile and runs only about 1.6x faster
+#: than CasADi's virtual machine (measured: the default 64x17/32x9 model has 374k instructions,
+#: 63 s to compile, 0.51 ms against 0.83 ms per evaluation; 32x9 has 59k, a few seconds), so
+#: "auto" runs such models in the virtual machine and says so; compiled=True compiles them.
+AUTO_COMPILE_MAX_INSTRUCTIONS = 200_000
+
+
+class LargeModelNotCompiled(UserWarning):
+    """``compiled="auto"`` left a large model in CasADi's virtual machine (see
+    :data:`AUTO_COMPILE_MAX_INSTRUCTIONS`)."""
+
+
+def rhs_instructions(model) -> int:
+    """Instructions of the model's right-hand side (its SX graph), counted once per model."""
+    if "_rhs_instructions" not in model.__dict__:
+        f = ca.Function("frb_rhs_count", [model.x_sym, model.t_sym, model.p_sym], [model.rhs])
+        model.__dict__["_rhs_instructions"] = int(f.n_instructions())
+    return model.__dict__["_rhs_instructions"]
+
+
 def use_compiled(compiled, model):
     """Resolve ``compiled="auto"|True|False|"full"``: auto compiles the right-hand side when a C
-    compiler is available and the model has no algebraic states; "full" also compiles the exact
+    compiler is available, the model has no algebraic states and its right-hand side is at most
+    :data:`AUTO_COMPILE_MAX_INSTRUCTIONS` long (a larger one runs in the virtual machine with one
+    :class:`LargeModelNotCompiled` warning); "full" also compiles the exact
     Jacobian (tens of seconds of compilation once for short-bearing films, the AD Jacobian; about
     1.5 min for FD films, the implicit-function Jacobian: worth it for long runs).
 
@@ -109,7 +132,16 @@ def use_compiled(compiled, model):
         compiled_functions(model, full=True)
         return "full"
     if compiled == "auto":
-        if model.n_z or model.__dict__.get("_compile_failed"):
+        if model.n_z or model.__dict__.get("_compile_failed") or model.__dict__.get("_not_compiled"):
+            return False
+        n = rhs_instructions(model)
+        if n > AUTO_COMPILE_MAX_INSTRUCTIONS:
+            import warnings
+            model.__dict__["_not_compiled"] = True   # say it once per model
+            warnings.warn(f"the model's right-hand side has {n:,} instructions (over {AUTO_COMPILE_MAX_INSTRUCTIONS:,}): "
+                          "running it in CasADi's virtual machine (compiling it takes a minute or more once and "
+                          "makes it about 1.6x faster: compiled='yes' / --compiled yes)", LargeModelNotCompiled,
+                          stacklevel=3)
             return False
         try:
             compiled_functions(model)
@@ -127,7 +159,7 @@ def use_compiled(compiled, model):
     return bool(compiled)
 
 
-def compiled_functions(model, full=False):
+def compiled_functions(model, full=False, vm=False):
     """The model's right-hand side and outputs compiled to C (cached on disk by
     :mod:`frbcas.compile`), each a CasADi Function.
 
@@ -137,8 +169,12 @@ def compiled_functions(model, full=False):
     its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian compiled to C
     (short-bearing films) or the implicit-function one compiled to C (FD films).  Derivatives with
     respect to time and parameters are not provided by the compiled function (the integrator needs none).
+
+    ``vm=True``: the same right-hand side with the same implicit-function Jacobian, in CasADi's
+    virtual machine (no compiler; IDAS would otherwise differentiate the whole SX graph, the
+    pressure elimination included, at every Jacobian setup).
     """
-    key = "_compiled_full" if full else "_compiled"
+    key = "_vm_ode" if vm else ("_compiled_full" if full else "_compiled")
     if key in model.__dict__:
         return model.__dict__[key]
     from .compile import compile_function
@@ -147,11 +183,13 @@ def compiled_functions(model, full=False):
     tau = ca.SX.sym("tau_rel")
     rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
     f_ode = ca.Function("frb_ode", [tau, model.x_sym, pe], [rhs])
-    fe = compile_function(f_ode, flags=MODEL_CFLAGS).casadi
+    fe = f_ode if vm else compile_function(f_ode, flags=MODEL_CFLAGS).casadi
     n_pe = pe.numel()
     tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
     from .short import ShortBearingFilm
-    if full and all(isinstance(f, ShortBearingFilm) for f in model.films):
+    if vm:
+        Jm = _implicit_jacobian(model)(tM, xM, pM)
+    elif full and all(isinstance(f, ShortBearingFilm) for f in model.films):
         Jx = ca.jacobian(rhs, model.x_sym)
         f_jnz = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
         f_jnz = compile_function(f_jnz, flags=MODEL_CFLAGS).casadi
@@ -167,7 +205,7 @@ def compiled_functions(model, full=False):
     jac = ca.Function("jac_frb_ode_c", [tM, xM, pM, oM], [ca.MX(model.n_x, 1), Jm, ca.MX(model.n_x, n_pe)])
     ode = ca.Function("frb_ode_c", [tM, xM, pM], [fe(tM, xM, pM)],
                       {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
-    series = compiled_outputs(model, "series")
+    series = None if vm else compiled_outputs(model, "series")
     model.__dict__[key] = {"ode": ode, "outputs": series, "n_pe": n_pe}
     return model.__dict__[key]
 
@@ -248,8 +286,8 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
     cache = model.__dict__.setdefault("_integrators", {})
     if key in cache:
         return cache[key]
-    if compiled:
-        c = compiled_functions(model, full=compiled == "full")
+    if compiled or (model.n_z == 0 and model.film == "fd"):
+        c = compiled_functions(model, full=compiled == "full", vm=not compiled)
         sig, xM, pM = ca.MX.sym("sigma"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", c["n_pe"] + 2)
         s1, s2 = pM[-2], pM[-1]
         dae = {"x": xM, "p": pM, "t": sig,

@@ -235,3 +235,18 @@ def test_jeffcott_rotor_in_the_coupled_model():
     assert Fy == pytest.approx(weight, rel=1e-6)
     sol = simulate(m, revolutions=3)
     assert sol.status == "ok" and np.all(np.isfinite(sol["turbine_journal_x_m"]))
+
+
+def test_auto_leaves_a_large_model_in_the_virtual_machine_and_says_so(tc, monkeypatch):
+    """compiled='auto' compiles only right-hand sides up to AUTO_COMPILE_MAX_INSTRUCTIONS; a larger
+    one runs in CasADi's virtual machine with one LargeModelNotCompiled warning (not silently), and
+    the virtual-machine run (with the implicit-function Jacobian) equals a compiled=False run."""
+    import frbcas.integrate as integ
+    m = TurbochargerModel(tc, grid=(16, 5))
+    monkeypatch.setattr(integ, "AUTO_COMPILE_MAX_INSTRUCTIONS", 1000)
+    with pytest.warns(integ.LargeModelNotCompiled, match="instructions"):
+        assert integ.use_compiled("auto", m) is False
+    assert integ.rhs_instructions(m) > 1000
+    a = integ.simulate(m, revolutions=2, compiled="auto")
+    b = integ.simulate(m, revolutions=2, compiled=False)
+    assert np.array_equal(a.y, b.y)
