@@ -140,7 +140,7 @@ def use_compiled(compiled, model):
             model.__dict__["_not_compiled"] = True   # say it once per model
             warnings.warn(f"the model's right-hand side has {n:,} instructions (over {AUTO_COMPILE_MAX_INSTRUCTIONS:,}): "
                           "running it in CasADi's virtual machine (compiling it takes a minute or more once and "
-                          "makes it about 1.6x faster: compiled='yes' / --compiled yes)", LargeModelNotCompiled,
+                          "makes it about 1.7x faster: compiled='yes' / --compiled yes)", LargeModelNotCompiled,
                           stacklevel=3)
             return False
         try:
