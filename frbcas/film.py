@@ -95,9 +95,9 @@ def default_grid(l_over_d: float) -> tuple[int, int]:
     """Default (n_theta, n_z) from the grid-convergence study of ``scripts/grid_study.py``.
 
     48 x 12 nodes (Reynolds cavitation, plain film) against the Richardson-extrapolated values of
-    grids 24 x 7 ... 192 x 49 (``results/grid_study.csv``): load (Sommerfeld number) within 1.4%,
-    attitude within 0.25 deg, friction variable within 1.2% for 0.25 <= L/D <= 1 and eps <= 0.8
-    (the load is systematically low by 0.5-1.4%); at eps = 0.9 the load error reaches 2.1%.
+    grids 24 x 7 ... 192 x 49 (``results/grid_study.csv``): load (Sommerfeld number) within 0.4%,
+    attitude within 0.11 deg, friction variable within 0.4% for 0.25 <= L/D <= 1 and eps <= 0.8;
+    at eps = 0.9 the load error reaches 1.1%.
     Longer films get proportionally more axial nodes (same axial spacing; not covered by the study).
     """
     n_z = 12 if l_over_d <= 1.0 else int(np.ceil(12 * l_over_d))
