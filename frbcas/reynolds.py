@@ -236,10 +236,12 @@ def bandwidth(sp: ca.Sparsity) -> int:
 
 
 @functools.lru_cache(maxsize=32)
-def _ldl_kernels(m: int, inline: bool = True):
+def _ldl_kernels(m: int):
     """One pivot of the banded LDL^T on an m x m window, and one step of each substitution, as SX
-    Functions: called with SX arguments they are evaluated symbolically in CasADi's C++ (constant
-    zeros of the band simplify away), so the factorisation graph is built by O(n) Python calls."""
+    Functions with the sliding window as the accumulator (first input and first output), for
+    :meth:`casadi.Function.mapaccum`: called with SX arguments, the whole chain is evaluated
+    symbolically in CasADi's C++ in one call (constant zeros of the band simplify away), so the
+    factorisation graph is built without a Python loop over the unknowns."""
     W = ca.SX.sym("W", m, m)
     r = ca.SX.sym("r", 1, m)
     d = W[0, 0]
@@ -247,27 +249,21 @@ def _ldl_kernels(m: int, inline: bool = True):
     lk = col / d
     inner = ca.tril(W[1:, 1:] - ca.mtimes(col, lk.T))
     Wn = ca.vertcat(ca.horzcat(inner, ca.SX(m - 1, 1)), r)
-    opts = {} if inline else {"never_inline": True}
-    pivot = ca.Function(f"ldl_pivot_{m}", [W, r], [ca.densify(Wn), lk, d], opts)
+    pivot = ca.Function(f"ldl_pivot_{m}", [W, r], [ca.densify(Wn), lk, d])
     bw_ = ca.SX.sym("b", m)
     bnew = ca.SX.sym("bn")
     ls = ca.SX.sym("l", m - 1)
     y = bw_[0]
-    forward = ca.Function(f"ldl_forward_{m}", [bw_, ls, bnew], [y, ca.vertcat(bw_[1:] - ls * y, bnew)], opts)
+    forward = ca.Function(f"ldl_forward_{m}", [bw_, ls, bnew], [ca.vertcat(bw_[1:] - ls * y, bnew), y])
     ys, ds = ca.SX.sym("y"), ca.SX.sym("d")
     xw = ca.SX.sym("x", m - 1)
     xk = ys / ds - ca.dot(ls, xw)
     shifted = ca.vertcat(xk, xw[0:m - 2]) if m > 2 else xk
-    backward = ca.Function(f"ldl_backward_{m}", [ys, ds, ls, xw], [xk, shifted], opts)
+    backward = ca.Function(f"ldl_backward_{m}", [xw, ys, ds, ls], [shifted, xk])
     return pivot, forward, backward
 
 
-#: window size (half-bandwidth + 1) above which the LDL^T kernels are kept as call nodes in the graph
-#: instead of being inlined (see :func:`banded_ldl_solve`)
-INLINE_MAX_WINDOW = 1000
-
-
-def banded_ldl_solve(A: ca.SX, b: ca.SX, inline: bool | None = None) -> ca.SX:
+def banded_ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
     """Solve A x = b for symmetric positive definite, banded A by a symbolic LDL^T factorisation.
 
     The factorisation is written out in SX on the fixed band of A (no pivoting is needed for an SPD
@@ -278,7 +274,8 @@ def banded_ldl_solve(A: ca.SX, b: ca.SX, inline: bool | None = None) -> ca.SX:
 
     Right-looking elimination on a sliding (bw + 1) x (bw + 1) window of the lower triangle; the
     matrix is padded with bw identity rows so that every pivot is the same kernel
-    (:func:`_ldl_kernels`).  Structural zeros of the band create no nodes until fill-in reaches them.
+    (:func:`_ldl_kernels`), chained by ``mapaccum`` and evaluated symbolically in one call per
+    stage.  Structural zeros of the band create no nodes until fill-in reaches them.
     """
     n = A.size1()
     if n == 0:
@@ -287,9 +284,7 @@ def banded_ldl_solve(A: ca.SX, b: ca.SX, inline: bool | None = None) -> ca.SX:
     if bw == 0:
         return ca.vertcat(*[b[i] / A[i, i] for i in range(n)])
     m = bw + 1
-    if inline is None:
-        inline = m <= INLINE_MAX_WINDOW
-    pivot, forward, backward = _ldl_kernels(m, bool(inline))
+    pivot, forward, backward = _ldl_kernels(m)
     # lower band rows: band[i][j] = A[i, i - m + 1 + j] (diagonal last), identity padding beyond n
     rows_, cols_ = A.sparsity().get_triplet()
     nz = A.nonzeros()
@@ -299,24 +294,14 @@ def banded_ldl_solve(A: ca.SX, b: ca.SX, inline: bool | None = None) -> ca.SX:
             band[i][j - i + m - 1] = nz[k]
     for i in range(n, n + m):
         band[i][m - 1] = 1
-    row_sx = [ca.horzcat(*[ca.SX(e) if not isinstance(e, ca.SX) else e for e in r]) for r in band]
-    # initial window: rows/cols 0 .. m-1
-    W = ca.SX(m, m)
+    R = ca.vertcat(*[ca.horzcat(*[e if isinstance(e, ca.SX) else ca.SX(e) for e in r]) for r in band])
+    W = ca.SX(m, m)                                   # initial window: rows/cols 0 .. m-1
     for i in range(m):
-        for jj in range(m):
-            j = i - m + 1 + jj
-            if 0 <= j:
-                W[i, j] = row_sx[i][jj]
-    ls, ds = [None] * n, [None] * n
-    for k in range(n):
-        W, ls[k], ds[k] = pivot(W, row_sx[k + m])
+        for jj in range(m - 1 - i, m):
+            W[i, i - m + 1 + jj] = R[i, jj]
+    _, Ls, Ds = pivot.mapaccum(f"ldl_fact_{m}_{n}", n)(W, ca.reshape(R[m:m + n, :].T, 1, m * n))
     bpad = ca.vertcat(b, ca.SX.zeros(m))
-    bwin = bpad[0:m]
-    y = [None] * n
-    for k in range(n):
-        y[k], bwin = forward(bwin, ls[k], bpad[k + m])
-    x = [None] * n
-    xwin = ca.SX.zeros(m - 1)
-    for k in reversed(range(n)):
-        x[k], xwin = backward(y[k], ds[k], ls[k], xwin)
-    return ca.vertcat(*x)
+    _, Y = forward.mapaccum(f"ldl_fwd_{m}_{n}", n)(bpad[0:m], Ls, bpad[m:m + n].T)
+    rev = list(range(n - 1, -1, -1))
+    _, X = backward.mapaccum(f"ldl_bwd_{m}_{n}", n)(ca.SX.zeros(m - 1), Y[:, rev], Ds[:, rev], Ls[:, rev])
+    return X[:, rev].T
