@@ -129,6 +129,7 @@ def _main(argv=None):
     ap.add_argument("--fd-compiled", choices=("yes", "full"), default="full",
                     help="FD case: right-hand side compiled (yes) or the Jacobian too (full, ~1.5 min once)")
     ap.add_argument("--skip-fd", action="store_true", help="run only the short-film run-up")
+    cli.add_grid(ap, help="FD case: film grid NTHETAxNZ (every film) or INNER/OUTER")
     args = ap.parse_args(argv)
     args.fd_compiled = True if args.fd_compiled == "yes" else "full"
 
@@ -166,7 +167,7 @@ def _main(argv=None):
 
     fd_rate = None
     if not args.skip_fd:
-        fd = TurbochargerModel(load_preset("table1"))
+        fd = TurbochargerModel(load_preset("table1"), grid=args.grid)
         print(fd.describe())
         r, _ = run_case("FD films, 20,000 -> 160,000 rpm / 5 s", fd, (20000.0, 160000.0, 5.0), args.fd_seconds,
                         args.fd_compiled, args.breakdown, os.path.join(tmp, "fd"))
