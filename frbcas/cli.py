@@ -331,7 +331,7 @@ class _DeprecatedSpeeds(_Speeds):
         super().__call__(ap, ns, values, option_string)
 
 
-def add_grid(ap, default=None, help="FD film grid NTHETAxNZ (every film) or INNER/OUTER, e.g. 64x17/32x9"):
+def add_grid(ap, default=None, help="FD film grid NTHETAxNZ (every film) or INNER/OUTER, e.g. 80x21/32x9"):
     from .system import grid_tag
     d = grid_tag(default) + ("" if default is not None else " (inner/outer, the converged default)")
     return ap.add_argument("--grid", nargs="+", action=_Grid, default=tuple(default) if default else None,

@@ -94,8 +94,9 @@ MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 
 #: Largest right-hand side (CasADi instructions) that ``compiled="auto"`` compiles.  Above it the
 #: straight-line C takes gcc -O1 about a minute or more to compile and runs only about 1.6x faster
-#: than CasADi's virtual machine (measured: the default 64x17/32x9 model has 374k instructions,
-#: 63 s to compile, 0.51 ms against 0.83 ms per evaluation; 32x9 has 59k, a few seconds), so
+#: than CasADi's virtual machine (measured: the 64x17/32x9 model has 374k instructions, 63 s to
+#: compile, 0.51 ms against 0.83 ms per evaluation; the default 80x21/32x9 has 805k; 32x9 has 59k,
+#: a few seconds), so
 #: "auto" runs such models in the virtual machine and says so; compiled=True compiles them.
 AUTO_COMPILE_MAX_INSTRUCTIONS = 200_000
 

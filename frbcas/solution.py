@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 
-#: columns of timeseries.csv per bearing B (the issue's contract)
+#: columns of timeseries.csv per bearing B (a stable contract for users' scripts)
 BEARING_COLUMNS = ("journal_x_m", "journal_y_m", "ring_x_m", "ring_y_m", "ring_speed_ratio", "eps_inner",
                    "eps_outer", "hmin_inner_m", "hmin_outer_m", "power_inner_W", "power_outer_W")
 

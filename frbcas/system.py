@@ -63,9 +63,9 @@ N_GLOBAL = len(PARAMS)
 #: Default FD grids (n_theta, n_z) of the hole-fed inner films and the groove-fed outer films, from the
 #: coupled grid-convergence study (``scripts/grid_study.py --coupled``): every equilibrium and
 #: transient quantity of the default turbocharger within 2 % of its Richardson estimate.  The outer
-#: film (groove edges on grid lines) is converged at 32 x 9; the inner film needs 64 x 17 because its
+#: film (groove edges on grid lines) is converged at 32 x 9; the inner film needs 80 x 21 because its
 #: square hole patches have re-entrant corners (observed order about 1.5 to 3).
-DEFAULT_INNER_GRID = (64, 17)
+DEFAULT_INNER_GRID = (80, 21)
 DEFAULT_OUTER_GRID = (32, 9)
 
 
@@ -84,7 +84,7 @@ def normalise_grid(grid) -> tuple[tuple[int, int], tuple[int, int]]:
 
 
 def grid_tag(grid) -> str:
-    """``"32x9"`` for one grid of every film, ``"64x17/32x9"`` for inner/outer grids."""
+    """``"32x9"`` for one grid of every film, ``"80x21/32x9"`` for inner/outer grids."""
     gi, go = normalise_grid(grid)
     if gi == go:
         return f"{gi[0]}x{gi[1]}"
@@ -229,7 +229,7 @@ class TurbochargerModel:
     # ------------------------------------------------------------------ layout
     @property
     def grid_tag(self) -> str:
-        """The FD grids as text: ``"32x9"`` or ``"64x17/32x9"`` (inner/outer)."""
+        """The FD grids as text: ``"32x9"`` or ``"80x21/32x9"`` (inner/outer)."""
         return grid_tag(self.grid)
 
     @property

@@ -106,7 +106,7 @@ def coupled(args, OUT):
                         ls="none")
         ax.axhline(2.0, color="k", ls="--", lw=0.8)
         ax.text(ax.get_xlim()[0] if False else 0.2, 2.2, "2 %", fontsize=8)
-        ax.set_xlabel("axial spacing \u0394z / L of the uniform sequence (\u2605: default inner 64x17 / outer 32x9,"
+        ax.set_xlabel("axial spacing \u0394z / L of the uniform sequence (\u2605: default inner 80x21 / outer 32x9,"
                       " drawn at 32x9)")
         ax.set_ylabel("|error| against the Richardson estimate (%)")
         ax.set_title(f"coupled model at {tc.operation.speed_rpm:.0f} rpm: {title}")

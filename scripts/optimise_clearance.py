@@ -5,7 +5,7 @@ output/optimisation, git-ignored; --results: the repository's results/optimisati
 
 Examples::
 
-    python scripts/optimise_clearance.py                       # defaults (converged grids 64x17/32x9, 50/80/110 krpm)
+    python scripts/optimise_clearance.py                       # defaults (converged grids 80x21/32x9, 50/80/110 krpm)
     python scripts/optimise_clearance.py --grid 24x7 --speed 60000 110000 --weights 1 2
     python scripts/optimise_clearance.py --flow-max 1.5 --hmin-outer-frac none
     python scripts/optimise_clearance.py --design clearance_ratio inner_clearance --bounds inner_clearance 12e-6 25e-6

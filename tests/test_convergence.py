@@ -36,7 +36,7 @@ def test_coupled_study_reduced():
     """Two grids (16x5, 32x9), equilibrium and a 6 ms transient at 110,000 rpm: the ring speed
     ratios, outer eccentricities, powers and outer supply flows at 32x9 lie within 2 % of the
     two-grid estimate (they converge fast: groove edges on grid lines), while the hole-fed inner
-    film's eccentricity does not (the reason its default grid is finer, 64x17)."""
+    film's eccentricity does not (the reason its default grid is finer, 80x21)."""
     tc = load_preset("table1")
     st = coupled_grid_study(tc, [(16, 5), (32, 9)], transient_grids=[(16, 5), (32, 9)], duration=0.006,
                             window=(0.002, 0.006), progress=None)
