@@ -371,21 +371,7 @@ class ShortBearingFilm:
         hmin = c - e_abs
 
         # pmax: closed-form maximum of (*) over every segment at every theta
-        pm = []
-        for seg, ell, K, Pe, S, w in seg_data:
-            Ks = ca.if_else(K < 0, K, -1.0)
-            Sv = ca.fmin(ca.fmax(0.5 - Pe / (2.0 * Ks), 0.0), 1.0)
-            Pv = Pe * Sv + Ks * Sv * (Sv - 1.0)
-            pm.append(ca.if_else(K < 0, ca.fmax(Pv, ca.fmax(Pe, 0.0)), ca.fmax(Pe, 0.0)))
-        pm_theta = pm[0]
-        for v in pm[1:]:
-            pm_theta = ca.fmax(pm_theta, v)
-        pm_theta = ca.fmax(pm_theta, P_cav)
-        pmax_d = ca.mmax(pm_theta)
-        at_max = ca.if_else(pm_theta >= pmax_d - 1e-12 * ca.fabs(pmax_d), 1.0, 0.0)
-        cx, sx = ca.dot(at_max, cos_t), ca.dot(at_max, sin_t)
-        th_max = ca.atan2(sph * cx + cph * sx, cph * cx - sph * sx)
-        th_max = ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
+        pmax_d, th_max = _pmax_and_angle([(K, Pe) for _, _, K, Pe, _, _ in seg_data], P_cav, cos_t, sin_t, cph, sph)
 
         area = 2 * np.pi * L  # per unit R
         pmean = p_ref * (ca.dot(dth, I0) + 2 * np.pi * wgroove * P_eff_feed) / area
@@ -500,21 +486,7 @@ class ShortBearingFilm:
         ecc = e_abs / c
         hmin = c - e_abs
         # pmax / theta_pmax on the theta nodes (closed-form maximum in z at each node)
-        pm = []
-        for seg, ell, K, Pe in seg_K:
-            Ks = ca.if_else(K < 0, K, -1.0)
-            Sv = ca.fmin(ca.fmax(0.5 - Pe / (2.0 * Ks), 0.0), 1.0)
-            Pv = Pe * Sv + Ks * Sv * (Sv - 1.0)
-            pm.append(ca.if_else(K < 0, ca.fmax(Pv, ca.fmax(Pe, 0.0)), ca.fmax(Pe, 0.0)))
-        pm_theta = pm[0]
-        for v in pm[1:]:
-            pm_theta = ca.fmax(pm_theta, v)
-        pm_theta = ca.fmax(pm_theta, P_cav)
-        pmax_d = ca.mmax(pm_theta)
-        at_max = ca.if_else(pm_theta >= pmax_d - 1e-12 * ca.fabs(pmax_d), 1.0, 0.0)
-        cx, sx = ca.dot(at_max, cos_t), ca.dot(at_max, sin_t)
-        th_max = ca.atan2(sph * cx + cph * sx, cph * cx - sph * sx)
-        th_max = ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
+        pmax_d, th_max = _pmax_and_angle([(K, Pe) for _, _, K, Pe in seg_K], P_cav, cos_t, sin_t, cph, sph)
         area = 2 * np.pi * L
         pmean = p_ref * (I0_int + 2 * np.pi * wgroove * P_eff_feed) / area
         cav_frac = (2 * np.pi * Ltot - press_area) / area
@@ -741,6 +713,27 @@ def _arc_integrals(xg, yg, c, cb, sb, ga, gb):
             total = total + (ck * (sk2 - sk1) - sk * (ck2 - ck1)) / k
         res[key] = total
     return res
+
+
+def _pmax_and_angle(segments, P_cav, cos_t, sin_t, cph, sph):
+    """Largest dimensionless pressure and its angle (fixed frame, [0, 2 pi)) from the closed-form
+    maximum in z of (*) on every segment at every theta node; ``segments`` is [(K, P_e)], K the
+    quadratic's coefficient at each node (< 0 where the profile has an interior maximum)."""
+    pm = []
+    for K, Pe in segments:
+        Ks = ca.if_else(K < 0, K, -1.0)
+        Sv = ca.fmin(ca.fmax(0.5 - Pe / (2.0 * Ks), 0.0), 1.0)
+        Pv = Pe * Sv + Ks * Sv * (Sv - 1.0)
+        pm.append(ca.if_else(K < 0, ca.fmax(Pv, ca.fmax(Pe, 0.0)), ca.fmax(Pe, 0.0)))
+    pm_theta = pm[0]
+    for v in pm[1:]:
+        pm_theta = ca.fmax(pm_theta, v)
+    pm_theta = ca.fmax(pm_theta, P_cav)
+    pmax_d = ca.mmax(pm_theta)
+    at_max = ca.if_else(pm_theta >= pmax_d - 1e-12 * ca.fabs(pmax_d), 1.0, 0.0)
+    cx, sx = ca.dot(at_max, cos_t), ca.dot(at_max, sin_t)
+    th_max = ca.atan2(sph * cx + cph * sx, cph * cx - sph * sx)
+    return pmax_d, ca.if_else(th_max < 0, th_max + 2 * np.pi, th_max)
 
 
 def _theta_rule(n: int, xg, yg, c):
