@@ -5,16 +5,17 @@ solution object.  SI units throughout; the one place that scales to dimensionles
 solvers is :mod:`frbcas.scaling`.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from .config import ConfigError, Turbocharger, load_preset  # noqa: E402
 from .film import FilmGeometry, FilmModel  # noqa: E402
 from .grid import FilmGrid, Groove, Holes, NoFeed  # noqa: E402
+from .options import ModelOptions, OptionsError  # noqa: E402
 from .plain import plain_bearing_characteristics  # noqa: E402
 
 __all__ = [
     "__version__", "ConfigError", "Turbocharger", "load_preset", "FilmGeometry", "FilmModel",
-    "FilmGrid", "Groove", "Holes", "NoFeed", "plain_bearing_characteristics",
+    "FilmGrid", "Groove", "Holes", "NoFeed", "plain_bearing_characteristics", "ModelOptions", "OptionsError",
     "TurbochargerModel", "simulate", "equilibrium", "linearise",
 ]
 

@@ -316,7 +316,7 @@ def build_estimate_s(grid) -> float:
 
     def one(g):
         n = g[0] * g[1]
-        # above 1088 nodes the films take the loop form (frbcas.functions.LOOP_FORM), whose SX
+        # above 1088 nodes the films take the loop form (film_form="auto", frbcas.functions.LOOP_FORM_MIN_BAND_WORK), whose SX
         # elimination is not built (measured: 1-2 s at 80x21/32x9, 6 s at 64x65 on every film)
         return 0.45 * (n / 288.0) ** 1.7 if n <= 1088 else 0.4 * (n / 1088.0) ** 2
     gi, go = normalise_grid(grid)
@@ -451,22 +451,6 @@ def _load_config(spec, option):
         raise UsageError("", f"{option} {path}: {err}") from None
     except (OSError, ValueError) as err:   # unreadable file, TOML syntax
         raise UsageError(option, f"{path}: {err}") from None
-
-
-def reference_data(module: str, *names):
-    """Reference data kept (with their citations) in one test module of the repository, e.g.
-    ``reference_data("test_plain", "RAIMONDI_BOYD")``: the named attributes of
-    ``tests/<module>.py`` (one value for one name, else a tuple).  For the scripts that compare
-    against the data the tests check; needs the repository checkout."""
-    import importlib.util
-    path = Path(__file__).resolve().parents[1] / "tests" / f"{module}.py"
-    if not path.is_file():
-        raise UsageError("", f"{path} not found: the reference data live in the repository's tests/ folder")
-    spec = importlib.util.spec_from_file_location(module, path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    vals = tuple(getattr(mod, n) for n in names)
-    return vals[0] if len(vals) == 1 else vals
 
 
 # ------------------------------------------------------------------------------------------------

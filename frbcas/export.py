@@ -247,9 +247,8 @@ def initial_point(model: TurbochargerModel, p=None, *, x0=None, z0=None, t=0.0, 
         raise ExportError(f"p must have {model.n_p} entries ({', '.join(model.parameter_names())}), got shape {p.shape}")
     if x0 is None:
         if model.n_z:
-            twin = TurbochargerModel(model.tc, film=model.film, grid=model.grid, reduction=model.reduction,
-                                     n_modes=len(model.cb_freqs), formulation="eliminated",
-                                     cavitation="gumbel", groups=model.extra_groups)
+            twin = TurbochargerModel(model.tc, model.options.replace(formulation="eliminated", cavitation="gumbel"),
+                                     groups=model.extra_groups)
             if twin.n_x != model.n_x:
                 raise ExportError("internal: eliminated twin has a different state layout")
             x = equilibrium(twin, p).x

@@ -38,14 +38,13 @@ MODEL_CFLAGS = ("-O1", "-fPIC", "-shared")
 SMALL_CFLAGS = ("-O2", "-fPIC", "-shared")
 SMALL_FUNCTION_INSTRUCTIONS = 30_000
 
-#: Form of the FD films with eliminated (Gumbel) pressures in the model's functions
-#: (:attr:`ModelFunctions.loop_form`), read when a model is built: ``"auto"`` the loop form where the
-#: SX form is large (:func:`band_work` above :data:`LOOP_FORM_MIN_BAND_WORK`), ``True`` always,
-#: ``False`` never: the SX form everywhere, the banded LDL^T written into the graph, the numbers of
-#: the code before the loop form bit for bit (the regression references of the tests use it).
-LOOP_FORM = "auto"
+# The form of the FD films with eliminated (Gumbel) pressures in the model's functions
+# (:attr:`ModelFunctions.loop_form`) is the model's option ``film_form`` (:class:`frbcas.options.ModelOptions`):
+# ``"auto"`` the loop form where the SX form is large (:func:`band_work` above
+# :data:`LOOP_FORM_MIN_BAND_WORK`), ``"loop"`` always, ``"sx"`` never (the SX form everywhere, the
+# banded LDL^T written into the graph).
 
-#: Band work (:func:`band_work`) above which ``LOOP_FORM="auto"`` takes the loop form: there the SX
+#: Band work (:func:`band_work`) above which ``film_form="auto"`` takes the loop form: there the SX
 #: form exceeds about 200k instructions (takes gcc a minute or more, and ``compiled="auto"`` would
 #: leave it in the virtual machine) and the loop form is faster; below it the compiled SX form is
 #: faster (straight-line code with the band's zeros folded away) and compiles in seconds.  Measured
@@ -64,10 +63,8 @@ def band_work(films) -> int:
 
 def wants_loop_form(model) -> bool:
     """Whether ``model`` (FD films, eliminated Gumbel pressures) takes the loop form under
-    :data:`LOOP_FORM`."""
-    if LOOP_FORM == "auto":
-        return band_work([f for b in model.bearings for f in (b.inner, b.outer)]) > LOOP_FORM_MIN_BAND_WORK
-    return bool(LOOP_FORM)
+    ``film_form="auto"``: its films' band work above :data:`LOOP_FORM_MIN_BAND_WORK`."""
+    return band_work([f for b in model.bearings for f in (b.inner, b.outer)]) > LOOP_FORM_MIN_BAND_WORK
 
 
 def model_cflags(f: ca.Function) -> tuple[str, ...]:
@@ -126,7 +123,7 @@ class ModelFunctions:
     @cached_property
     def loop_form(self) -> bool:
         """True when the model's functions evaluate the films in loop form (FD films with
-        eliminated Gumbel pressures, ``model.lazy_elimination``, chosen by :data:`LOOP_FORM` when
+        eliminated Gumbel pressures, ``model.lazy_elimination``, chosen by the model option ``film_form`` when
         the model is built): MX Functions calling the film
         inputs (SX) -> each film's :attr:`~frbcas.film.FilmModel.f_outputs_loop` (MX vector
         operations and CasADi's sparse LDL^T) -> the mechanics given the film outputs (SX).  The same

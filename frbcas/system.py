@@ -27,7 +27,7 @@ The model is written with placeholder film outputs (``f_film_inputs``: state -> 
   order (linearisation checks, the NLPs of :mod:`frbcas.optimise`, :mod:`frbcas.export`).
 
 Both give the same numbers to round-off.  The model's functions (transient, equilibrium, compiled
-code) take the loop form where the SX form is large (:data:`frbcas.functions.LOOP_FORM`, above
+code) take the loop form where the SX form is large (the option ``film_form="auto"``, above
 :data:`frbcas.functions.LOOP_FORM_MIN_BAND_WORK`: the default 80x21/32x9 grids, whose SX form has
 807k instructions, too large to compile), and the SX form of such a model is then built on first
 use.  Measured at the default grids (scripts/bench_film_form.py, one process): one right-hand
@@ -98,35 +98,8 @@ _PIDX = _layout.PIDX
 __getattr__ = moved(__name__, {n: "frbcas.layout" for n in ("PARAMS", "PIDX", "N_GLOBAL", "speed_schedule")})
 
 
-#: Default FD grids (n_theta, n_z) of the hole-fed inner films and the groove-fed outer films, from the
-#: coupled grid-convergence study (``scripts/grid_study.py --coupled``): every equilibrium and
-#: transient quantity of the default turbocharger within 2 % of its Richardson estimate.  The outer
-#: film (groove edges on grid lines) is converged at 32 x 9; the inner film needs 80 x 21 because its
-#: square hole patches have re-entrant corners (observed order about 1.5 to 3).
-DEFAULT_INNER_GRID = (80, 21)
-DEFAULT_OUTER_GRID = (32, 9)
-
-
-def normalise_grid(grid) -> tuple[tuple[int, int], tuple[int, int]]:
-    """(inner grid, outer grid) from ``None`` (the defaults), one ``(n_theta, n_z)`` for every film, or
-    a pair ``((n_theta, n_z) inner, (n_theta, n_z) outer)``."""
-    if grid is None:
-        return DEFAULT_INNER_GRID, DEFAULT_OUTER_GRID
-    g = tuple(grid)
-    if len(g) == 2 and all(isinstance(v, (int, np.integer)) for v in g):
-        g = (int(g[0]), int(g[1]))
-        return g, g
-    if len(g) == 2 and all(isinstance(v, (tuple, list)) and len(v) == 2 for v in g):
-        return tuple(int(v) for v in g[0]), tuple(int(v) for v in g[1])
-    raise ValueError(f"grid must be (n_theta, n_z) or ((n_theta, n_z) inner, (n_theta, n_z) outer), got {grid!r}")
-
-
-def grid_tag(grid) -> str:
-    """``"32x9"`` for one grid of every film, ``"80x21/32x9"`` for inner/outer grids."""
-    gi, go = normalise_grid(grid)
-    if gi == go:
-        return f"{gi[0]}x{gi[1]}"
-    return f"{gi[0]}x{gi[1]}/{go[0]}x{go[1]}"
+# the FD grids' defaults and helpers live with the options (frbcas.options); importable from here
+from .options import DEFAULT_INNER_GRID, DEFAULT_OUTER_GRID, ModelOptions, OptionsError, grid_tag, normalise_grid  # noqa: E402,F401
 
 
 @dataclass(frozen=True)
@@ -145,8 +118,9 @@ def craig_bampton(rotor: RotorModel, boundary: list[int], n_modes: int):
     """Craig-Bampton basis T (n_dof x (n_b + n_modes)): q_full = T q_red.
 
     Boundary DOFs (bearing X, Y) are kept physical; interior DOFs are the static constraint modes
-    plus the ``n_modes`` lowest fixed-interface modes (normalised to unit largest translation, so
-    that modal coordinates are in metres).
+    plus the ``n_modes`` lowest fixed-interface modes (:func:`fixed_interface_modes`: normalised to
+    unit largest translation, so that modal coordinates are in metres, with a sign and, for the
+    equal frequencies of an axisymmetric rotor, a plane fixed by the model rather than by LAPACK).
     """
     n = rotor.n_dof
     b = np.asarray(boundary, int)
@@ -155,22 +129,77 @@ def craig_bampton(rotor: RotorModel, boundary: list[int], n_modes: int):
     Kii, Kib = K[np.ix_(i, i)], K[np.ix_(i, b)]
     Mii = M[np.ix_(i, i)]
     psi = -np.linalg.solve(Kii, Kib)
-    n_modes = int(min(n_modes, i.size))
-    w2, phi = sla.eigh(Kii, Mii, subset_by_index=[0, n_modes - 1]) if n_modes > 0 else (np.zeros(0), np.zeros((i.size, 0)))
-    # unit largest translation (X, Y DOFs are the even local indices of 4-DOF nodes)
-    trans = np.array([k % rotor.dofs_per_node < 2 for k in i])
-    for k in range(phi.shape[1]):
-        s = np.max(np.abs(phi[trans, k])) if trans.any() else np.max(np.abs(phi[:, k]))
-        phi[:, k] /= s
-    T = np.zeros((n, b.size + n_modes))
+    names = [rotor.dof_names[k] for k in i]
+    w2, phi = fixed_interface_modes(Kii, Mii, int(min(n_modes, i.size)), names)
+    T = np.zeros((n, b.size + phi.shape[1]))
     T[b, np.arange(b.size)] = 1.0
     T[np.ix_(i, np.arange(b.size))] = psi
-    T[np.ix_(i, b.size + np.arange(n_modes))] = phi
+    T[np.ix_(i, b.size + np.arange(phi.shape[1]))] = phi
     return T, np.sqrt(np.maximum(w2, 0.0))
 
 
-#: Treatments of the inner films' feed holes (``TurbochargerModel(holes=...)``).
+def _plane_of(name: str) -> int:
+    """0 for the X-Z plane's DOFs (X, thetaY), 1 for the Y-Z plane's (Y, thetaX), -1 otherwise."""
+    if name.endswith("_X") or name.endswith("_thetaY"):
+        return 0
+    if name.endswith("_Y") or name.endswith("_thetaX"):
+        return 1
+    return -1
+
+
+def fixed_interface_modes(K: np.ndarray, M: np.ndarray, n_modes: int, names: list[str]):
+    """The ``n_modes`` lowest modes of (K, M) as (w^2, shapes), each shape scaled to unit largest
+    translation with that entry positive, so that the basis is the same on every machine.
+
+    Where K and M do not couple the two bending planes (an axisymmetric rotor: the X-Z DOFs X,
+    thetaY and the Y-Z DOFs Y, thetaX are uncoupled in both), each plane is solved on its own:
+    a pair of equal frequencies then has one mode in each plane (X-Z first) instead of an
+    arbitrary rotation within the pair, which LAPACK chooses differently from one CPU to another.
+    Otherwise the whole problem is solved at once (and a repeated frequency's modes are LAPACK's)."""
+    n = K.shape[0]
+    if n_modes <= 0:
+        return np.zeros(0), np.zeros((n, 0))
+    plane = np.array([_plane_of(nm) for nm in names])
+    trans = np.array([nm.endswith("_X") or nm.endswith("_Y") for nm in names])
+    x, y = plane == 0, plane == 1
+    scale_k, scale_m = np.max(np.abs(K)), np.max(np.abs(M))
+    split = (x.any() and y.any() and np.all(plane >= 0)
+             and np.max(np.abs(K[np.ix_(x, y)])) <= 1e-14 * scale_k and np.max(np.abs(M[np.ix_(x, y)])) <= 1e-14 * scale_m)
+    if split:
+        parts = []
+        for pl, sel in ((0, x), (1, y)):
+            idx = np.flatnonzero(sel)
+            k = min(n_modes, idx.size)
+            w2, v = sla.eigh(K[np.ix_(idx, idx)], M[np.ix_(idx, idx)], subset_by_index=[0, k - 1])
+            full = np.zeros((n, k))
+            full[idx] = v
+            parts += [(w2[j], pl, full[:, j]) for j in range(k)]
+        # by frequency; equal frequencies (to 1e-9) in plane order, X-Z first
+        parts.sort(key=lambda e: e[0])
+        ordered, j = [], 0
+        while j < len(parts):
+            k = j + 1
+            while k < len(parts) and parts[k][0] - parts[j][0] <= 1e-9 * max(abs(parts[j][0]), 1e-300):
+                k += 1
+            ordered += sorted(parts[j:k], key=lambda e: e[1])
+            j = k
+        ordered = ordered[:n_modes]
+        w2 = np.array([e[0] for e in ordered])
+        phi = np.column_stack([e[2] for e in ordered])
+    else:
+        w2, phi = sla.eigh(K, M, subset_by_index=[0, n_modes - 1])
+    sel = trans if trans.any() else np.ones(n, bool)
+    for j in range(phi.shape[1]):
+        t = phi[sel, j]
+        big = np.flatnonzero(np.abs(t) >= (1 - 1e-9) * np.max(np.abs(t)))[0]   # the first largest translation
+        phi[:, j] /= t[big]
+    return w2, phi
+
+
+#: Treatments of the inner films' feed holes (``TurbochargerModel(holes=...)``, :data:`frbcas.options.HOLES`).
 HOLE_MODES = ("rotating", "frozen", "averaged")
+
+_UNSET = object()
 
 
 class TurbochargerModel:
@@ -180,15 +209,21 @@ class TurbochargerModel:
     ----------
     tc:
         The configuration (:class:`frbcas.config.Turbocharger`).
+    options:
+        The model's variants, one validated :class:`frbcas.options.ModelOptions` (every
+        combination is checked there; a refused one raises :class:`frbcas.options.OptionsError`
+        naming the options and what is allowed).  The keywords below are a thin front: given
+        alone they build the options, given with ``options`` they replace its fields.
     film:
         ``"fd"`` (finite-difference films) or ``"short"`` (analytic short-bearing films).
     grid:
         ``(n_theta, n_z)`` of every FD film, or ``(inner, outer)`` grids (default
-        :data:`DEFAULT_INNER_GRID`, :data:`DEFAULT_OUTER_GRID`; :func:`normalise_grid`).
+        :data:`frbcas.options.DEFAULT_INNER_GRID`, :data:`frbcas.options.DEFAULT_OUTER_GRID`;
+        :func:`frbcas.options.normalise_grid`).
     inner_grid, outer_grid:
         ``(n_theta, n_z)`` of the inner (hole-fed) or outer (groove-fed) films, overriding ``grid``.
     reduction:
-        ``"craig-bampton"`` (default) or ``"none"``.
+        ``"craig-bampton"`` (default for a finite-element rotor) or ``"none"``.
     n_modes:
         Fixed-interface modes kept by Craig-Bampton (default 8: the four lowest bending pairs, all
         above 4x the 110,000 rpm running frequency for the Table 1 rotor).
@@ -200,10 +235,7 @@ class TurbochargerModel:
         (only with ``formulation="algebraic"``) or ``"jfo"`` (mass-conserving, FD films; a
         :class:`frbcas.cavitation.JFO` sets its parameters): the content of every film node is then
         a differential state (:mod:`frbcas.jfo`), the state group ``"content"``.
-    groups:
-        Further state groups (:class:`frbcas.layout.StateGroup` with a ``rates`` hook) appended
-        after those of :func:`frbcas.layout.physics_groups`.
-    holes:
+    holes, hole_phi0, n_average:
         The inner films' feed holes: ``"rotating"`` (default: the holes turn with the ring, the
         grid frame of the inner film at the ring angle phi_r), ``"frozen"`` (held at the fixed-frame
         angle ``hole_phi0``, as :func:`frbcas.steady.equilibrium` freezes them) or ``"averaged"``
@@ -211,57 +243,58 @@ class TurbochargerModel:
         hole pitch 2 pi / n_holes: an axisymmetric feed to that order).  With ``"frozen"`` or
         ``"averaged"`` the model is autonomous without unbalance (the ring angle still integrates
         the ring speed but enters no film); :mod:`frbcas.limitcycle` computes its periodic orbits.
+    film_form:
+        ``"auto"``, ``"loop"`` or ``"sx"``: the form of eliminated FD films in the model's functions
+        (:mod:`frbcas.functions`).
+    thermal:
+        ``None`` (the configuration's ``[thermal] model``) or a thermal model that overrides it.
+    groups:
+        Further state groups (:class:`frbcas.layout.StateGroup` with a ``rates`` hook) appended
+        after those of :func:`frbcas.layout.physics_groups`.
     """
 
-    def __init__(self, tc: Turbocharger, *, film: str = "fd", grid=None, reduction: str = "craig-bampton",
-                 n_modes: int = 8, formulation: str = "eliminated", cavitation: str = "gumbel",
-                 inner_grid=None, outer_grid=None, groups=(), holes: str = "rotating", hole_phi0: float = 0.0,
-                 n_average: int = 4):
-        if holes not in HOLE_MODES:
-            raise ValueError(f"holes must be one of {HOLE_MODES}, got {holes!r}")
-        if not (isinstance(n_average, (int, np.integer)) and 1 <= n_average <= 64):
-            raise ValueError(f"n_average must be an integer in [1, 64], got {n_average!r}")
-        if not np.isfinite(hole_phi0):
-            raise ValueError(f"hole_phi0 must be a finite angle (rad), got {hole_phi0!r}")
-        if holes != "rotating" and (formulation != "eliminated" or cavitation == "jfo"):
-            raise ValueError(f"holes={holes!r} needs formulation='eliminated' and a linear (Gumbel) "
-                             "cavitation model (the hole angle is set in the eliminated film outputs)")
-        self.holes, self.hole_phi0, self.n_average = holes, float(hole_phi0), int(n_average)
-        if formulation not in ("eliminated", "algebraic"):
-            raise ValueError(f"formulation must be 'eliminated' or 'algebraic', got {formulation!r}")
-        if reduction not in ("craig-bampton", "none"):
-            raise ValueError(f"reduction must be 'craig-bampton' or 'none', got {reduction!r}")
-        if cavitation == "reynolds" and formulation == "eliminated":
-            raise ValueError("cavitation='reynolds' in the time domain needs formulation='algebraic' "
-                             "(Swift-Stieber pressures cannot be eliminated by one linear solve)")
-        from .cavitation import get_model
-        self.mass_conserving = bool(get_model(cavitation).mass_conserving)
-        if self.mass_conserving and (film != "fd" or formulation != "eliminated"):
-            raise ValueError("cavitation='jfo' needs film='fd' and formulation='eliminated' (its film "
-                             "contents are differential states, no pressures are eliminated or algebraic)")
-        if film == "short" and formulation == "algebraic":
-            raise ValueError("the short-bearing film has no pressure unknowns: use formulation='eliminated'")
+    def __init__(self, tc: Turbocharger, options: ModelOptions | None = None, *, film=_UNSET, grid=_UNSET,
+                 reduction=_UNSET, n_modes=_UNSET, formulation=_UNSET, cavitation=_UNSET, inner_grid=_UNSET,
+                 outer_grid=_UNSET, holes=_UNSET, hole_phi0=_UNSET, n_average=_UNSET, film_form=_UNSET,
+                 thermal=_UNSET, groups=()):
+        given = {k: v for k, v in dict(film=film, grid=grid, reduction=reduction, n_modes=n_modes,
+                                       formulation=formulation, cavitation=cavitation, inner_grid=inner_grid,
+                                       outer_grid=outer_grid, holes=holes, hole_phi0=hole_phi0, n_average=n_average,
+                                       film_form=film_form, thermal=thermal).items() if v is not _UNSET}
+        if options is None:
+            opts = ModelOptions(**given)
+        elif not isinstance(options, ModelOptions):
+            raise OptionsError(f"options must be a frbcas.options.ModelOptions, got {type(options).__name__}",
+                               ("options",))
+        else:
+            opts = options.replace(**given) if given else options
         if len(tc.bearings) < 1:
             raise ValueError("the turbocharger needs at least one bearing")
+        if opts.thermal is not None and tc.thermal.model != opts.thermal:
+            tc = tc.updated({"thermal": opts.thermal})
         self.tc = tc
-        self.film = film
-        gi, go = normalise_grid(grid)
-        self.inner_grid = tuple(inner_grid) if inner_grid is not None else gi
-        self.outer_grid = tuple(outer_grid) if outer_grid is not None else go
-        self.grid = (self.inner_grid, self.outer_grid)
-        self.formulation = formulation
-        self.cavitation = cavitation if isinstance(cavitation, str) else get_model(cavitation).name   # a name (manifests)
         self.rotor = build_rotor(tc)
-        self.bearings = [FloatingRingBearing.build(b, tc.oil, film=film, cavitation=cavitation,
+        #: the validated options this model was built with (:class:`frbcas.options.ModelOptions`)
+        self.options = opts
+        self.reduction = opts.resolved_reduction(self.rotor.kind)
+        self.holes, self.hole_phi0, self.n_average = opts.holes, opts.hole_phi0_resolved, opts.n_average_resolved
+        self.film = opts.film
+        self.formulation = opts.formulation
+        self.cavitation = opts.cavitation   # a name (manifests); the model object: options.cavitation_model
+        cavitation = opts.cavitation_model
+        self.mass_conserving = bool(cavitation.mass_conserving)
+        n_modes = opts.n_modes_resolved
+        self.inner_grid, self.outer_grid = opts.grids
+        self.grid = (self.inner_grid, self.outer_grid)
+        self.bearings = [FloatingRingBearing.build(b, tc.oil, film=self.film, cavitation=cavitation,
                                                    inner_grid=self.inner_grid, outer_grid=self.outer_grid)
                          for b in tc.bearings]
         # ---- rotor reduction
         bdofs = [d for b in tc.bearings for d in self.rotor.bearing_dofs[b.name]]
-        if reduction == "craig-bampton" and self.rotor.kind == "fe":
+        if self.reduction == "craig-bampton":
             self.T, self.cb_freqs = craig_bampton(self.rotor, bdofs, n_modes)
         else:
             self.T, self.cb_freqs = np.eye(self.rotor.n_dof), np.zeros(0)
-        self.reduction = reduction if self.rotor.kind == "fe" else "none"
         T = self.T
         self.Mr, self.Cr, self.Gr, self.Kr = (T.T @ X @ T for X in (self.rotor.M, self.rotor.C, self.rotor.G, self.rotor.K))
         self.Kst_r = T.T @ self.rotor.Kst @ T
@@ -283,8 +316,8 @@ class TurbochargerModel:
         rpm_ref = tc.operation.speed_rpm if tc.operation.speed_rpm > 0 else scaling.rad_s_to_rpm(scaling.DEFAULT_OMEGA_REF)
         self.scales = MechanicalScales(length=c_ref, omega=scaling.rpm_to_rad_s(rpm_ref))
         #: whether the model's functions evaluate the films in loop form (:attr:`lazy_elimination`)
-        self.loop_form = (film == "fd" and formulation == "eliminated" and not self.mass_conserving
-                          and wants_loop_form(self))
+        gumbel_fd = self.film == "fd" and self.formulation == "eliminated" and self.cavitation == "gumbel"
+        self.loop_form = gumbel_fd and (opts.film_form == "loop" or (opts.film_form == "auto" and wants_loop_form(self)))
         self._build()
 
     # ------------------------------------------------------------------ feed holes
@@ -630,10 +663,16 @@ class TurbochargerModel:
                 for b in self.bearings}
 
     def describe(self) -> str:
+        """The model in one line: rotor, films (kind, grids, form), pressures, cavitation, feed holes,
+        thermal model and sizes -- every option of :attr:`options` that changes what is built."""
         films = f"{self.film} films" + (f" {self.grid_tag}" + (" (inner/outer)" if "/" in self.grid_tag else "")
                                         if self.film == "fd" else "")
+        if self.film == "fd" and self.formulation == "eliminated" and self.cavitation == "gumbel":
+            films += " in loop form" if self.loop_form else " in SX form"
+        thermal = self.tc.thermal.model
         return (f"{self.tc.name}: {self.rotor.kind} rotor ({self.reduction}, {self.n_q} coordinates), "
-                f"{self.n_bearings} FRBs, {films}, {self.formulation} pressures, {self.n_x} states"
+                f"{self.n_bearings} FRBs, {films}, {self.formulation} pressures, {self.cavitation} cavitation"
                 + (f", feed holes {self.holes}" + (f" ({self.n_average} angles)" if self.holes == "averaged" else "")
                    if self.holes != "rotating" else "")
-                + (f" + {self.n_z} algebraic" if self.n_z else ""))
+                + (f", {thermal} thermal model" if thermal != "isothermal" else ", isothermal films")
+                + f", {self.n_x} states" + (f" + {self.n_z} algebraic" if self.n_z else ""))

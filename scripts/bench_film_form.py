@@ -1,8 +1,7 @@
 #!/usr/bin/env python
 """Benchmark of the two forms of the eliminated FD films at the default grids, in one process.
 
-* SX form: every film's banded LDL^T written into one SX graph (``frbcas.functions.LOOP_FORM =
-  False``; before the loop form, ``compiled="auto"`` left it in CasADi's virtual machine at the
+* SX form: every film's banded LDL^T written into one SX graph (``TurbochargerModel(film_form="sx")``; before the loop form, ``compiled="auto"`` left it in CasADi's virtual machine at the
   default grids, too large to compile);
 * loop form: the films as MX vector operations and CasADi's sparse LDL^T
   (:attr:`frbcas.film.FilmModel.f_outputs_loop`, :mod:`frbcas.functions`), compiled to C in seconds.
@@ -36,7 +35,6 @@ def main(argv=None):
 
     import casadi as ca
 
-    from frbcas import functions
     from frbcas.config import load_preset
     from frbcas.integrate import compiled_functions, simulate
     from frbcas.steady import equilibrium
@@ -45,17 +43,12 @@ def main(argv=None):
     tc = load_preset("table1")
     res = {}
     models = {}
-    for form, flag in (("loop", True), ("sx", False)):
-        old = functions.LOOP_FORM
-        functions.LOOP_FORM = flag
-        try:
-            t0 = time.perf_counter()
-            m = TurbochargerModel(tc)
-            t1 = time.perf_counter()
-            eq = equilibrium(m)
-            t2 = time.perf_counter()
-        finally:
-            functions.LOOP_FORM = old
+    for form in ("loop", "sx"):
+        t0 = time.perf_counter()
+        m = TurbochargerModel(tc, film_form=form)
+        t1 = time.perf_counter()
+        eq = equilibrium(m)
+        t2 = time.perf_counter()
         assert m.functions.loop_form == (form == "loop")
         models[form] = (m, eq)
         res[form] = {"build_s": t1 - t0, "equilibrium_s": t2 - t1}

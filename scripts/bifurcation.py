@@ -189,7 +189,8 @@ def main(argv=None):
     # FD films: the feed holes frozen or averaged in the model itself, so that frbcas.steady.linearise
     # (the Hopf check) and the IDAS transients (frbcas.integrate.simulate) see the same films as the orbits
     model = TurbochargerModel(tc, film=args.film, grid=args.grid,
-                              **(dict(holes=args.holes, n_average=args.n_average) if args.film == "fd" else {}))
+                              **(dict(holes=args.holes, **(dict(n_average=args.n_average) if args.holes == "averaged" else {}))
+                                 if args.film == "fd" else {}))
     auto = lc.AutonomousModel(model, **({} if args.film == "fd" else dict(holes=args.holes)))
     p = model.default_parameters(unbalance_scale=0.0)
     speeds = sorted(float(s) for s in args.speed)

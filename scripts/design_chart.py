@@ -56,6 +56,7 @@ from frbcas import cli  # noqa: E402
 from frbcas.film import FilmGeometry, FilmModel  # noqa: E402
 from frbcas.grid import FilmGrid, NoFeed  # noqa: E402
 from frbcas.plain import long_bearing_gumbel, plain_bearing_characteristics  # noqa: E402
+from frbcas.reference import raimondi_boyd  # noqa: E402
 
 RESULTS = "results"
 EPS = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
@@ -92,8 +93,8 @@ def _main(argv=None):
     OUT = cli.resolve_out(args, RESULTS)
     OUT.mkdir(parents=True, exist_ok=True)
     # Raimondi & Boyd (1958) full-bearing table {L/D: {eps: (S, phi, (R/c)f, Q/(RcNL), Qs/Q, P/pmax)}},
-    # from its one copy (with the citation) in tests/test_plain.py
-    table = cli.reference_data("test_plain", "RAIMONDI_BOYD")
+    # shipped with its citation in frbcas/data/raimondi_boyd_1958.csv
+    table = raimondi_boyd()
     rows = []
     fdm = {ld: plain_bearing_characteristics(ld, EPS, inlet="max_film") for ld in LDS}
     fd = {ld: plain_bearing_characteristics(ld, EPS) for ld in LDS}

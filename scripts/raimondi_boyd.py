@@ -27,7 +27,8 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the chec
 import numpy as np  # noqa: E402
 
 from frbcas import cli  # noqa: E402
-from frbcas.plain import plain_bearing_characteristics  # noqa: E402
+from frbcas.plain import max_film_grid, plain_bearing_characteristics  # noqa: E402
+from frbcas.reference import raimondi_boyd  # noqa: E402
 
 RESULTS = "results"
 SERIES = [(48, 13), (96, 25), (192, 49), (384, 97)]
@@ -46,7 +47,7 @@ def _main(argv=None):
     args = ap.parse_args(argv)
     OUT = cli.resolve_out(args, RESULTS)
     OUT.mkdir(parents=True, exist_ok=True)
-    table, test_grid = cli.reference_data("test_plain", "RAIMONDI_BOYD", "TEST_GRID")
+    table, test_grid = raimondi_boyd(), max_film_grid(1.0)   # the shipped table; the default grid of its inlet
     grids = SERIES + ([test_grid] if test_grid not in SERIES else [])
     t0 = time.time()
     res = {}

@@ -272,14 +272,19 @@ def test_transient_mass_balance_and_fraction_bounds():
         m = np.array([tr.content_m3(Y[k], times[k]) for k in range(times.size)])
         through = Q[-1, 0] + Q[-1, 1]                    # oil that passed through the film
         errs.append(np.max(np.abs((m - m[0]) - (Q[:, 0] - Q[:, 1]))) / through)
+        content_over_through = np.max(m) / through
         for k in range(times.size):
             s = np.asarray(tr.f_s(Y[k], times[k])).ravel()
             th = np.asarray(fm.f_fraction(s, np.asarray(tr.f_u(times[k])).ravel())).ravel()
             assert th.min() >= -1e-9 and th.max() <= 1.0
             assert s.min() >= -1e-6                      # content never negative
         assert Q[-1, 1] > 0 and Q[-1, 0] > 0
+    # the balance is limited by IDAS's global error: local errors of rtol x the content accumulate
+    # over the run's steps (measured 2.9e3 to 9.2e3 x rtol x the largest content at rtol 1e-5 to 1e-8,
+    # the same on two CPUs); the bound allows 3e4 x rtol x content, relative to the oil through
+    # the film, and the error must fall with the tolerance
     assert errs[1] < 0.05 * errs[0]
-    assert errs[1] < 1e-4
+    assert errs[1] < 3e4 * 1e-8 * content_over_through
 
 
 def test_full_film_transient_matches_reynolds_squeeze():

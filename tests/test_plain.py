@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from frbcas.reference import raimondi_boyd
+
 from frbcas.plain import (petroff_friction_variable, plain_bearing_characteristics, short_bearing_ocvirk)
 
 FIELDS = ("sommerfeld", "attitude_deg", "friction_variable", "flow_variable", "side_flow_ratio", "pressure_ratio")
@@ -65,45 +67,10 @@ def test_pressurized_shear_convention_gives_less_friction():
     assert np.all(pres.friction_variable < 0.8 * full.friction_variable)
 
 
-# Raimondi, A. A. & Boyd, J. (1958), "A solution for the finite journal bearing and its application
-# to analysis and design", ASLE Transactions 1(1), parts I-III: the table of dimensionless performance
-# characteristics of the full (360 degree) journal bearing, Reynolds (Swift-Stieber) boundary condition,
-# film starting at the maximum film thickness (p = 0 there, the oil inlet), isoviscous, as reproduced
-# in Shigley's Mechanical Engineering Design (chapter 12, "Dimensionless performance parameters for
-# full journal bearings with side flow", Raimondi & Boyd).  Per L/D and eccentricity ratio
-# eps = 1 - h0/c (h0 the minimum film thickness), the columns are:
-#   S        Sommerfeld number (R/c)^2 mu N / P, N in rev/s, P = W / (2 R L) the load per projected area
-#   phi      attitude angle, degrees, from the load line to the line of centres
-#   (R/c) f  friction variable, f = friction force on the journal / W
-#   Q/(RcNL) flow variable, Q the flow entering the film at the inlet (circumferential flow at h_max)
-#   Qs/Q     side-flow ratio, Qs the leakage through both sides
-#   P/pmax   ratio of the mean load pressure to the peak film pressure
-RAIMONDI_BOYD = {
-    1.0: {  # h0/c = 0.9, 0.8, 0.6, 0.4, 0.2, 0.1
-        0.1: (1.33, 79.5, 26.4, 3.37, 0.150, 0.540),
-        0.2: (0.631, 74.02, 12.8, 3.59, 0.280, 0.529),
-        0.4: (0.264, 63.10, 5.79, 3.99, 0.497, 0.484),
-        0.6: (0.121, 50.58, 3.22, 4.33, 0.680, 0.415),
-        0.8: (0.0446, 36.24, 1.70, 4.62, 0.842, 0.313),
-        0.9: (0.0188, 26.45, 1.05, 4.74, 0.919, 0.247),
-    },
-    0.5: {
-        0.1: (4.31, 81.62, 85.6, 3.43, 0.173, 0.523),
-        0.2: (2.03, 74.94, 40.9, 3.72, 0.318, 0.506),
-        0.4: (0.779, 61.45, 17.0, 4.29, 0.552, 0.441),
-        0.6: (0.319, 48.14, 8.10, 4.85, 0.730, 0.365),
-        0.8: (0.0923, 33.31, 3.26, 5.41, 0.874, 0.267),
-        0.9: (0.0313, 23.66, 1.60, 5.69, 0.939, 0.206),
-    },
-    0.25: {
-        0.1: (16.2, 82.31, 322, 3.45, 0.180, 0.515),
-        0.2: (7.57, 75.18, 153, 3.76, 0.330, 0.489),
-        0.4: (2.83, 60.86, 61.1, 4.37, 0.567, 0.415),
-        0.6: (1.07, 46.72, 26.7, 4.99, 0.746, 0.334),
-        0.8: (0.261, 31.04, 8.80, 5.60, 0.884, 0.240),
-        0.9: (0.0736, 21.85, 3.50, 5.91, 0.945, 0.180),
-    },
-}
+# Raimondi & Boyd (1958), the full journal bearing's dimensionless table, shipped with its
+# citation and column definitions in frbcas/data/raimondi_boyd_1958.csv (frbcas.reference):
+# {L/D: {eps: (S, phi (deg), (R/c) f, Q/(RcNL), Qs/Q, P/pmax)}}
+RAIMONDI_BOYD = raimondi_boyd()
 #: Grid of the table test (n_theta x n_z over the full length), chosen by scripts/raimondi_boyd.py;
 #: the default grid of inlet="max_film" (frbcas.plain.max_film_grid) for L/D <= 1.
 TEST_GRID = (96, 25)

@@ -142,9 +142,15 @@ def test_gyroscopic_splitting_disc_on_massless_shaft():
 def test_free_free_rigid_body_modes_table1():
     r = build_rotor(load_preset("table1"))
     f = modes(r, damped=False, n_modes=8).frequency_Hz
-    # four rigid-body modes (X, Y translation and tilt): zero up to round-off (1e-6 of the first
-    # elastic frequency); the first elastic pair is planar (equal X and Y frequencies)
-    assert np.all(f[:4] < 1e-6 * f[4]) and f[4] > 100.0
+    # four rigid-body modes (X, Y translation and tilt): zero up to round-off.  The eigenvalues of
+    # the pencil (K, M) carry a backward error of order n eps |K|_2 |M^-1|_2, so a zero w^2 comes
+    # out anywhere in +-n eps |K| |M^-1|: the rigid-body frequencies must lie below the square root
+    # of that (24 Hz for this rotor, whose small rotational inertias make |M^-1| large; measured
+    # 0 to 0.003 Hz on two CPUs), and the first elastic one far above it
+    eps = np.finfo(float).eps
+    zero_hz = np.sqrt(r.n_dof * eps * np.linalg.norm(r.K, 2) / np.linalg.eigvalsh(r.M).min()) / (2 * np.pi)
+    assert np.all(f[:4] <= zero_hz) and f[4] > 10 * zero_hz and f[4] > 100.0
+    # the first elastic pair is planar (equal X and Y frequencies)
     assert f[4] == pytest.approx(f[5], rel=1e-9)
 
 

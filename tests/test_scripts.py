@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from frbcas import cli
+from frbcas.reference import raimondi_boyd
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = sorted(p.stem for p in (ROOT / "scripts").glob("*.py"))
@@ -535,11 +536,11 @@ def _raimondi_boyd(tmp_path, capsys, mod=None):
 
 def test_raimondi_boyd_reduced_job(tmp_path, capsys, monkeypatch):
     # L/D = 1 at its two smallest tabulated eccentricities, grids up to 96x25 (the test grid)
-    table, test_grid = cli.reference_data("test_plain", "RAIMONDI_BOYD", "TEST_GRID")
+    table = raimondi_boyd()
     small = {1.0: {e: table[1.0][e] for e in sorted(table[1.0])[:2]}}
     mod = _load("raimondi_boyd")
     monkeypatch.setattr(mod, "SERIES", [(24, 7), (48, 13), (96, 25)])
-    monkeypatch.setattr(mod.cli, "reference_data", lambda *names: (small, test_grid))
+    monkeypatch.setattr(mod, "raimondi_boyd", lambda: small)
     _raimondi_boyd(tmp_path, capsys, mod)
 
 
@@ -561,8 +562,7 @@ def test_shared_parsers():
         cli.runup_value("1000:2000")
     with pytest.raises(Exception, match="SECONDS 0"):
         cli.runup_value("1000:2000:0")
-    table, grid = cli.reference_data("test_plain", "RAIMONDI_BOYD", "TEST_GRID")
-    assert grid == (96, 25) and 1.0 in table
+
 
 
 def test_thermal_option_overrides_the_configuration():

@@ -1,5 +1,5 @@
 """The thermal model (frbcas.thermal): oil properties, the network alone (conduction solution,
-energy closure, adiabatic limit), and the coupled model (isothermal bit for bit, energy closure in
+energy closure, adiabatic limit), and the coupled model (isothermal against the model before it, energy closure in
 steady and transient, the ring speed ratio against the concentric torque balance with the two
 temperature-dependent viscosities, thermal growth, configuration)."""
 
@@ -132,24 +132,53 @@ def test_adiabatic_limit_is_the_oil_temperature_rise(tc):
 # the coupled model
 
 
-def test_isothermal_reproduces_the_model_before_the_thermal_model_bit_for_bit(tc, monkeypatch):
-    # regression reference recorded with the code before the thermal model (see
-    # tests/data/make_isothermal_reference.py): equality, not a tolerance; the FD films in their
-    # SX form, with which it was recorded (the loop form equals it to round-off, tests/test_film.py)
-    from frbcas import functions
-    monkeypatch.setattr(functions, "LOOP_FORM", False)
+def _physical_states(m):
+    """Indices of the states that are physical coordinates (every state but the Craig-Bampton modal
+    coordinates and their velocities, whose basis is the model's, not the reference's)."""
+    q, v = np.arange(m.n_x)[m.layout.q], np.arange(m.n_x)[m.layout.v]
+    nb = 2 * m.n_bearings
+    modal = set(q[nb:]) | set(v[nb:])
+    return np.array([i for i in range(m.n_x) if i not in modal])
+
+
+def test_isothermal_reproduces_the_model_before_the_thermal_model(tc):
+    """A regression (the code against itself before the thermal model, main at d633f86; see
+    tests/data/make_isothermal_reference.py), with tolerances that hold on any machine: the
+    equilibrium's outputs within 1e-9 of each unit's largest value and its eigenvalues within 1e-9
+    of the largest (measured between two CPUs: 4e-13 and 2e-14); the 2-revolution IDAS run within
+    3x its own integration error (its difference from the same run at rtol 1e-8, computed here) plus
+    1e-9 of each column's scale; the Newmark run (fixed steps, a fixed-point iteration to 1e-8)
+    within 1e-6 of each state's scale.  States are compared where they are physical coordinates:
+    the Craig-Bampton basis is now fixed by the model (:func:`frbcas.system.fixed_interface_modes`),
+    the reference's modal coordinates by the LAPACK of the machine that recorded it."""
     ref = np.load(os.path.join(DATA, "isothermal_reference.npz"))
-    m = TurbochargerModel(tc.updated({"thermal": "isothermal"}), grid=GRID)
+    m = TurbochargerModel(tc.updated({"thermal": "isothermal"}), grid=GRID, film_form="sx")
     assert m.thermal is None and m.n_x == ref["x"].size
+    phys = _physical_states(m)
+    unit = [n.rsplit("_", 1)[-1] if "_" in n else "-" for n in m.output_names]
+
+    def close(a, b, rtol, groups):
+        for g in set(groups):
+            sel = np.array([x == g for x in groups])
+            scale = np.max(np.abs(b[..., sel])) or 1.0
+            assert np.max(np.abs(a[..., sel] - b[..., sel])) <= rtol * scale, g
+
     eq = equilibrium(m)
-    assert np.array_equal(eq.x, ref["x"])
-    assert np.array_equal(np.array(list(eq.outputs.values())), ref["y"])
+    close(np.array(list(eq.outputs.values())), ref["y"], 1e-9, unit)
+    assert np.max(np.abs(eq.x[phys] - ref["x"][phys])) <= 1e-9 * np.max(np.abs(ref["x"]))
     from frbcas.steady import linearise
-    assert np.array_equal(np.sort_complex(linearise(m, eq).eigenvalues), ref["ev"])
+    ev = np.sort_complex(linearise(m, eq).eigenvalues)
+    ev_ref = ref["ev"]
+    matched = np.array([ev[np.argmin(np.abs(ev - z))] for z in ev_ref])
+    assert np.max(np.abs(matched - ev_ref)) <= 1e-9 * np.max(np.abs(ev_ref))
     a = simulate(m, revolutions=2, compiled=False)
-    assert np.array_equal(a.x, ref["xa"]) and np.array_equal(a.y, ref["ya"])
+    fine = simulate(m, revolutions=2, compiled=False, rtol=1e-8, atol=1e-8)
+    for now, fin, rec in ((a.y, fine.y, ref["ya"]), (a.x[:, phys], fine.x[:, phys], ref["xa"][:, phys])):
+        tol = 3 * np.max(np.abs(now - fin), axis=0) + 1e-9 * np.maximum(np.max(np.abs(rec), axis=0), 1e-300)
+        assert np.all(np.max(np.abs(now - rec), axis=0) <= tol)
     b = simulate(m, revolutions=1, integrator="newmark", newmark_steps_per_rev=32)
-    assert np.array_equal(b.x, ref["xb"])
+    scale = np.maximum(np.max(np.abs(ref["xb"][:, phys]), axis=0), 1e-300)
+    assert np.all(np.max(np.abs(b.x[:, phys] - ref["xb"][:, phys]), axis=0) <= 1e-6 * scale)
 
 
 def test_equilibrium_energy_closes_per_bearing(model):

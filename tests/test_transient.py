@@ -263,7 +263,7 @@ def test_default_model_compiles_its_loop_form_and_equals_the_sx_form(tc):
     m = TurbochargerModel(tc)
     fns = m.functions
     assert fns.loop_form and fns.code_instructions < integ.AUTO_COMPILE_MAX_INSTRUCTIONS
-    # under LOOP_FORM="auto": the default grids are above the band work of the loop form, the
+    # under film_form="auto": the default grids are above the band work of the loop form, the
     # coarse grid of these tests below it (its compiled SX form is faster)
     from frbcas.functions import LOOP_FORM_MIN_BAND_WORK, band_work
     assert band_work(m.films) > LOOP_FORM_MIN_BAND_WORK > band_work(TurbochargerModel(tc, grid=GRID).films)
@@ -292,16 +292,13 @@ def test_default_model_compiles_its_loop_form_and_equals_the_sx_form(tc):
     assert np.max(np.abs(J_loop - J_impl)) <= 1e-12 * np.max(np.abs(J_impl))
 
 
-def test_loop_form_transient_equals_the_sx_form(tc, monkeypatch):
+def test_loop_form_transient_equals_the_sx_form(tc):
     """A transient (equilibrium, IDAS, outputs) with the loop form of the films against the SX form
-    (frbcas.functions.LOOP_FORM = False, the code before the loop form bit for bit): the same
+    (``film_form="sx"``, the code before the loop form bit for bit), in one run: the same
     steps and right-hand-side evaluations, states within round-off (measured 1.4e-14 of the
     clearance after 3 revolutions; bound 1e-10 c), outputs within 1e-9 relative."""
-    from frbcas import functions
-    monkeypatch.setattr(functions, "LOOP_FORM", True)    # this coarse grid is SX under "auto"
-    new = TurbochargerModel(tc, grid=GRID)
-    monkeypatch.setattr(functions, "LOOP_FORM", False)
-    old = TurbochargerModel(tc, grid=GRID)
+    new = TurbochargerModel(tc, grid=GRID, film_form="loop")    # this coarse grid is SX under "auto"
+    old = TurbochargerModel(tc, grid=GRID, film_form="sx")
     assert new.functions.loop_form and not old.functions.loop_form
     a = simulate(new, revolutions=3, compiled=False)
     b = simulate(old, revolutions=3, compiled=False)

@@ -1,7 +1,8 @@
 """Regression reference of the model layer (tests/test_layer_regression.py).
 
 Records, with the code of the commit it is run on, numbers that a refactoring of the model layer
-(state layout, cached functions, events) must reproduce bit for bit:
+(state layout, cached functions, events) must reproduce to the tolerances of the test (which
+explains each; a regression, not a validation):
 
 (a) a short IDAS transient and a short Newmark transient of the default turbocharger (Table 1
     preset) at a coarse 32x9 grid on every film, Gumbel cavitation, eliminated pressures, the
@@ -32,7 +33,7 @@ OUT = HERE / "layer_reference.npz"
 
 #: every option of the reference model and runs, pinned
 MODEL_OPTIONS = dict(film="fd", grid=(32, 9), reduction="craig-bampton", n_modes=8, formulation="eliminated",
-                     cavitation="gumbel")
+                     cavitation="gumbel", film_form="sx")
 IDAS_OPTIONS = dict(speed_rpm=110e3, revolutions=2, integrator="idas", rtol=1e-5, atol=1e-5, outputs_per_rev=16,
                     chunk_revs=1, breakdown_fraction=0.05, max_steps=20000, unbalance_scale=1.0, compiled=False)
 NEWMARK_OPTIONS = dict(speed_rpm=110e3, revolutions=0.5, integrator="newmark", outputs_per_rev=16,
@@ -44,18 +45,15 @@ STUDY_POINT = dict(mode="steady", diameter_ratio=1.6, length_ratio=1.3, clearanc
 OPT_OPTIONS = dict(grid=(12, 5), speeds_rpm=(60e3, 110e3), cavitation="gumbel")
 
 
-def compute() -> dict:
+def compute(fine: bool = False) -> dict:
     """Every reference array, by name, with the FD films in their SX form (the banded LDL^T in
-    the graph, ``frbcas.functions.LOOP_FORM = False``), the form the reference was recorded with."""
-    from frbcas import functions
-    old, functions.LOOP_FORM = functions.LOOP_FORM, False
-    try:
-        return _compute()
-    finally:
-        functions.LOOP_FORM = old
+    the graph, ``film_form="sx"``; the study's and the optimisation's coarse grids are in SX form
+    under ``"auto"``), the form the reference was recorded with; ``fine``: also the IDAS run at
+    rtol 1e-8 (``idas_fine_*``, recorded with the reference, not computed by the test)."""
+    return _compute(fine)
 
 
-def _compute() -> dict:
+def _compute(fine: bool) -> dict:
     from frbcas import study
     from frbcas.config import load_preset
     from frbcas.integrate import simulate
@@ -80,6 +78,12 @@ def _compute() -> dict:
     sol = simulate(model, **IDAS_OPTIONS)
     out["idas_t"], out["idas_x"], out["idas_series"] = sol.t, sol.x, sol.ys
     out["idas_steps"] = np.array([sol.solver_steps, sol.rhs_evals], float)
+    if fine:
+        # the same run at rtol = atol = 1e-8: its difference from the run above is the run's own
+        # integration error, from which the test sets its tolerance (another CPU, BLAS or library
+        # version takes other steps, and lands anywhere within that error)
+        fine_sol = simulate(model, **{**IDAS_OPTIONS, "rtol": 1e-8, "atol": 1e-8})
+        out["idas_fine_x"], out["idas_fine_series"] = fine_sol.x, fine_sol.ys
     sol = simulate(model, **NEWMARK_OPTIONS)
     out["newmark_t"], out["newmark_x"], out["newmark_series"] = sol.t, sol.x, sol.ys
     spec = study.ModelSpec(tc, grid=STUDY_GRID)
@@ -100,7 +104,7 @@ def _compute() -> dict:
 
 
 def main():
-    out = compute()
+    out = compute(fine=True)
     np.savez(OUT, **out)
     print(json.dumps({k: list(np.shape(v)) for k, v in out.items()}))
 
