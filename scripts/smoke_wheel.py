@@ -52,7 +52,8 @@ CHECK = textwrap.dedent(r'''
     from frbcas import study
     tc = load_preset("table1")
     row = study.evaluate_point(study.ModelSpec(tc, grid=(16, 5)),
-                               study.StudyPoint(mode="steady", speed_rpm=90e3, unbalance_scale=0.0))
+                               study.StudyPoint(mode="steady", diameter_ratio=1.6, length_ratio=1.3, clearance_ratio=2.4,
+                                                speed_rpm=90e3, supply_pressure_Pa=3e5, unbalance_scale=0.0))
     assert row["status"] == "ok", row
     print(json.dumps({"modules": len(names), "version": frbcas.__version__,
                       "study_point_ratio": row.get("compressor_ring_speed_ratio")}))
@@ -85,7 +86,7 @@ def main(argv=None):
     env["FRBCAS_CACHE"] = str(work / "cache")
     try:
         wheels = work / "wheel"
-        _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels),
+        _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels),
               str(ROOT)], work, env, "build the wheel")
         wheel = sorted(wheels.glob("frbcas-*.whl"))[-1]
         venv = work / "venv"
@@ -103,7 +104,7 @@ def main(argv=None):
             if not (job / f).is_file():
                 print(f"smoke: the default job wrote no {f}")
                 raise SystemExit(1)
-        _run([str(py), "scripts/export_jacobian.py", "--grid", "16x5", "--no-c", "--out", str(work / "export")],
+        _run([str(py), "scripts/export_jacobian.py", "--grid", "16x5", "--no-compile", "--out", str(work / "export")],
              work, env, "export the model and its Jacobian")
         print(f"smoke: passed in {work}")
     finally:

@@ -655,7 +655,7 @@ def test_turbocharger_chain_rule_jacobian_equals_ad(jfo_turbocharger):
 def test_turbocharger_transient_in_fill_reducing_order_equals_layout_order(jfo_turbocharger):
     """simulate() integrates a JFO model in the fill-reducing state order of
     ModelFunctions.content_order (IDAS with csparse): the trajectory equals an IDAS integration
-    of the model's right-hand side in the layout's order (built here, MUMPS) to 100x the
+    of the model's right-hand side in the layout's order (built here, CasADi's sparse QR) to 100x the
     integration tolerance (rtol = atol = 1e-8; different step sequences), and the order is a
     permutation that puts the contents first with a small bandwidth."""
     import scipy.sparse as sp
@@ -674,7 +674,7 @@ def test_turbocharger_transient_in_fill_reducing_order_equals_layout_order(jfo_t
     sol = simulate(m, revolutions=0.25, x0=eq.x, outputs_per_rev=8, rtol=1e-8, atol=1e-8)
     t = sol.t * m.scales.omega
     F = ca.integrator("ref", "idas", {"x": m.x_sym, "t": m.t_sym, "p": m.p_sym, "ode": m.rhs}, 0.0, list(t[1:]),
-                      {"reltol": 1e-8, "abstol": 1e-8, "linear_solver": "mumps", "max_num_steps": 20000})
+                      {"reltol": 1e-8, "abstol": 1e-8, "linear_solver": "qr", "max_num_steps": 20000})
     X_ref = np.asarray(F(x0=eq.x, p=sol.p)["xf"]).T
     mech = np.arange(cs.start)
     # scaled states (clearances, reference speeds, concentric contents): O(1)
