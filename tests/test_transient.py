@@ -60,7 +60,9 @@ def test_equilibrium_carries_gravity(model, tc):
 
 
 def test_zero_unbalance_no_gravity_stays_centred(model):
-    sol = simulate(model, revolutions=6, gravity=0.0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6)
+    # two revolutions: without gravity and unbalance the centred state is an exact equilibrium of
+    # the films (the thermal states still warm up); a symmetry broken by the model would show at once
+    sol = simulate(model, revolutions=2, gravity=0.0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6)
     assert np.max(np.abs(sol.x[:, :2 * model.n_q])) < 1e-9
     for b in model.bearing_names:
         assert np.max(sol[f"{b}_eps_outer"]) < 1e-9
