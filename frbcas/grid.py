@@ -273,11 +273,13 @@ class FilmGrid:
         they override feed nodes.  Used for an oil inlet line along the bearing, e.g. Raimondi &
         Boyd's p = 0 at the maximum film thickness.
 
+    Notes
+    -----
     Arrays (kept rows only): ``theta`` (n_theta), ``theta_face`` (theta_{i+1/2}), ``dtheta_cv``
     (control-volume widths), ``dtheta_face`` (theta_{i+1} - theta_i); ``zeta`` (z/L of the rows),
     ``dz_cv`` (axial control-volume widths / L), ``qz`` (axial quadrature weights / L of the
     pressure integrals, :func:`axial_quadrature`); ``cv_area`` and ``land_area`` (n_theta x n_rows,
-    rad x (z/L): the whole control volume, and its part on the film lands outside feed patches).
+    in rad x (z/L) -- the whole control volume, and its part on the film lands outside feed patches).
     """
 
     n_theta: int

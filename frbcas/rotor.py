@@ -410,6 +410,7 @@ def jeffcott_equivalent(tc: Turbocharger) -> dict:
     * shaft damping ``c_i = beta k_i`` (the stiffness-proportional Rayleigh part);
     * unbalance: the vector sum of the wheels' unbalances (the couple part cannot be carried by
       a single disc).
+
     Returns a dict of ``[rotor]`` keys for a ``type = "jeffcott"`` configuration, plus diagnostic
     entries whose names start with ``_`` (drop them before use as a configuration).
     """

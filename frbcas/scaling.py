@@ -10,8 +10,10 @@ speed omega_ref (rad/s, a build-time constant so that the scaling never changes 
 * shear stress        tau_ref = mu omega_ref R / c
 * torque              T_ref = mu omega_ref R^4 / c   (per unit dimensionless area)
 
-With these, paper eq. (6)/(7) becomes
+With these, paper eq. (6)/(7) becomes::
+
     d/dtheta(H^3 dP/dtheta) + d/dzeta(H^3 dP/dzeta) = (2 / omega_ref) (Omega_m dH/dtheta + dH/dt)
+
 with Omega_m the mean surface speed relative to the grid frame.
 
 Mechanical scales for the DAE (displacements by a clearance, time by the shaft period) live in

@@ -47,7 +47,7 @@ revolutions from the equilibrium, rtol 1e-5: eliminated 171 IDAS steps in 2.6 s,
 algebraic pressures, Gumbel) 150 steps in 6.9 s, orbits within 8e-4 clearances of each other --
 the elimination is kept as the default because each step is ~3x cheaper at equal step counts.
 
-Equations (SI before scaling):
+Equations (SI before scaling)::
 
     M_R qdd + (C_R + Omega(t) G_R) qd + (K_R + alpha(t) K_st,R) q
         = F_unbalance(t) + F_gravity + sum_b B_b^T F_inner,b                                      (1)

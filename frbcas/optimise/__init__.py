@@ -2,7 +2,7 @@
 
 The paper's conclusion: the clearance ratio C_o/C_i is the dominant and most convenient design
 parameter, bounded below by the inner film and above by the minimum outer film thickness and the
-oil flow.  This module turns that into a nonlinear program (NLP) solved by Ipopt through CasADi:
+oil flow.  This module turns that into a nonlinear program (NLP) solved by Ipopt through CasADi::
 
     minimise    J(d) = sum_s w_s P_friction(d, s) / sum_s w_s          (weighted friction, W)
     over        d = design variables (default: C_o/C_i, one value for both bearings)

@@ -24,7 +24,7 @@ EPS_VALID = 0.97
 class Limits:
     """Constraint limits (SI).  ``None`` switches a constraint off.
 
-    Defaults (the problem they make meaningful is explained in ``docs/optimise.md``):
+    Defaults (the problem they make meaningful is explained in ``docs/theory/optimise.md``):
 
     * ``hmin_abs_m = 5 um`` for every inner and outer film: the film must stay clear of the
       surface roughness and particles of a filtered oil (a typical automotive design value for

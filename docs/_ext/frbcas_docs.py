@@ -1,0 +1,323 @@
+"""Sphinx extension: the documentation pages generated from the code and from ``results/``.
+
+At ``builder-inited`` it writes, into ``docs/_generated/`` (git-ignored, rebuilt every build):
+
+* ``configuration.md`` -- every TOML key of :class:`frbcas.config.Turbocharger` and its tables, with
+  type, unit (from the key's suffix), default and allowed range, read from the configuration's
+  dataclasses and from the range checks in their ``__post_init__`` (parsed from the source, so
+  the page says what the code checks);
+* ``cli.md`` -- every script's ``--help``, run at build time;
+* ``results.md`` -- the tables and benchmark lines kept in ``results/`` (Markdown tables, JSON
+  summaries of the benchmarks and runs), each with the part of ``scripts/make_results.sh`` that
+  regenerates it.
+
+A failing generator fails the build (``-W``): a script whose ``--help`` does not run, a results
+file that does not parse.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import inspect
+import json
+import re
+import subprocess
+import sys
+import typing
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parents[1]
+ROOT = DOCS.parent
+OUT = DOCS / "_generated"
+
+#: unit of a key from its suffix (SI, as the configuration writes them)
+UNITS = (("_kgm3", "kg/m³"), ("_kgm2", "kg m²"), ("_m3s", "m³/s"), ("_Pas", "Pa s"), ("_Pa", "Pa"), ("_mm2s", "mm²/s"),
+         ("_rpm", "rpm"), ("_deg", "deg"), ("_1K", "1/K"), ("_1s", "1/s"), ("_kg", "kg"), ("_m", "m"), ("_s", "s"),
+         ("_C", "°C"), ("_K", "K"), ("_W", "W"), ("_N", "N"), ("_Nm", "N m"), ("_Jkg", "J/(kg K)"), ("_WmK", "W/(m K)"),
+         ("_mps2", "m/s²"), ("_Hz", "Hz"))
+
+
+def _unit(key: str) -> str:
+    for suffix, unit in sorted(UNITS, key=lambda u: -len(u[0])):
+        if key.endswith(suffix):
+            return unit
+    return "–"
+
+
+def _checks_of(cls) -> dict[str, str]:
+    """{key: allowed range as text} from the ``_check``/``_positive``/``_temperature``/``_choice``
+    calls of ``cls.__post_init__`` (bounds that are expressions are shown as written)."""
+    try:
+        src = inspect.getsource(cls.__post_init__)
+    except (AttributeError, OSError, TypeError):
+        return {}
+    import textwrap
+    from frbcas import config
+    tree = ast.parse(textwrap.dedent(src))
+    out = {}
+
+    def val(node):
+        try:
+            return repr(ast.literal_eval(node))
+        except ValueError:
+            text = ast.unparse(node)
+            if isinstance(node, ast.Name) and hasattr(config, node.id):
+                return repr(getattr(config, node.id))
+            return f"`{text}`"
+
+    for node in ast.walk(tree):
+        if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.args
+                and isinstance(node.args[0], (ast.Constant, ast.JoinedStr))):
+            continue
+        name = node.func.id
+        key = node.args[0].value if isinstance(node.args[0], ast.Constant) else ast.unparse(node.args[0])
+        key = re.sub(r"^f?['\"]|['\"]$", "", str(key))
+        if name == "_positive":
+            out[key] = "> 0"
+        elif name == "_temperature":
+            lo, hi = config.TEMPERATURE_RANGE_C
+            out[key] = f"[{lo:g}, {hi:g}] °C"
+        elif name == "_choice" and len(node.args) >= 3:
+            out[key] = "one of " + val(node.args[2])
+        elif name == "_check":
+            args = list(node.args[2:])
+            kw = {k.arg: k.value for k in node.keywords}
+            lo = val(args[0]) if len(args) > 0 else (val(kw["lo"]) if "lo" in kw else "None")
+            hi = val(args[1]) if len(args) > 1 else (val(kw["hi"]) if "hi" in kw else "None")
+            lo_incl = args[2] if len(args) > 2 else kw.get("lo_incl")
+            hi_incl = args[3] if len(args) > 3 else kw.get("hi_incl")
+            li = isinstance(lo_incl, ast.Constant) and lo_incl.value is True
+            hi_ = isinstance(hi_incl, ast.Constant) and hi_incl.value is True
+            if lo == "None" and hi == "None":
+                text = "finite"
+            else:
+                text = (("[" if li else "(") + ("-inf" if lo == "None" else lo) + ", "
+                        + ("inf" if hi == "None" else hi) + ("]" if hi_ else ")"))
+            if "note" in kw and isinstance(kw["note"], ast.Constant):
+                text += f" ({kw['note'].value})"
+            out.setdefault(key, text)
+    return out
+
+
+def _field_comments(cls) -> dict[str, str]:
+    """{field: text} from ``#:`` comments above the fields in the class source."""
+    try:
+        lines = inspect.getsource(cls).splitlines()
+    except (OSError, TypeError):
+        return {}
+    out, buf = {}, []
+    for line in lines:
+        s = line.strip()
+        if s.startswith("#:"):
+            buf.append(s[2:].strip())
+            continue
+        m = re.match(r"(\w+)\s*:", s)
+        if m and buf:
+            out[m.group(1)] = " ".join(buf)
+        buf = [] if not s.startswith("#:") else buf
+    return out
+
+
+def _type_text(t) -> str:
+    s = str(t).replace("typing.", "").replace("frbcas.config.", "")
+    s = re.sub(r"<class '([\w.]+)'>", r"\1", s)
+    return s.replace("NoneType", "None")
+
+
+def _default_text(f) -> str:
+    if f.default is not dataclasses.MISSING:
+        d = f.default
+        if dataclasses.is_dataclass(d):
+            return "(table)"
+        return "required" if d is dataclasses.MISSING else f"`{d!r}`"
+    if f.default_factory is not dataclasses.MISSING:  # pragma: no cover - no factories in the config
+        return "(computed)"
+    return "**required**"
+
+
+def _tables(cls, prefix, seen):
+    """Yield (path, class) for ``cls`` and its nested tables."""
+    if cls in seen and prefix in seen[cls]:
+        return
+    seen.setdefault(cls, set()).add(prefix)
+    yield prefix, cls
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        sub = getattr(cls, "_nested", {}).get(f.name) or getattr(cls, "_lists", {}).get(f.name)
+        if sub is None:
+            t = hints.get(f.name)
+            if dataclasses.is_dataclass(t):
+                sub = t
+        if sub is not None:
+            suffix = "[]" if f.name in getattr(cls, "_lists", {}) else ""
+            yield from _tables(sub, f"{prefix}.{f.name}{suffix}" if prefix else f"{f.name}{suffix}", seen)
+
+
+def configuration_page() -> str:
+    from frbcas import config
+    lines = ["# Configuration reference", "",
+             "Every key of the TOML configuration (`frbcas.config.Turbocharger`), generated from the "
+             "configuration's dataclasses and the range checks in their code.  Units follow from the key's "
+             "suffix (SI; temperatures in °C).  A value outside its range is refused on loading with an error "
+             "naming the key path and the range.  The rotor is one of two tables: `[rotor]` with "
+             "`type = \"fe\"` (finite elements) or `type = \"jeffcott\"`.", ""]
+    roots = [("", config.Turbocharger), ("rotor (type = \"fe\")", config.FERotorConfig),
+             ("rotor (type = \"jeffcott\")", config.JeffcottRotorConfig)]
+    seen = {}
+    for root_path, root_cls in roots:
+        base = "rotor" if root_path.startswith("rotor") else ""
+        for path, cls in _tables(root_cls, base, seen):
+            title = (root_path if path == "rotor" else path) or "top level"
+            lines += [f"## `{title}`" if title != "top level" else "## Top level", ""]
+            doc = inspect.getdoc(cls) or ""
+            if doc:
+                lines += [doc.replace("``", "`"), ""]
+            checks = _checks_of(cls)
+            notes = _field_comments(cls)
+            lines += ["| key | type | unit | default | allowed | note |", "|---|---|---|---|---|---|"]
+            hints = typing.get_type_hints(cls)
+            for f in dataclasses.fields(cls):
+                if f.name.startswith("_"):
+                    continue
+                t = _type_text(hints.get(f.name, f.type))
+                if dataclasses.is_dataclass(hints.get(f.name)) or f.name in getattr(cls, "_nested", {}) \
+                        or f.name in getattr(cls, "_lists", {}):
+                    t = "table" if f.name not in getattr(cls, "_lists", {}) else "array of tables"
+                allowed = checks.get(f.name, "")
+                note = notes.get(f.name, "")
+                cells = [f"`{f.name}`", t, _unit(f.name), _default_text(f), allowed, note]
+                lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+            lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def cli_page() -> str:
+    lines = ["# Command-line reference", "",
+             "Every script in `scripts/` with the options its parser defines (`--help`, run at build time).  "
+             "Exit codes are the same for every script (the table of `frbcas.cli`, printed at the end of each "
+             "help).", ""]
+    env = {"PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin"}
+    import os
+    env = {**os.environ, **env}
+    for script in sorted((ROOT / "scripts").glob("*.py")):
+        r = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True, env=env,
+                           cwd=ROOT, timeout=120)
+        if r.returncode != 0:
+            raise RuntimeError(f"{script.name} --help failed (exit {r.returncode}): {r.stderr[-2000:]}")
+        lines += [f"## `{script.name}`", "", "```text", r.stdout.rstrip(), "```", ""]
+    return "\n".join(lines) + "\n"
+
+
+def _make_results_parts() -> dict[str, str]:
+    """{results path prefix: the make_results.sh part that writes it}."""
+    text = (ROOT / "scripts" / "make_results.sh").read_text()
+    out = {}
+    for m in re.finditer(r"^\s{4}(\w+)\)\s*(#[^\n]*)?\n(.*?);;", text, re.S | re.M):
+        part, body = m.group(1), m.group(3)
+        for p in re.findall(r"results/[\w/.-]+", body):
+            out.setdefault(p.rstrip("/"), part)
+        for p in re.findall(r"--results\b", body):
+            out.setdefault(f"(--results of {part})", part)
+    return out
+
+
+def _json_table(data: dict, prefix="") -> list[str]:
+    rows = []
+    for k, v in data.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            rows += _json_table(v, key + ".")
+        elif isinstance(v, list) and len(v) > 8:
+            rows.append(f"| `{key}` | list of {len(v)} |")
+        else:
+            txt = json.dumps(v) if not isinstance(v, float) else f"{v:.6g}"
+            rows.append(f"| `{key}` | {txt.replace('|', '/')[:200]} |")
+    return rows
+
+
+def results_page() -> str:
+    parts = _make_results_parts()
+    res = ROOT / "results"
+    lines = ["# Results tables", "",
+             "The tables and summaries kept in `results/`, as the scripts wrote them (nothing here is typed by "
+             "hand).  Each is regenerated by its part of `scripts/make_results.sh` "
+             "(`bash scripts/make_results.sh PART`).", ""]
+
+    def part_of(path: Path) -> str:
+        rel = str(path.relative_to(ROOT))
+        best = ""
+        for prefix, part in parts.items():
+            if rel.startswith(prefix) and len(prefix) > len(best):
+                best = prefix
+        return parts.get(best, "")
+
+    for f in sorted(res.rglob("*.md")):
+        part = part_of(f)
+        body = re.sub(r"^#+ (.*)$", r"**\1**", f.read_text(), flags=re.M)    # its headings as bold lines
+        lines += [f"## `{f.relative_to(ROOT)}`", "", f"Regenerated by: `bash scripts/make_results.sh {part}`" if part
+                  else "", "", body, ""]
+    lines += ["# Benchmarks and run summaries", "",
+              "Each benchmark ends with one JSON line; the kept ones are these files.", ""]
+    for f in sorted(list(res.rglob("bench*.json")) + list(res.rglob("summary.json"))):
+        data = json.loads(f.read_text())
+        part = part_of(f)
+        lines += [f"## `{f.relative_to(ROOT)}`", "",
+                  (f"Regenerated by: `bash scripts/make_results.sh {part}`" if part else ""), "",
+                  "| key | value |", "|---|---|", *(_json_table(data) if isinstance(data, dict) else []), ""]
+    return "\n".join(lines) + "\n"
+
+
+def api_pages() -> dict[str, str]:
+    """{file name: page}: one page per module of the package (autodoc; the members of ``__all__``
+    where a module has one), and the index of them."""
+    import pkgutil
+    import frbcas
+    names = ["frbcas"] + sorted(m.name for m in pkgutil.walk_packages(frbcas.__path__, "frbcas."))
+    pages = {}
+    for n in names:
+        mod = __import__(n, fromlist=["_"])
+        first = (inspect.getdoc(mod) or "").split("\n\n")[0].replace("\n", " ")
+        # a package re-exports its modules' names: documented (and indexed) on the modules' pages
+        opts = "   :no-members:\n" if hasattr(mod, "__path__") else "   :members:\n   :show-inheritance:\n"
+        pages[f"api/{n}.md"] = f"# `{n}`\n\n```{{eval-rst}}\n.. automodule:: {n}\n{opts}```\n"
+        if hasattr(mod, "__path__") and getattr(mod, "__all__", None):
+            pages[f"api/{n}.md"] += ("\nExports: " + ", ".join(f"`{x}`" for x in mod.__all__) + ".\n")
+    index = ["# API reference", "", "Every module of the package, lowest layer first as `tests/test_layers.py` "
+             "orders them; each page documents what the module exports (`__all__`, where it has one).", "",
+             "```{toctree}", ":maxdepth: 1", ""] + [f"{n}" for n in names] + ["```", ""]
+    pages["api/index.md"] = "\n".join(index)
+    return pages
+
+
+def _generate(app):
+    OUT.mkdir(exist_ok=True)
+    (OUT / "api").mkdir(exist_ok=True)
+    for name, text in api_pages().items():
+        path = OUT / name
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+    for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page)):
+        text = make()
+        path = OUT / name
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+
+
+_ABS = re.compile(r"(?<![`\\|])\|([^|`\n]{1,80}?)\|(?![`|])")
+
+
+def _escape_bars(app, what, name, obj, options, lines):
+    """Docstrings write absolute values as |x|, which reST reads as a substitution: escape them
+    (a line of a grid table is left alone)."""
+    for i, line in enumerate(lines):
+        s = line.strip()
+        if re.fullmatch(r"\+[-=+]+\+", s) or (s.startswith("|") and s.endswith("|") and s.count("|") > 2):
+            continue
+        lines[i] = _ABS.sub(r"\\|\1\\|", line)
+
+
+def setup(app):
+    app.connect("builder-inited", _generate)
+    app.connect("autodoc-process-docstring", _escape_bars)
+    return {"version": "1", "parallel_read_safe": True}
