@@ -81,7 +81,12 @@ def _checks_of(cls) -> dict[str, str]:
         elif name == "_choice" and len(node.args) >= 3:
             out[key] = "one of " + val(node.args[2])
         elif name == "_check":
-            args = list(node.args[2:])
+            args = []
+            for a in node.args[2:]:        # *CONSTANT_RANGE: the module constant's entries
+                if isinstance(a, ast.Starred) and isinstance(a.value, ast.Name) and hasattr(config, a.value.id):
+                    args += [ast.Constant(x) for x in getattr(config, a.value.id)]
+                else:
+                    args.append(a)
             kw = {k.arg: k.value for k in node.keywords}
             lo = val(args[0]) if len(args) > 0 else (val(kw["lo"]) if "lo" in kw else "None")
             hi = val(args[1]) if len(args) > 1 else (val(kw["hi"]) if "hi" in kw else "None")
@@ -94,8 +99,12 @@ def _checks_of(cls) -> dict[str, str]:
             else:
                 text = (("[" if li else "(") + ("-inf" if lo == "None" else lo) + ", "
                         + ("inf" if hi == "None" else hi) + ("]" if hi_ else ")"))
-            if "note" in kw and isinstance(kw["note"], ast.Constant):
-                text += f" ({kw['note'].value})"
+            note = kw.get("note")
+            if isinstance(note, ast.Constant):
+                text += f" ({note.value})"
+            elif isinstance(note, ast.JoinedStr):   # an f-string: its text with the names it formats
+                text += " (" + "".join(v.value if isinstance(v, ast.Constant) else ast.unparse(v.value)
+                                       for v in note.values) + ")"
             out.setdefault(key, text)
     return out
 
@@ -164,6 +173,15 @@ def configuration_page() -> str:
              "`type = \"fe\"` (finite elements) or `type = \"jeffcott\"`.", ""]
     roots = [("", config.Turbocharger), ("rotor (type = \"fe\")", config.FERotorConfig),
              ("rotor (type = \"jeffcott\")", config.JeffcottRotorConfig)]
+    # every check by its full key path: a table's own checks, and those a parent table makes of a
+    # child's key ("inner_film.clearance_m" checked by the bearing against the ring's radius)
+    by_path = {}
+    for root_path, root_cls in roots:
+        base = "rotor" if root_path.startswith("rotor") else ""
+        for path, cls in _tables(root_cls, base, {}):
+            for key, text in _checks_of(cls).items():
+                full = re.sub(r"\[\{?i\}?\]", "[]", f"{path}.{key}" if path else key)
+                by_path.setdefault(full, text)
     seen = {}
     for root_path, root_cls in roots:
         base = "rotor" if root_path.startswith("rotor") else ""
@@ -184,7 +202,7 @@ def configuration_page() -> str:
                 if dataclasses.is_dataclass(hints.get(f.name)) or f.name in getattr(cls, "_nested", {}) \
                         or f.name in getattr(cls, "_lists", {}):
                     t = "table" if f.name not in getattr(cls, "_lists", {}) else "array of tables"
-                allowed = checks.get(f.name, "")
+                allowed = by_path.get(f"{path}.{f.name}" if path else f.name, checks.get(f.name, ""))
                 note = notes.get(f.name, "")
                 cells = [f"`{f.name}`", t, _unit(f.name), _default_text(f), allowed, note]
                 lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
