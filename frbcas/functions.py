@@ -49,8 +49,8 @@ SMALL_FUNCTION_INSTRUCTIONS = 30_000
 #: leave it in the virtual machine) and the loop form is faster; below it the compiled SX form is
 #: faster (straight-line code with the band's zeros folded away) and compiles in seconds.  Measured
 #: (one process): 48x10 on every film, band work 43k, SX 151k instructions: compiled 92 us per
-#: right-hand side against 195 us for the loop form; the default 80x21/32x9, band work 342k, SX 807k
-#: instructions: loop form 333 us compiled, SX 1.46 ms in the virtual machine (minutes to compile).
+#: right-hand side against 195 us for the loop form; the default 80x21/32x9, band work 342k, an SX form too large to compile
+#: (its size: scripts/bench_film_form.py): loop form 333 us compiled, SX 1.46 ms in the virtual machine (minutes to compile).
 LOOP_FORM_MIN_BAND_WORK = 60_000
 
 

@@ -28,8 +28,8 @@ The model is written with placeholder film outputs (``f_film_inputs``: state -> 
 
 Both give the same numbers to round-off.  The model's functions (transient, equilibrium, compiled
 code) take the loop form where the SX form is large (the option ``film_form="auto"``, above
-:data:`frbcas.functions.LOOP_FORM_MIN_BAND_WORK`: the default 80x21/32x9 grids, whose SX form has
-807k instructions, too large to compile), and the SX form of such a model is then built on first
+:data:`frbcas.functions.LOOP_FORM_MIN_BAND_WORK`: the default 80x21/32x9 grids, whose SX form is
+too large to compile; its size is measured by scripts/bench_film_form.py), and the SX form of such a model is then built on first
 use.  Measured at the default grids (scripts/bench_film_form.py, one process): one right-hand
 side 0.34 ms compiled (0.42 ms in the virtual machine) against 1.56 ms for the SX form in the
 virtual machine, the transient 3.6x faster (10 revolutions, the same 304 IDAS steps, states
