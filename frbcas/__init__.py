@@ -3,6 +3,22 @@
 The package follows the chain geometry -> grid -> discretised residuals -> DAE -> solver ->
 solution object.  SI units throughout; the one place that scales to dimensionless form for the
 solvers is :mod:`frbcas.scaling`.
+
+The main entry points, on a coarse grid (a few seconds):
+
+>>> import frbcas
+>>> tc = frbcas.load_preset("table1")                       # the paper's Table 1 turbocharger
+>>> model = frbcas.TurbochargerModel(tc, grid=(16, 5), thermal="isothermal")
+>>> model.n_bearings, model.grid_tag
+(2, '16x5')
+>>> eq = frbcas.equilibrium(model)                          # static equilibrium at 110,000 rpm
+>>> 0.1 < eq.outputs["compressor_ring_speed_ratio"] < 0.5
+True
+>>> sol = frbcas.simulate(model, revolutions=2, compiled=False)   # IDAS from the equilibrium
+>>> abs(float(sol.t[-1]) - 2 * 60 / 110e3) < 1e-12       # two revolutions, in s
+True
+>>> bool((sol["turbine_hmin_outer_m"] > 0).all())           # a named output, SI (m)
+True
 """
 
 __version__ = "0.2.0"

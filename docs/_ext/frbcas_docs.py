@@ -312,6 +312,56 @@ def api_pages() -> dict[str, str]:
     return pages
 
 
+#: what the parts of an output name mean (``{bearing}_{quantity}_{film}_{unit}``)
+QUANTITIES = {
+    "journal_x": "journal centre, horizontal", "journal_y": "journal centre, vertical (up)",
+    "ring_x": "ring centre, horizontal", "ring_y": "ring centre, vertical (up)",
+    "ring_speed_ratio": "ring speed over shaft speed (NaN where the shaft stands)", "ring_speed": "ring speed",
+    "eps": "eccentricity ratio of the film", "hmin": "thinnest film", "power": "friction power loss of the film",
+    "force_x": "film force on the inner surface, horizontal", "force_y": "film force on the inner surface, vertical",
+    "flow_supply": "oil supplied to the film", "flow_side0": "side leakage at the compressor-side edge",
+    "flow_side1": "side leakage at the turbine-side edge", "pmean": "mean film pressure over the lands (gauge)",
+    "pmax": "peak film pressure (gauge)", "torque_a": "film torque on the inner surface",
+    "torque_b": "film torque on the outer surface", "disc_x": "wheel centre, horizontal",
+    "disc_y": "wheel centre, vertical", "speed": "shaft speed",
+}
+
+
+def outputs_page() -> str:
+    """The named outputs of the default model, with units; the exit statuses of the scripts."""
+    from frbcas import cli
+    from frbcas.config import load_preset
+    from frbcas.system import TurbochargerModel
+    m = TurbochargerModel(load_preset("table1"), grid=(16, 5))
+    series = set(m.series_names)
+    lines = ["# Outputs and exit statuses", "",
+             "## Named outputs", "",
+             "Every named output of a model (`model.output_names`; `result[name]` on a transient, "
+             "`eq.outputs[name]` on an equilibrium), here of the Table 1 model (its two bearings `compressor` and "
+             "`turbine`, its wheels; the thermal model's temperatures and heat flows are outputs of its state "
+             "group).  SI units from the name's suffix.  The columns of `timeseries.csv` are the outputs marked "
+             "*series* (evaluated at every output point of a transient).", "",
+             "| output | unit | what | in timeseries.csv |", "|---|---|---|---|"]
+    for name in m.output_names:
+        unit = _unit(name)
+        base = name
+        for suffix, _ in sorted(UNITS, key=lambda u: -len(u[0])):
+            if base.endswith(suffix):
+                base = base[: -len(suffix)]
+                break
+        what = ""
+        for key, text in sorted(QUANTITIES.items(), key=lambda kv: -len(kv[0])):
+            if f"_{key}" in f"_{base}" or base.startswith(key):
+                what = text
+                break
+        film = " (inner film)" if base.endswith("_inner") else " (outer film)" if base.endswith("_outer") else ""
+        lines.append(f"| `{name}` | {unit} | {what}{film if what else ''} | {'series' if name in series else ''} |")
+    lines += ["", "## Exit statuses", "",
+              "One table for every script (`frbcas.cli.EXIT_CODES`):", "", "| status | meaning |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in cli.EXIT_CODES.items()]
+    return "\n".join(lines) + "\n"
+
+
 def _generate(app):
     OUT.mkdir(exist_ok=True)
     (OUT / "api").mkdir(exist_ok=True)
@@ -319,7 +369,8 @@ def _generate(app):
         path = OUT / name
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
-    for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page)):
+    for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page),
+                       ("outputs.md", outputs_page)):
         text = make()
         path = OUT / name
         if not path.exists() or path.read_text() != text:
