@@ -176,14 +176,20 @@ def transient_agreement(m, auto, orb, n_periods=6, last_periods=4, rtol=1e-9):
     return out
 
 
-def test_table1_orbit_against_transient(coarse, inner_orbit):
+@pytest.fixture(scope="module")
+def averaged_agreement(coarse, inner_orbit):
+    """The hole-averaged model's IDAS transient from the orbit against the orbit (computed once,
+    checked by two tests)."""
+    m, auto, p, _ = coarse
+    return transient_agreement(m, auto, inner_orbit[1])
+
+
+def test_table1_orbit_against_transient(averaged_agreement):
     """IDAS on the full hole-averaged model (ring angles as states) from the orbit's y(0): over
     periods 3-6 the largest turbine outer and inner eccentricities are the orbit's within 2 % and
     the whirl frequency within 1 %.  The orbit is unstable (multiplier 1.4 per period), so the
     transient is short: the integration error grows by 1.4^6 ~ 8 in it."""
-    m, auto, p, _ = coarse
-    coll, orb = inner_orbit
-    d = transient_agreement(m, auto, orb)
+    d = averaged_agreement
     assert abs(d["turbine_eps_outer"]) < 0.02 and abs(d["turbine_eps_inner"]) < 0.02
     assert abs(d["frequency"]) < 0.01
 
@@ -254,7 +260,7 @@ def test_table1_orbits_default_grid_against_transients():
         assert np.abs(o.coll.multipliers(o)[0]) > 1.1
 
 
-def test_hole_passing_on_the_orbit(coarse, inner_orbit):
+def test_hole_passing_on_the_orbit(coarse, inner_orbit, averaged_agreement):
     """The hole-passing effect measured by transient: the full model with the feed holes turning
     with the ring (holes="rotating", the ring angle a state) started on the hole-averaged orbit at
     the Hopf side of the branch (49,109 rpm).  Over periods 3-6 it leaves the orbit by more than
@@ -265,7 +271,7 @@ def test_hole_passing_on_the_orbit(coarse, inner_orbit):
     m, auto, p, _ = coarse
     coll, orb = inner_orbit
     mr = TurbochargerModel(load_preset("table1"), inner_grid=(32, 9), outer_grid=(16, 5))
-    da = transient_agreement(m, auto, orb)
+    da = averaged_agreement
     dr = transient_agreement(mr, auto, orb)
     assert max(abs(v) for v in da.values()) < 1e-3
     assert abs(dr["turbine_eps_inner"]) > 10 * abs(da["turbine_eps_inner"])

@@ -285,7 +285,7 @@ JOB_TESTED = {"bench_film", "bench_film_floor", "bench_film_form", "bench_optimi
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
-              "bifurcation", "optimise_limit_cycle", "bench_design"}
+              "bifurcation", "optimise_limit_cycle", "bench_design", "smoke_wheel"}
 
 
 def test_every_script_has_a_job_test():
@@ -660,14 +660,28 @@ def test_optimise_limit_cycle_job(tmp_path, capsys):
     assert all(lo - 1e-9 <= v <= hi + 1e-9 for v in r["optimum_rel"])
 
 
-def test_bench_design_job(capsys):
-    out = _job("bench_design", ["--n-grid", "3"], capsys)
+def _bench_design(capsys, args, n_points):
+    out = _job("bench_design", args, capsys)
     res = _last_json(out)
     assert set(res) >= {"nlp_s", "sweep_s", "speedup", "n_design_variables", "optimum"}
-    assert res["n_design_variables"] == 3 and res["sweep_points"] == 27
+    assert res["n_design_variables"] == 3 and res["sweep_points"] == n_points
+    # the optimum lies within the design bounds (0.8 to 1.25 of the configuration)
+    assert all(0.8 - 1e-9 <= v <= 1.25 + 1e-9 for v in res["optimum"].values())
     # the NLP optimum is no worse than any feasible point of the sweep of the same design space
     if res["sweep_feasible"]:
         assert res["optimum_W"] <= res["sweep_best_W"] + 1e-6
+    return res
+
+
+def test_bench_design_reduced_job(capsys):
+    # one design speed and the corners of the design box (8 sweep points): the script's whole path
+    # in about a third of the default job's time
+    _bench_design(capsys, ["--n-grid", "2", "--speed", "90000"], 8)
+
+
+@pytest.mark.slow
+def test_bench_design_job(capsys):
+    _bench_design(capsys, ["--n-grid", "3"], 27)
 
 
 def test_per_call_timer_counts_the_calls_it_times():
@@ -682,3 +696,20 @@ def test_per_call_timer_counts_the_calls_it_times():
     assert len(calls) == 1 + 1 + 3          # warm-up, the timed estimate, at least 3 calls
     with pytest.raises(ValueError, match="number must be >= 1"):
         per_call(calls.append, 1, number=0)
+
+
+def test_smoke_wheel_refuses_a_folder_inside_the_checkout(tmp_path):
+    # the smoke test must run outside the checkout (else the checkout's frbcas could be imported)
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "smoke_wheel.py"), "--keep", str(ROOT / "output" / "smoke")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "outside the checkout" in (r.stdout + r.stderr)
+
+
+@pytest.mark.slow
+def test_smoke_wheel_job(tmp_path):
+    # the whole smoke test (.ci/run runs it too): wheel, fresh environment, every module, the data,
+    # the default job on a coarse grid, a study point, an export
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "smoke_wheel.py"), "--keep", str(tmp_path / "smoke")],
+                       capture_output=True, text=True, timeout=1800)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "smoke: passed" in r.stdout
