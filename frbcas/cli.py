@@ -392,6 +392,16 @@ def add_progress(ap):
     return ap.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def explicit_options(ap, argv=None) -> set:
+    """The destinations of the options given on the command line ``argv`` (default
+    ``sys.argv[1:]``), not taken from their defaults: ``ap`` (a script's parser, built for this
+    call: its defaults are suppressed) parses ``argv`` once more."""
+    for a in ap._actions:
+        if a.dest != "help":
+            a.default = argparse.SUPPRESS
+    return set(vars(ap.parse_args(argv)))
+
+
 def resolve_out(args, results=None, option="--out") -> Path:
     """The output folder: ``--results`` (the repository's folder) or ``--out``; checked."""
     if results is not None and getattr(args, "results", False):

@@ -474,6 +474,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         bar.update(bounds[start_chunk] * 1e3)
     t_wall = _time.perf_counter()
     sol.status = "running"
+    sol.message = ""    # a resumed run's earlier stop ("interrupted ...") is not its result
     sol.checkpoint()
     try:
         with _SigintFlag() as sigint:
@@ -690,14 +691,11 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
         t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
         t_rows[-1] = bounds[k + 1]
         c2 = clock()
-        accept_rows(model, sol, xf.T, t_rows, fraction, timers)
         sol.n_steps += n_per  # output points
         sol.chunks_done = k + 1
+        # the chunk's rows and the counters in one store transaction (crash-safe, frbcas.store)
+        accept_rows(model, sol, xf.T, t_rows, fraction, timers)
         x = xf[:, -1].copy()
-        c3 = clock()
-        sol.checkpoint()
-        c4 = clock()
-        timers["store"] = timers.get("store", 0.0) + c4 - c3
         timers["other"] = timers.get("other", 0.0) + c2 - c1
         if bar is not None:
             bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))

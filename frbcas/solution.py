@@ -108,7 +108,7 @@ class TransientSolution:
         X = np.asarray(X, float).reshape(len(t), self.model.n_x)
         if Y is None:
             Y = self.evaluate_outputs(X, t)
-        self.store.append(t, X, Y)
+        self.store.append(t, X, Y, meta=self._meta())   # rows and counters in one transaction
 
     @property
     def n_rows(self) -> int:

@@ -28,6 +28,10 @@ RESULTS = "results/transient"
 
 
 def parse_args(argv=None):
+    return build_parser().parse_args(argv)
+
+
+def build_parser():
     ap = cli.parser(__doc__)
     cli.add_config(ap)
     g = ap.add_mutually_exclusive_group()
@@ -56,21 +60,45 @@ def parse_args(argv=None):
                          "requested end, with its own settings; results go to DIR (default: a new run)")
     ap.add_argument("--verbose", action="store_true", help="let IDAS print its messages and statistics")
     cli.add_progress(ap)
-    return ap.parse_args(argv)
+    return ap
+
+
+#: options that may be given with --resume (they do not change what is computed)
+RESUME_FREE = ("no_progress", "verbose", "resume", "results", "figures")
 
 
 def _main(argv=None):
     args = parse_args(argv)
     resume = args.resume
     if resume is not None:
-        # the stored run's own options (saved when it started); only progress/verbosity are taken from now
+        # the stored run's own options (saved when it started); only progress/verbosity/figures are taken from now
+        folder = Path(resume)
+        if not folder.is_dir():
+            raise cli.UsageError("--resume", f"{resume!r} is not a folder of a stored run (run_args.json, "
+                                 "config.toml, run.h5)")
         try:
-            with open(os.path.join(resume, "run_args.json")) as fh:
+            with open(folder / "run_args.json") as fh:
                 stored = json.load(fh)
         except (OSError, ValueError) as err:
             raise cli.UsageError("--resume", f"{resume!r} holds no readable run_args.json ({err})") from None
+        for name in ("config.toml", "run.h5"):
+            if not (folder / name).is_file():
+                raise cli.UsageError("--resume", f"{str(folder / name)!r} is missing: not a stored run")
+        from frbcas.store import RunStore, StoreError
+        try:
+            RunStore.check(str(folder / "run.h5"))
+        except StoreError as err:
+            raise cli.UsageError("--resume", str(err)) from None
+        given = cli.explicit_options(build_parser(), argv)
+        conflict = [k for k in given if k not in RESUME_FREE and k in stored
+                    and _norm(getattr(args, k)) != _norm(_from_json(stored[k]))]
+        if conflict:
+            ap_names = ", ".join(f"--{k.replace('_', '-')} (stored {_from_json(stored[k])!r}, given "
+                                 f"{getattr(args, k)!r})" for k in conflict)
+            raise cli.UsageError("--resume", f"the stored run in {resume!r} is continued with its own options; "
+                                 f"these conflict with it: {ap_names} (start a new run with --out instead)")
         for k, v in stored.items():
-            if k not in ("no_progress", "verbose", "resume", "results", "figures"):
+            if k not in RESUME_FREE:
                 setattr(args, k, _from_json(v))
         args.config = os.path.join(resume, "config.toml")
         args.out = resume
@@ -164,6 +192,10 @@ def _main(argv=None):
         print(f"  {b}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, eps_inner max {e['eps_inner_max']:.3f}, "
               f"eps_outer max {e['eps_outer_max']:.3f}, journal peaks {doms}")
     return code
+
+
+def _norm(v):
+    return json.loads(json.dumps(v))
 
 
 def _from_json(v):

@@ -308,3 +308,108 @@ def test_loop_form_transient_equals_the_sx_form(tc, monkeypatch):
     assert (a.solver_steps, a.rhs_evals) == (b.solver_steps, b.rhs_evals)
     assert np.max(np.abs(a.x - b.x)) < 1e-10   # scaled states: positions in clearances
     assert np.allclose(a.ys, b.ys, rtol=1e-9, atol=1e-9 * np.max(np.abs(b.ys)))
+
+
+# ------------------------------------------------------------------ crash safety of the run store
+_KILL_JOB = ["--config", "jeffcott", "--film", "short", "--speed", "60000", "--duration", "0.1",
+             "--points-per-rev", "8", "--compiled", "yes", "--no-progress"]   # 100 revolutions, 7 chunks
+
+
+def _script(args, env=None, **kw):
+    import subprocess
+    import sys
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    e = dict(os.environ, PYTHONPATH=root + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    e.update(env or {})
+    return subprocess.Popen([sys.executable, os.path.join(root, "scripts", "run_transient.py")] + args, env=e,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
+
+
+def _store_arrays(path):
+    from frbcas.store import RunStore
+    st = RunStore.open(str(path))
+    try:
+        return st.t(), st.block("x", 0, st.n), st.block("series", 0, st.n), st.read_meta()
+    finally:
+        st.close()
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("full")
+    p = _script(_KILL_JOB + ["--out", str(out)])
+    text = p.communicate(timeout=300)[0]
+    assert p.returncode == 0, text
+    return _store_arrays(out / "run.h5")
+
+
+# (kill point, what it is): the hook FRBCAS_STORE_KILL=STAGE:N of frbcas.store kills the process
+# with SIGKILL in its N-th store transaction (1: the first row, 2: status "running", 2 + k: chunk k)
+KILLS = [("begin:4", "after chunk 2 was integrated, before it was appended (= during a chunk)"),
+         ("journal:3", "half-way through writing the undo journal of chunk 1"),
+         ("apply:5", "half-way through appending chunk 3 to run.h5 (pages written and synced)"),
+         ("applied:6", "chunk 4 fully in run.h5, its journal not yet removed (rolled back)"),
+         ("external", "an external SIGKILL during the integration, 1.5 s after the compile")]
+
+
+@pytest.mark.parametrize("kill", [k for k, _ in KILLS], ids=[k for k, _ in KILLS])
+def test_sigkilled_run_reads_back_and_resumes_bit_for_bit(kill, uninterrupted, tmp_path):
+    """A real run_transient.py job killed by SIGKILL at a precise point of a store transaction (or
+    from outside, at an arbitrary instant of the integration) leaves a store that reads back to
+    its last committed chunk: every row equal to the uninterrupted run's; ``--resume`` continues it
+    to the end, equal to the uninterrupted run bit for bit (same machine, same job)."""
+    import signal
+    import time
+    out = tmp_path / "run"
+    if kill == "external":
+        p = _script(_KILL_JOB + ["--out", str(out)])
+        for line in p.stdout:
+            if line.startswith("compiled to C") or "virtual machine" in line:
+                break
+        time.sleep(1.5)
+        p.kill()
+        p.communicate(timeout=60)
+    else:
+        p = _script(_KILL_JOB + ["--out", str(out)], env={"FRBCAS_STORE_KILL": kill})
+        p.communicate(timeout=300)
+    assert p.returncode == -signal.SIGKILL
+    t_full, x_full, s_full, _ = uninterrupted
+    # read back: whole chunks only, each row as the uninterrupted run has it
+    t, x, s, meta = _store_arrays(out / "run.h5")
+    assert not os.path.exists(str(out / "run.h5") + ".journal")
+    n_per = meta["settings"]["outputs_per_chunk"]
+    assert (len(t) - 1) % n_per == 0 and 0 < len(t) < len(t_full)
+    assert len(t) == 1 or meta["chunks_done"] == (len(t) - 1) // n_per
+    if kill != "external":
+        done = {"begin:4": 1, "journal:3": 0, "apply:5": 2, "applied:6": 3}[kill]
+        assert len(t) == 1 + done * n_per, (kill, len(t))
+    assert meta["status"] == "running"
+    n = len(t)
+    assert np.array_equal(t, t_full[:n]) and np.array_equal(x, x_full[:n]) and np.array_equal(s, s_full[:n])
+    # resumed: the uninterrupted run, bit for bit
+    r = _script(["--resume", str(out), "--no-progress"])
+    text = r.communicate(timeout=300)[0]
+    assert r.returncode == 0, text
+    t2, x2, s2, meta2 = _store_arrays(out / "run.h5")
+    assert meta2["status"] == "ok"
+    assert np.array_equal(t2, t_full) and np.array_equal(x2, x_full) and np.array_equal(s2, s_full)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and "interrupted" not in summary["message"]
+
+
+def test_corrupt_or_cut_store_is_exit_2_naming_the_file(uninterrupted, tmp_path):
+    """--resume of a folder whose run.h5 is cut short or overwritten with garbage: exit 2, one
+    line naming the file, nothing computed."""
+    out = tmp_path / "run"
+    p = _script(_KILL_JOB + ["--out", str(out)], env={"FRBCAS_STORE_KILL": "begin:4"})
+    p.communicate(timeout=300)
+    h5 = out / "run.h5"
+    data = h5.read_bytes()
+    for bad in (data[: len(data) // 2], b"\0" * 4096 + data[4096:], b"not an HDF5 file"):
+        h5.write_bytes(bad)
+        r = _script(["--resume", str(out), "--no-progress"])
+        text = r.communicate(timeout=120)[0]
+        assert r.returncode == 2, text
+        lines = [ln for ln in text.splitlines() if ln.strip()]
+        assert len(lines) == 1 and "--resume" in lines[0] and str(h5) in lines[0], text
+        assert "Traceback" not in text
