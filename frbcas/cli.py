@@ -248,20 +248,28 @@ def grid_value(words, option="--grid"):
     :data:`MAX_GRID_NODES`."""
     if isinstance(words, str):
         words = [words]
+    words = [str(w) for w in words]
     if len(words) == 1 and "/" in words[0]:
-        a, _, b = words[0].partition("/")
-        return grid_value([a], option), grid_value([b], option)
+        parts = words[0].split("/")
+        if len(parts) != 2:
+            raise argparse.ArgumentTypeError(f"{words[0]!r}: expected one grid NTHETAxNZ (every film) or two, "
+                                             "INNER/OUTER (e.g. 80x21/32x9)")
+        return grid_value([parts[0]], option), grid_value([parts[1]], option)
     if len(words) == 1:
         parts = words[0].lower().replace(" ", "").split("x")
-    elif len(words) == 2:
+    elif len(words) == 2 and all(w.strip().isdigit() for w in words):
         deprecated(f"{option} {words[0]} {words[1]}", f"{option} {words[0]}x{words[1]}")
         parts = list(words)
+    elif len(words) == 2 and all("x" in w.lower() for w in words):
+        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: give the inner and outer grids joined by '/', "
+                                         f"{words[0]}/{words[1]}")
     else:
         parts = []
     try:
         nt, nz = (int(v) for v in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: expected NTHETAxNZ, e.g. 32x9") from None
+        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: expected NTHETAxNZ (e.g. 32x9) or INNER/OUTER "
+                                         "(e.g. 80x21/32x9)") from None
     if nt < MIN_N_THETA or nz < MIN_N_Z:
         raise argparse.ArgumentTypeError(f"{nt}x{nz}: allowed n_theta >= {MIN_N_THETA} and n_z >= {MIN_N_Z}")
     if nt * nz > MAX_GRID_NODES:
@@ -386,6 +394,20 @@ def add_out(ap, default, results=None, what="output folder"):
         ap.add_argument("--results", action="store_true",
                         help=f"write into the repository's {results} instead (regenerates tracked files)")
     return a
+
+
+def max_workers() -> int:
+    """Most local worker processes a script starts: the machine's cores (at least 2); more only
+    load the machine (each builds its own model) without finishing sooner."""
+    return max(2, os.cpu_count() or 1)
+
+
+def add_workers(ap, default=None, help="local processes, 1 = serial"):
+    """``--workers N`` in [1, :func:`max_workers`] (default None: all cores)."""
+    n = max_workers()
+    d = "all cores" if default is None else str(default)
+    return ap.add_argument("--workers", type=number(1, n, integer=True), default=default,
+                           help=f"{help}; allowed [1, {n}] (this machine's cores; default: {d})")
 
 
 def add_progress(ap):

@@ -32,7 +32,7 @@ def main(argv=None):
     from frbcas import cli
     ap = cli.parser(__doc__)
     ap.add_argument("--points", type=cli.number(1, 10000, integer=True), default=40, help="study points timed")
-    ap.add_argument("--workers", type=cli.number(1, 1024, integer=True), default=2, help="local processes")
+    cli.add_workers(ap, default=2, help="local processes")
     cli.add_grid(ap, default=(32, 9))
     a = ap.parse_args(argv)
     if a.points < 2 or a.workers < 1:

@@ -46,8 +46,7 @@ def parse_args(argv=None):
                     help="values per ratio range (plus the configured value), allowed [2, 1000]")
     ap.add_argument("--factorial", action="store_true", help="full factorial of the selected ratios")
     ap.add_argument("--mode", default="steady", choices=study.MODES, help="working-point mode")
-    ap.add_argument("--workers", type=cli.number(1, 1024, integer=True), default=None,
-                    help="local processes, 1 = serial (default: all cores)")
+    cli.add_workers(ap)
     ap.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                     help="address of a Dask distributed scheduler (default: none, local processes)")
     cli.add_out(ap, "output/study", results=str(RESULTS), what="output folder")
@@ -67,7 +66,13 @@ def parse_args(argv=None):
 
 
 def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
-    """A TCP connection to the scheduler, before any work (UsageError naming --scheduler)."""
+    """Before any work: dask.distributed installed, a TCP connection to the scheduler, and a Dask
+    handshake with it within ``timeout_s`` (UsageError naming --scheduler)."""
+    try:
+        import distributed
+    except ImportError:
+        raise cli.UsageError("--scheduler", "needs dask.distributed, which is not installed (pip install "
+                             "'frbcas[dask]'); without --scheduler the study runs on local processes") from None
     u = urlparse(address if "://" in address else f"tcp://{address}")
     if u.scheme not in ("tcp", "tls") or not u.hostname or not u.port:
         raise cli.UsageError("--scheduler", f"{address!r}: expected tcp://HOST:PORT")
@@ -77,6 +82,21 @@ def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
     except OSError as err:
         raise cli.UsageError("--scheduler", f"cannot reach {u.hostname}:{u.port} within {timeout_s:g} s "
                                             f"({err.strerror or err}); start the scheduler or drop --scheduler") from None
+    # the Dask handshake, in a child process that is killed at the timeout (a port that accepts
+    # connections and stays silent makes distributed.Client wait forever, whatever its timeout)
+    import subprocess
+    probe = ("import sys, distributed; c = distributed.Client(sys.argv[1], timeout=%r); "
+             "print(c.scheduler_info().get('type', '?')); c.close()" % timeout_s)
+    url = address if "://" in address else f"tcp://{address}"
+    try:
+        r = subprocess.run([sys.executable, "-c", probe, url], capture_output=True, text=True, timeout=timeout_s + 5)
+        ok = r.returncode == 0 and "Scheduler" in r.stdout
+    except subprocess.TimeoutExpired:
+        ok = False
+    if not ok:
+        raise cli.UsageError("--scheduler", f"{u.hostname}:{u.port} accepts connections but is not a Dask scheduler "
+                             f"(no Dask handshake within {timeout_s:g} s); give the scheduler's address (dask "
+                             "scheduler prints it) or drop --scheduler")
 
 
 def figures_and_comparison(out: Path, tc, mode, speeds, comparison: Path | None):

@@ -257,24 +257,45 @@ def make_pool(spec: ModelSpec, workers: int | None):
     import signal
     old = {k: os.environ.get(k) for k in _single_thread_env()}
     os.environ.update(_single_thread_env())
-    # the workers start with SIGINT ignored (inherited through exec), so a Ctrl-C to the process
-    # group during their start-up cannot print tracebacks from them; the parent handles it
-    main = threading.current_thread() is threading.main_thread()
-    old_int = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    # SIGINT is blocked (not ignored) while the workers are spawned: they inherit the blocked mask
+    # through exec, so a Ctrl-C to the process group cannot print tracebacks from them (their
+    # initializer then ignores it), and for the parent it stays pending and is delivered the
+    # moment the spawning is done -- not dropped.  Waiting for the workers' start-up (model build,
+    # warm-up: seconds) happens with SIGINT deliverable.
+    main = threading.current_thread() is threading.main_thread() and hasattr(signal, "pthread_sigmask")
+    pool = None
     try:
-        pool = ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"), initializer=worker_init,
-                                   initargs=(spec,))
-        # start the workers now (spawn copies the environment at process start)
-        list(pool.map(_noop, range(n)))
-    finally:
-        if main:
-            signal.signal(signal.SIGINT, old_int)
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+        old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if main else None
+        try:
+            pool = ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"), initializer=worker_init,
+                                       initargs=(spec,))
+            # start the workers now (spawn copies the environment at process start)
+            futs = [pool.submit(_noop, i) for i in range(n)]
+        finally:
+            for k, v in old.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+            if main:
+                signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)   # a pending Ctrl-C is raised here
+        for f in futs:
+            f.result()
+    except BaseException:
+        if pool is not None:
+            _end_pool(pool)
+        raise
     return pool
+
+
+def _end_pool(pool):
+    """Stop a pool at once: cancel its queue and terminate its processes."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.terminate()
+    for proc in procs:
+        proc.join(5)
 
 
 def _noop(i):
@@ -299,6 +320,8 @@ def run_pool(spec, todo, options, workers, take, pool=None):
     down after), handing every row to ``take``; Ctrl-C cancels the queue and ends the workers."""
     from concurrent.futures import as_completed
     own = pool is None
+    if own:   # no more processes than points: a worker without a point only builds a model
+        workers = min((os.cpu_count() or 1) if workers is None else int(workers), len(todo))
     pool = make_pool(spec, workers) if own else pool
     futs: dict = {}
     try:
@@ -317,12 +340,7 @@ def run_pool(spec, todo, options, workers, take, pool=None):
         for f in futs:
             f.cancel()
         if own:
-            procs = list(getattr(pool, "_processes", {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
-            for proc in procs:
-                proc.terminate()
-            for proc in procs:
-                proc.join(5)
+            _end_pool(pool)
             own = False
         raise
     finally:
