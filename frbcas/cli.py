@@ -385,10 +385,20 @@ def add_grid(ap, default=None, help="FD film grid NTHETAxNZ (every film) or INNE
                            help=f"{help}; at most {MAX_GRID_NODES} nodes per film (default {d})")
 
 
+def folder_value(text):
+    """argparse ``type`` of a folder option: any path but an empty one (``--out ""`` would
+    write into the working directory)."""
+    if not str(text).strip():
+        raise argparse.ArgumentTypeError("an empty path; give a folder (e.g. output/run1; '.' for the working "
+                                         "directory)")
+    return str(text)
+
+
 def add_out(ap, default, results=None, what="output folder"):
     """``--out DIR`` (deprecated ``--outdir``); with ``results`` also ``--results``: write into
     that folder of the repository (which keeps the published results under git)."""
-    a = ap.add_argument("--out", default=str(default), metavar="DIR", help=f"{what} (default {default})")
+    a = ap.add_argument("--out", type=folder_value, default=str(default), metavar="DIR",
+                        help=f"{what} (default {default})")
     add_alias(ap, "--outdir", a)
     if results is not None:
         ap.add_argument("--results", action="store_true",

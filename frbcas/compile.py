@@ -35,10 +35,26 @@ class CompilerFallbackWarning(UserWarning):
     """No working C compiler: the model runs in CasADi's virtual machine (slower, same results)."""
 
 
+class CacheDirError(CompileError):
+    """``$FRBCAS_CACHE`` (or the default cache folder) cannot hold the compiled libraries."""
+
+
 def cache_dir() -> Path:
-    """Directory of the compiled libraries (created on demand)."""
-    d = Path(os.environ.get("FRBCAS_CACHE", Path.home() / ".cache" / "frbcas"))
-    d.mkdir(parents=True, exist_ok=True)
+    """Directory of the compiled libraries (created on demand); :class:`CacheDirError` naming
+    ``$FRBCAS_CACHE`` when it is a file or cannot be created or written."""
+    env = os.environ.get("FRBCAS_CACHE")
+    d = Path(env) if env else Path.home() / ".cache" / "frbcas"
+    name = f"$FRBCAS_CACHE = {env!r}" if env else f"the cache folder {str(d)!r} (set $FRBCAS_CACHE to move it)"
+    if d.exists() and not d.is_dir():
+        raise CacheDirError(f"{name} is not a folder; point $FRBCAS_CACHE at a writable folder")
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=d)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise CacheDirError(f"{name} cannot be used ({err.strerror or err}); point $FRBCAS_CACHE at a writable "
+                            "folder") from None
     return d
 
 
@@ -117,7 +133,8 @@ def compile_function(f: ca.Function, *, directory: str | os.PathLike | None = No
     """
     cc = _compiler()
     d = Path(directory) if directory is not None else cache_dir()
-    d.mkdir(parents=True, exist_ok=True)
+    if directory is not None:
+        d.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=d) as tmp:
         cname = f"{f.name()}.c"
         cg = ca.CodeGenerator(cname, {"with_header": False, "casadi_int": "long long int"})
@@ -137,6 +154,8 @@ def compile_function(f: ca.Function, *, directory: str | os.PathLike | None = No
             res = subprocess.run([cc, *cflags, str(Path(tmp, cname)), "-o", str(out), "-lm"],
                                  capture_output=True, text=True)
             if res.returncode != 0:
-                raise CompileError(f"compiling {f.name()} failed:\n{res.stderr[-2000:]}")
+                said = (res.stderr or res.stdout).strip()
+                raise CompileError(f"compiling {f.name()} failed: the C compiler {cc!r} exited with status "
+                                   f"{res.returncode}" + (f":\n{said[-2000:]}" if said else " and printed nothing"))
             os.replace(out, lib)  # atomic on POSIX
     return CompiledFunction(f, lib)

@@ -647,7 +647,9 @@ def _run_cc(cmd: list[str], cwd: Path) -> float:
     except OSError as err:
         raise CompileError(f"cannot run the C compiler {cmd[0]!r}: {err}") from None
     if r.returncode != 0:
-        raise CompileError(f"C compiler failed (exit {r.returncode}): {' '.join(cmd)}\n{r.stderr[-4000:]}")
+        said = (r.stderr or r.stdout).strip()
+        raise CompileError(f"C compiler failed (exit {r.returncode}): {' '.join(cmd)}"
+                           + (f"\n{said[-4000:]}" if said else " (it printed nothing)"))
     return time.perf_counter() - t0
 
 

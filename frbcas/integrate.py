@@ -153,8 +153,10 @@ def use_compiled(compiled, model):
             compiled_functions(model)
         except CompileError as err:
             fns.compile_failed = str(err)   # warn once per model
+            from .compile import CacheDirError
+            fix = "" if isinstance(err, CacheDirError) else " (install gcc or set $CC)"
             warnings.warn(f"{str(err).splitlines()[0]}; running in CasADi's virtual machine instead, about "
-                          "3.5x slower (install gcc or set $CC)", CompilerFallbackWarning, stacklevel=3)
+                          f"3.5x slower{fix}", CompilerFallbackWarning, stacklevel=3)
             return False
         return True
     if compiled and model.n_z:

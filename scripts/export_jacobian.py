@@ -21,7 +21,6 @@ equilibrium at the chosen speed, 5 C compiler missing or failing (every other fi
 
 from __future__ import annotations
 
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -51,8 +50,7 @@ def _main(argv=None) -> int:
 
     tc = cli.load_config(args.config, thermal=args.thermal)
     out = cli.check_out_dir(Path(args.out), "--out")
-    if args.cc is not None and shutil.which(args.cc) is None:
-        raise cli.UsageError("--cc", f"{args.cc!r} is not an executable on PATH (or give --no-compile)")
+    # a missing compiler, from --cc or $CC alike, is exit 5 with every other file written (README)
 
     from frbcas.compile import CompileError
     from frbcas.config import ConfigError
