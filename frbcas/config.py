@@ -810,13 +810,22 @@ class Turbocharger(_Node):
             raise ConfigError("name", f"value {self.name!r}: expected a non-empty string")
         if not isinstance(self.description, str):
             raise ConfigError("description", f"value {self.description!r}: expected a string")
-        if len(self.bearings) == 0:
-            raise ConfigError("bearings", "at least one bearing is required")
+        if len(self.bearings) < 2:
+            # a free rotor (FE beam or Jeffcott) on one radial bearing can tilt about it without any
+            # restoring force: not statically determinate, the stiffness is singular (two 0 Hz modes)
+            raise ConfigError("bearings", f"{len(self.bearings)} bearing(s) given; allowed: at least 2 at different "
+                                          "positions (a rotor on one radial bearing is free to tilt about it and "
+                                          "has no static equilibrium)")
         _unique("bearings", [b.name for b in self.bearings])
         L = self.rotor.length_m
         for i, b in enumerate(self.bearings):
             _check(f"bearings[{i}].position_m", b.position_m, 0.0, L, True, True,
                    note="inside the shaft [0, rotor.length_m]")
+        pos = [b.position_m for b in self.bearings]
+        if max(pos) - min(pos) <= 1e-6 * max(L, 1e-9):
+            raise ConfigError(f"bearings[{len(pos) - 1}].position_m",
+                              f"value {pos[-1]!r}: every bearing at the same position; allowed: at least two "
+                              "bearings at different positions along the shaft (else the rotor is free to tilt)")
         if isinstance(self.rotor, JeffcottRotorConfig):
             if len(self.bearings) != 2:
                 raise ConfigError("bearings", f"the Jeffcott rotor needs exactly 2 bearings, got {len(self.bearings)}")

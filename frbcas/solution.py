@@ -204,6 +204,12 @@ class TransientSolution:
         return out
 
     def summary(self) -> dict:
+        """Run statistics.  Per bearing, the keys say their window: ``..._final_half...`` over the
+        final half of the run (the settled orbit; ``statistics_window`` gives its times), and
+        ``..._run...`` over the whole run (the extremes: thinnest film and largest eccentricity,
+        with their times).  The ring speed ratio is undefined (None) where the shaft turns slower
+        than :data:`frbcas.system.RING_SPEED_RATIO_MIN_RPM`."""
+        from .system import RING_SPEED_RATIO_MIN_RPM
         m = self.final(0.5)
         d = {"settings": self.settings, "status": self.status, "message": self.message,
              "wall_time_s": self.wall_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
@@ -213,23 +219,34 @@ class TransientSolution:
              "bearings": {}}
         if not m.any():
             return d
+        t = self.t
+        d["statistics_window"] = {
+            "final_half_s": [float(t[m][0]), float(t[m][-1])], "run_s": [float(t[0]), float(t[-1])],
+            "note": "keys with _final_half: over the final half of the run (final_half_s); keys with _run: over "
+                    f"the whole run; ring speed ratios undefined (null) below {RING_SPEED_RATIO_MIN_RPM:g} rpm"}
         for b in self.model.bearing_names:
             e = {}
             for part in ("journal", "ring"):
                 x, y = self[f"{b}_{part}_x_m"][m], self[f"{b}_{part}_y_m"][m]
-                e[f"{part}_orbit_amplitude_x_m"] = float(0.5 * (x.max() - x.min()))
-                e[f"{part}_orbit_amplitude_y_m"] = float(0.5 * (y.max() - y.min()))
-                e[f"{part}_mean_x_m"], e[f"{part}_mean_y_m"] = float(x.mean()), float(y.mean())
-            e["ring_speed_ratio_mean"] = float(self[f"{b}_ring_speed_ratio"][m].mean())
+                e[f"{part}_orbit_amplitude_x_final_half_m"] = float(0.5 * (x.max() - x.min()))
+                e[f"{part}_orbit_amplitude_y_final_half_m"] = float(0.5 * (y.max() - y.min()))
+                e[f"{part}_mean_x_final_half_m"], e[f"{part}_mean_y_final_half_m"] = float(x.mean()), float(y.mean())
+            r = self[f"{b}_ring_speed_ratio"][m]
+            r = r[np.isfinite(r)]
+            e["ring_speed_ratio_mean_final_half"] = float(r.mean()) if r.size else None
             for tag in ("inner", "outer"):
-                e[f"eps_{tag}_max"] = float(self[f"{b}_eps_{tag}"][m].max())
-                e[f"hmin_{tag}_min_m"] = float(self[f"{b}_hmin_{tag}_m"][m].min())
-                e[f"power_{tag}_mean_W"] = float(self[f"{b}_power_{tag}_W"][m].mean())
+                eps, h = self[f"{b}_eps_{tag}"], self[f"{b}_hmin_{tag}_m"]
+                e[f"eps_{tag}_max_final_half"] = float(eps[m].max())
+                e[f"hmin_{tag}_min_final_half_m"] = float(h[m].min())
+                e[f"eps_{tag}_max_run"] = float(eps.max())
+                e[f"hmin_{tag}_min_run_m"] = float(h.min())
+                e[f"hmin_{tag}_min_run_t_s"] = float(t[int(np.argmin(h))])
+                e[f"power_{tag}_mean_final_half_W"] = float(self[f"{b}_power_{tag}_W"][m].mean())
             if getattr(self.model, "thermal", None) is not None:    # frbcas.thermal: means and final values
                 from .thermal import THERMAL_COLUMNS
                 for c in THERMAL_COLUMNS:
                     v = self[f"{b}_{c}"]
-                    e[f"{c}_mean"], e[f"{c}_final"] = float(v[m].mean()), float(v[-1])
+                    e[f"{c}_mean_final_half"], e[f"{c}_final"] = float(v[m].mean()), float(v[-1])
             e["dominant_frequencies"] = [
                 {"hz": f, "shaft_multiple": r, "amplitude_m": a}
                 for f, r, a in self.dominant_frequencies(f"{b}_journal_x_m")]

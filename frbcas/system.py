@@ -107,6 +107,10 @@ DEFAULT_INNER_GRID = (80, 21)
 DEFAULT_OUTER_GRID = (32, 9)
 
 
+#: below this shaft speed (rpm) the ring speed ratio outputs are NaN (undefined; summaries say so)
+RING_SPEED_RATIO_MIN_RPM = 60.0
+
+
 def normalise_grid(grid) -> tuple[tuple[int, int], tuple[int, int]]:
     """(inner grid, outer grid) from ``None`` (the defaults), one ``(n_theta, n_z)`` for every film, or
     a pair ``((n_theta, n_z) inner, (n_theta, n_z) outer)``."""
@@ -498,7 +502,10 @@ class TurbochargerModel:
         onames, ovals = ["speed_rpm"], [omega * 60 / (2 * np.pi)]
         for (brg, Xj, Yj, Xr, Yr, Om_r, om, o_in, o_out) in outs:
             b = brg.name
-            ratio = Om_r / ca.if_else(ca.fabs(om) > 1e-9, om, 1e-9)
+            # undefined (NaN) where the shaft (nearly) stands: a ring spinning down on its own
+            # inertia over a shaft at ~0 rpm is no ratio (it was 6.7e10 at the end of a run-down)
+            om_min = RING_SPEED_RATIO_MIN_RPM * 2 * np.pi / 60
+            ratio = ca.if_else(ca.fabs(om) >= om_min, Om_r / ca.if_else(ca.fabs(om) >= om_min, om, 1.0), np.nan)
             onames += [f"{b}_journal_x_m", f"{b}_journal_y_m", f"{b}_ring_x_m", f"{b}_ring_y_m",
                        f"{b}_ring_speed_ratio", f"{b}_ring_speed_rpm"]
             ovals += [Xj, Yj, Xr, Yr, ratio, Om_r * 60 / (2 * np.pi)]

@@ -189,8 +189,12 @@ def _main(argv=None):
     for b, e in s["bearings"].items():
         doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"]
                          if d["shaft_multiple"] is not None) or "none"
-        print(f"  {b}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, eps_inner max {e['eps_inner_max']:.3f}, "
-              f"eps_outer max {e['eps_outer_max']:.3f}, journal peaks {doms}")
+        r = e["ring_speed_ratio_mean_final_half"]
+        from frbcas.system import RING_SPEED_RATIO_MIN_RPM
+        ratio = f"{r:.3f}" if r is not None else f"undefined (shaft below {RING_SPEED_RATIO_MIN_RPM:g} rpm)"
+        print(f"  {b}: final half: ring speed ratio {ratio}, eps_inner max {e['eps_inner_max_final_half']:.3f}, "
+              f"eps_outer max {e['eps_outer_max_final_half']:.3f}, journal peaks {doms}; whole run: thinnest outer "
+              f"film {e['hmin_outer_min_run_m'] * 1e6:.2f} um at {e['hmin_outer_min_run_t_s'] * 1e3:.1f} ms")
     return code
 
 
