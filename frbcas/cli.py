@@ -197,12 +197,13 @@ def number(lo=None, hi=None, lo_incl=True, hi_incl=True, unit="", integer=False,
     return conv
 
 
-def speed_value(s, lo_incl=True):
-    """One speed in rpm inside the configuration's range [0, 1e6] ((0, 1e6] with ``lo_incl=False``)."""
-    return in_range(s, SPEED_RPM_RANGE[0], SPEED_RPM_RANGE[1], lo_incl, True, "rpm")
+def speed_value(s, lo_incl=True, hi=None):
+    """One speed in rpm inside the configuration's range [0, 1e6] ((0, 1e6] with ``lo_incl=False``;
+    ``hi`` a smaller top of the range, e.g. the optimisation's)."""
+    return in_range(s, SPEED_RPM_RANGE[0], SPEED_RPM_RANGE[1] if hi is None else hi, lo_incl, True, "rpm")
 
 
-def speed_list(text, positive=True, allow_none=False):
+def speed_list(text, positive=True, allow_none=False, hi=None):
     """Speeds in rpm: ``a,b,c`` or ``start:stop:step``; ``none`` (when allowed) for none."""
     t = str(text).strip()
     if allow_none and t.lower() == "none":
@@ -211,7 +212,7 @@ def speed_list(text, positive=True, allow_none=False):
         parts = t.split(":")
         if len(parts) != 3:
             raise argparse.ArgumentTypeError(f"{t!r}: expected START:STOP:STEP in rpm")
-        a, b = (speed_value(v, not positive) for v in parts[:2])
+        a, b = (speed_value(v, not positive, hi) for v in parts[:2])
         s = in_range(parts[2], 0.0, None, False, unit="rpm", text=f"step {parts[2]}")
         if b < a:
             raise argparse.ArgumentTypeError(f"{t!r}: STOP must be >= START")
@@ -219,7 +220,7 @@ def speed_list(text, positive=True, allow_none=False):
         if n > 10000:
             raise argparse.ArgumentTypeError(f"{t!r}: {n} speeds; allowed at most 10000")
         return tuple(a + k * s for k in range(n))
-    vals = tuple(speed_value(v, not positive) for v in t.split(",") if v.strip())
+    vals = tuple(speed_value(v, not positive, hi) for v in t.split(",") if v.strip())
     if not vals:
         raise argparse.ArgumentTypeError(f"{t!r}: expected speeds in rpm")
     return vals
@@ -228,15 +229,15 @@ def speed_list(text, positive=True, allow_none=False):
 class _Speeds(argparse.Action):
     """``--speed a b``, ``--speed a,b``, ``--speed start:stop:step`` -> a flat tuple."""
 
-    def __init__(self, *a, positive=True, allow_none=False, **kw):
-        self.positive, self.allow_none = positive, allow_none
+    def __init__(self, *a, positive=True, allow_none=False, hi=None, **kw):
+        self.positive, self.allow_none, self.hi = positive, allow_none, hi
         super().__init__(*a, **kw)
 
     def __call__(self, ap, ns, values, option_string=None):
         out = []
         for v in values:
             try:
-                out += speed_list(v, self.positive, self.allow_none)
+                out += speed_list(v, self.positive, self.allow_none, self.hi)
             except argparse.ArgumentTypeError as err:
                 raise argparse.ArgumentError(self, str(err)) from None
         setattr(ns, self.dest, tuple(out))
@@ -349,19 +350,19 @@ def add_config(ap, default="table1"):
 
 
 def add_speed(ap, default=None, several=False, help=None, positive=False, allow_none=False,
-              aliases=("--speed-rpm", "--speeds"), name="--speed"):
+              aliases=("--speed-rpm", "--speeds"), name="--speed", hi=None):
     """``--speed RPM`` (one value), or with ``several`` a list (space/comma separated or
     START:STOP:STEP).  ``positive``: 0 rpm not allowed."""
     if several:
-        a = ap.add_argument(name, nargs="+", action=_Speeds, positive=positive, allow_none=allow_none,
+        a = ap.add_argument(name, nargs="+", action=_Speeds, positive=positive, allow_none=allow_none, hi=hi,
                             default=default, metavar="RPM", help=help)
     else:
-        a = ap.add_argument(name, type=lambda s: speed_value(s, not positive), default=default, metavar="RPM",
+        a = ap.add_argument(name, type=lambda s: speed_value(s, not positive, hi), default=default, metavar="RPM",
                             help=help)
     for old in aliases:
         if several:
             ap.add_argument(old, dest=a.dest, nargs="+", action=_DeprecatedSpeeds, new=name, positive=positive,
-                            allow_none=allow_none, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+                            allow_none=allow_none, hi=hi, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
         else:
             add_alias(ap, old, a, name)
     return a

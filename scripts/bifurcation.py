@@ -263,8 +263,12 @@ def main(argv=None):
         if len(stable_pts) < 3:     # no stable branch: the unstable orbits over a few periods from themselves
             pts = [bp for film, br in branches for bp in br.points]
             kw = dict(n_periods=6, perturbation=0.0, last_periods=4)
-            checks["transients_mode"] = (f"{len(stable_pts)} stable orbits: 3 unstable orbits over 6 periods "
-                                         "from the orbit, the last 4 compared")
+            if len(pts) >= 3:
+                checks["transients_mode"] = (f"{len(stable_pts)} stable orbits of {len(pts)}: 3 orbits (unstable "
+                                             "ones among them) over 6 periods from the orbit, the last 4 compared")
+            else:
+                checks["transients_mode"] = (f"skipped: {len(pts)} periodic orbit(s) found (no whirl branch in "
+                                             "the speed range), at least 3 needed")
             print(f"transient check: {checks['transients_mode']}", flush=True)
         if len(pts) >= 3:
             pick = [pts[int(round(k))] for k in np.linspace(0, len(pts) - 1, 3)]

@@ -27,8 +27,7 @@ from frbcas.optimise import (DEFAULT_SPEEDS_RPM, DESIGN_VARIABLES, L_PER_MIN, Cl
                              InfeasibleLimits, Limits, OptimisationError, result_json)
 
 RESULTS = "results/optimisation"
-#: speeds the optimisation accepts (rpm), those of ClearanceOptimisation
-SPEED_MAX_RPM = 3e5
+from frbcas.optimise.problem import SPEED_MAX_RPM  # noqa: E402  (the optimisation's speed range, one place)
 
 
 def parse(argv=None):
@@ -36,7 +35,7 @@ def parse(argv=None):
     ap = cli.parser(__doc__)
     cli.add_config(ap)
     cli.add_grid(ap)
-    cli.add_speed(ap, default=DEFAULT_SPEEDS_RPM, several=True, positive=True,
+    cli.add_speed(ap, default=DEFAULT_SPEEDS_RPM, several=True, positive=True, hi=SPEED_MAX_RPM,
                   help=f"operating speeds, rpm, space- or comma-separated, each in (0, {SPEED_MAX_RPM:g}]")
     ap.add_argument("--weights", type=cli.number(0.0, None), nargs="+", default=None,
                     help="objective weight per speed, >= 0, not all zero (default: equal weights)")

@@ -19,6 +19,10 @@ from .nlp import SteadyNLP
 from .result import OptimisationError, OptimisationResult, build_result
 from .space import DesignSpace
 
+#: the optimisation's speeds (rpm) lie in (0, SPEED_MAX_RPM]: the one place of that range (the
+#: script's --speed checks it too)
+SPEED_MAX_RPM = 3e5
+
 #: Default operating speeds (rpm): the working range of the Table 1 turbocharger up to 110,000 rpm.
 DEFAULT_SPEEDS_RPM = (50_000.0, 80_000.0, 110_000.0)
 
@@ -63,8 +67,8 @@ class ClearanceOptimisation:
         t0 = time.perf_counter()
         self.tc = load_preset("table1") if tc is None else tc
         speeds = np.atleast_1d(np.asarray(speeds_rpm, float))
-        if speeds.size < 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0) or np.any(speeds > 3e5):
-            raise ValueError(f"speeds_rpm must be one or more speeds in (0, 300000] rpm, got {speeds_rpm!r}")
+        if speeds.size < 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0) or np.any(speeds > SPEED_MAX_RPM):
+            raise ValueError(f"speeds_rpm must be one or more speeds in (0, {SPEED_MAX_RPM:g}] rpm, got {speeds_rpm!r}")
         self.speeds_rpm = speeds
         w = np.ones(speeds.size) if weights is None else np.atleast_1d(np.asarray(weights, float))
         if w.shape != speeds.shape or np.any(~np.isfinite(w)) or np.any(w < 0) or not w.sum() > 0:
