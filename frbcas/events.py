@@ -62,7 +62,7 @@ def check_breakdown(model, y_rows, t_rows, fraction) -> None:
     raise FilmBreakdownError(
         f"film breakdown at t = {t_rows[i] * 1e3:.4f} ms: {b} {tag} film minimum "
         f"thickness {h * 1e6:.3f} um < {fraction:g} x clearance "
-        f"({fraction * c * 1e6:.3f} um); results saved up to this time", reason="film_breakdown", rows_ok=i)
+        f"({fraction * c * 1e6:.3f} um); results saved up to the output point before it (the state at it: 'state_at_stop' of summary.json)", reason="film_breakdown", rows_ok=i)
 
 
 def accept_rows(model, sol, X, t_rows, fraction, timers=None) -> None:
@@ -76,6 +76,10 @@ def accept_rows(model, sol, X, t_rows, fraction, timers=None) -> None:
         check_breakdown(model, Y, t_rows, fraction)
     except FilmBreakdownError as err:
         k = err.rows_ok
+        # the accepted state at which the breakdown was found: kept beside the rows (which end
+        # before it), in the store's metadata and summary.json ("state_at_stop")
+        sol.stop_state = {"t_s": float(t_rows[k]), "reason": "film_breakdown", "x": np.asarray(X[k]).tolist(),
+                          "series": {n: float(v) for n, v in zip(model.series_names, Y[k])}}
         sol.append(t_rows[:k], X[:k], Y[:k])
         raise
     c1 = time.perf_counter()

@@ -244,6 +244,10 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
     grid = [float(k) for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
             "print_stats": bool(verbose), "verbose": False, "max_order": 5,
+            # a non-finite right-hand side (a film force of a film driven through zero thickness)
+            # stops IDAS at once (IDA_RES_FAIL): as a recoverable failure IDAS cut its step again and
+            # again for minutes (9,935 "daeF failed: Inf detected" in 172 steps, 240 s)
+            "regularity_check": True,
             # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
             "linear_solver": "lapacklu" if model.n_z == 0 and not jfo else "csparse"}
     if jfo:
@@ -477,6 +481,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     t_wall = _time.perf_counter()
     sol.status = "running"
     sol.message = ""    # a resumed run's earlier stop ("interrupted ...") is not its result
+    sol.stop_state = None
     sol.checkpoint()
     try:
         with _SigintFlag() as sigint:
@@ -592,6 +597,9 @@ _IDAS_REASONS = (
     ("too much work", "IDAS took max_steps internal steps between two output points",
      "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
     ("too much accuracy", "the tolerances are below what round-off allows", "a looser --rtol (>= 1e-10)"),
+    ("failed unrecoverably", "the right-hand side became non-finite (Inf/NaN film forces: an implicit step drove a "
+     "film through zero thickness -- the film collapsed)",
+     "a smaller unbalance or load, or a tighter --rtol; the state at the last output point is saved"),
 )
 
 

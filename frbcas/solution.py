@@ -43,6 +43,9 @@ class TransientSolution:
         self.solver_steps = 0
         self.rhs_evals = 0
         self.chunks_done = 0
+        #: the state where a run stopped early, when it is not a row (film breakdown: the first row
+        #: below the breakdown fraction): {"t_s", "reason", "x", "series"}
+        self.stop_state = None
         self._fmap = {}
         self._compiled = compiled
         self._t_cache = (None, None)
@@ -60,7 +63,8 @@ class TransientSolution:
                              f"this one is {model.describe()}")
         sol = cls(model, np.asarray(meta["p"], float), meta.get("settings", {}), compiled=meta.get("compiled", False),
                   store=st)
-        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done"):
+        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done",
+                  "stop_state"):
             if k in meta:
                 setattr(sol, k, meta[k])
         return sol
@@ -69,7 +73,7 @@ class TransientSolution:
         return {"settings": self.settings, "p": self.p, "model": self.model.describe(), "status": self.status,
                 "message": self.message, "wall_time": self.wall_time, "n_steps": self.n_steps,
                 "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals, "chunks_done": self.chunks_done,
-                "compiled": self._compiled}
+                "compiled": self._compiled, "stop_state": self.stop_state}
 
     def checkpoint(self):
         """Record status and counters in the store (constant cost: no row is rewritten)."""
@@ -217,6 +221,8 @@ class TransientSolution:
              "revs_per_wall_s": self.revolutions / self.wall_time if self.wall_time > 0 else None,
              "output_points": int(self.t.size), "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals,
              "bearings": {}}
+        if self.stop_state is not None:
+            d["state_at_stop"] = {k: v for k, v in self.stop_state.items() if k != "x"}
         if not m.any():
             return d
         t = self.t
