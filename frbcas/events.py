@@ -62,7 +62,8 @@ def check_breakdown(model, y_rows, t_rows, fraction) -> None:
     raise FilmBreakdownError(
         f"film breakdown at t = {t_rows[i] * 1e3:.4f} ms: {b} {tag} film minimum "
         f"thickness {h * 1e6:.3f} um < {fraction:g} x clearance "
-        f"({fraction * c * 1e6:.3f} um); results saved up to the output point before it (the state at it: 'state_at_stop' of summary.json)", reason="film_breakdown", rows_ok=i)
+        f"({fraction * c * 1e6:.3f} um); results saved up to the output point before it (the state at it: "
+        "'state_at_stop' of summary.json)", reason="film_breakdown", rows_ok=i)
 
 
 def accept_rows(model, sol, X, t_rows, fraction, timers=None) -> None:
