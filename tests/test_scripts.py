@@ -73,7 +73,6 @@ BAD = [
     ("optimise_clearance", ["--hmin-abs", "-1"], "--hmin-abs"),
     ("optimise_clearance", ["--outdir", "{file}"], "--out"),
     ("export_jacobian", ["--speed-rpm", "-1"], "--speed"),
-    ("export_jacobian", ["--cc", "/no/such/cc"], "--cc"),
     ("export_jacobian", ["--out", "{file}"], "--out"),
     ("export_jacobian", ["--grid", "8by5"], "--grid"),
     ("campbell", ["--stiffness", "0"], "--stiffness"),
@@ -90,8 +89,51 @@ BAD = [
     ("thermal_sweep", ["--config", "jeffcott"], "--config"),      # an isothermal configuration
     ("bench_thermal", ["--repeats", "0"], "--repeats"),
 ]
+# issue 24: grids, empty folders, workers, TOMLs a rotor cannot run on, ranges of every kind
+MAIN = ("run_transient", "parameter_study", "export_jacobian", "optimise_clearance")
+BAD += [(name, ["--grid", *g], "--grid") for name in MAIN
+        for g in (["80x21/32x9/16x5"], ["80x21", "32x9"], ["80x21/"], ["/32x9"], ["axb"], ["32x9x3"])]
+BAD += [(name, ["--out", ""], "--out") for name in MAIN + ("campbell", "thermal_sweep", "design_chart", "grid_study")]
+BAD += [(name, ["--config", "{toml:" + kind + "}"], key) for name in MAIN + ("campbell",)
+        for kind, key in (("one_bearing", "bearings"), ("same_position", "bearings[1].position_m"))]
+BAD += [
+    ("parameter_study", ["--workers", "1000"], "--workers"),
+    ("parameter_study", ["--workers", "1.5"], "--workers"),
+    ("bench_study", ["--workers", "1000"], "--workers"),
+    ("parameter_study", ["--revolutions", "0"], "--revolutions"),
+    ("parameter_study", ["--points", "1001"], "--points"),
+    ("run_transient", ["--runup", "20000:0:0"], "--runup"),
+    ("run_transient", ["--runup", "20000:2e6:1"], "--runup"),
+    ("run_transient", ["--points-per-rev", "2"], "--points-per-rev"),
+    ("run_transient", ["--points-per-rev", "5000"], "--points-per-rev"),
+    ("run_transient", ["--points-per-rev", "4.5"], "--points-per-rev"),
+    ("run_transient", ["--duration", "11"], "--duration"),
+    ("run_transient", ["--duration", "-1"], "--duration"),
+    ("run_transient", ["--duration", "nan"], "--duration"),
+    ("run_transient", ["--speed", "nan"], "--speed"),
+    ("run_transient", ["--speed", "inf"], "--speed"),
+    ("run_transient", ["--resume", "{file}"], "--resume"),
+    ("run_transient", ["--resume", "no_such_folder"], "--resume"),
+    ("optimise_clearance", ["--speed", "3.5e5"], "(0, 300000] rpm"),
+    ("optimise_clearance", ["--speed", "2e6"], "(0, 300000] rpm"),
+]
 if os.geteuid() != 0:   # root may write anywhere: a read-only folder is no error for it
     BAD.append(("run_transient", ["--out", "{ro}/new"], "--out"))
+
+
+def _bad_toml(kind, folder):
+    """A TOML of the Table 1 turbocharger that no rotor can run on (written into ``folder``)."""
+    import tomli_w
+    from frbcas.config import load_preset
+    d = load_preset("table1").to_dict()
+    if kind == "one_bearing":
+        d["bearings"] = d["bearings"][:1]
+    elif kind == "same_position":
+        d["bearings"][1]["position_m"] = d["bearings"][0]["position_m"]
+    path = folder / f"{kind}.toml"
+    with open(path, "wb") as fh:
+        tomli_w.dump(d, fh)
+    return str(path)
 
 
 @pytest.mark.parametrize("name,args,needle", BAD, ids=[f"{n}:{' '.join(a)}" for n, a, _ in BAD])
@@ -103,7 +145,10 @@ def test_bad_input_exits_2_naming_the_option(name, args, needle, tmp_path, monke
     ro.mkdir()
     ro.chmod(0o555)
     monkeypatch.chdir(work)     # default output folders are relative: they must not appear
-    argv = [a.format(file=tmp_path / "file", ro=ro) for a in args]
+    toml = tmp_path / "toml"
+    toml.mkdir()
+    argv = [_bad_toml(a[6:-1], toml) if a.startswith("{toml:") else a.format(file=tmp_path / "file", ro=ro)
+            for a in args]
     try:
         rc, cap = _run(name, argv, capsys)
     finally:
@@ -113,7 +158,7 @@ def test_bad_input_exits_2_naming_the_option(name, args, needle, tmp_path, monke
     assert "Traceback" not in cap.err
     assert len(lines) == 1 and needle in lines[0] and "error" in lines[0], cap.err
     assert list(work.iterdir()) == [], "nothing may be written on bad input"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "ro", "work"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "ro", "toml", "work"]
     assert list(ro.iterdir()) == []
 
 
@@ -680,3 +725,204 @@ def test_per_call_timer_counts_the_calls_it_times():
     assert len(calls) == 1 + 1 + 3          # warm-up, the timed estimate, at least 3 calls
     with pytest.raises(ValueError, match="number must be >= 1"):
         per_call(calls.append, 1, number=0)
+
+
+# ------------------------------------------------------------------------------------------------
+# issue 24: crash safety and odd inputs that need more than one call to check
+
+
+def test_ctrl_c_while_the_pool_starts_is_not_dropped(tmp_path):
+    """SIGINT while a parallel study starts its workers (before any point is done): the study
+    stops at once with exit 130 and 'interrupted', no traceback (it used to finish all points and
+    exit 0: SIGINT was ignored during the pool's start)."""
+    out = tmp_path / "s"
+    proc = subprocess.Popen(_study_cmd(out, 2), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=_env())
+    # the script prints its plan on stderr just before the pool starts
+    line = proc.stderr.readline()
+    while line and "points" not in line:
+        line = proc.stderr.readline()
+    assert "local processes" in line, line
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    t0 = time.time()
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == cli.EXIT_INTERRUPTED, err
+    assert time.time() - t0 < 30
+    assert "Traceback" not in err and "interrupted" in err
+    csv_path = out / "study_transient.csv"
+    n_total = 15
+    assert _rows(csv_path) < n_total
+
+
+def test_workers_never_exceed_the_points(monkeypatch):
+    from frbcas import study
+    from frbcas.study import runner
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def fake_pool(spec, workers):
+        seen.append(workers)
+        raise Stop
+
+    monkeypatch.setattr(runner, "make_pool", fake_pool)
+    pts = study.study_points(__import__("frbcas.config", fromlist=["x"]).load_preset("jeffcott"), ratio="none",
+                             curve_speeds=(50000.0, 60000.0, 70000.0))
+    with pytest.raises(Stop):
+        runner.run_pool(None, pts, None, 2, lambda r: None)
+    assert seen == [min(2, len(pts))] and len(pts) == 3
+    with pytest.raises(Stop):
+        runner.run_pool(None, pts[:1], None, 2, lambda r: None)
+    assert seen[-1] == 1
+
+
+def test_scheduler_without_dask_or_not_dask_is_exit_2(tmp_path, monkeypatch, capsys):
+    import socket
+    import threading
+    work = tmp_path / "w"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    # a port that accepts connections and never answers: refused within seconds, not a hang
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    held = []
+    threading.Thread(target=lambda: [held.append(srv.accept()) for _ in range(4)], daemon=True).start()
+    t0 = time.time()
+    rc, cap = _run("parameter_study", ["--scheduler", f"tcp://127.0.0.1:{srv.getsockname()[1]}"], capsys)
+    assert rc == 2 and "--scheduler" in cap.err and "not a Dask scheduler" in cap.err, cap.err
+    assert time.time() - t0 < 20 and "Traceback" not in cap.err
+    srv.close()
+    # dask.distributed not installed: exit 2 naming the option (was exit 1 with a traceback)
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    rc, cap = _run("parameter_study", ["--scheduler", "tcp://127.0.0.1:9"], capsys)
+    assert rc == 2 and "--scheduler" in cap.err and "not installed" in cap.err and "Traceback" not in cap.err
+    assert list(work.iterdir()) == []
+
+
+_SHORT_JOB = ["--config", "jeffcott", "--film", "short", "--duration", "0.004", "--no-progress"]
+
+
+def test_resume_refuses_options_that_conflict_with_the_stored_job(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc, _ = _run("run_transient", _SHORT_JOB + ["--out", str(out)], capsys)
+    assert rc == 0
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    for extra, named in ((["--speed", "50000"], "--speed"), (["--grid", "32x9"], "--grid"),
+                         (["--rtol", "1e-7"], "--rtol"), (["--speed", "50000", "--duration", "0.01"], "--duration")):
+        rc, cap = _run("run_transient", ["--resume", str(out), "--no-progress", *extra], capsys)
+        lines = [ln for ln in cap.err.splitlines() if ln.strip()]
+        assert rc == 2 and len(lines) == 1 and "--resume" in lines[0] and named in lines[0], cap.err
+    # the same values as stored are no conflict (the run is complete: that is said, exit 2)
+    rc, cap = _run("run_transient", ["--resume", str(out), "--no-progress", "--duration", "0.004"], capsys)
+    assert rc == 2 and "complete" in cap.err
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before, "nothing written"
+
+
+def test_export_jacobian_missing_compiler_same_from_option_and_env(tmp_path, monkeypatch, capsys):
+    """--cc /nonexistent and CC=/nonexistent: both exit 5 with every other file written (README's
+    table); CC=/bin/false says that the compiler failed and printed nothing."""
+    base = ["--film", "short", "--config", "jeffcott"]
+    results = {}
+    for how in ("option", "env"):
+        out = tmp_path / how
+        monkeypatch.delenv("CC", raising=False)
+        if how == "env":
+            monkeypatch.setenv("CC", "/nonexistent/cc")
+            rc, cap = _run("export_jacobian", base + ["--out", str(out)], capsys)
+        else:
+            rc, cap = _run("export_jacobian", base + ["--out", str(out), "--cc", "/nonexistent/cc"], capsys)
+        assert rc == cli.EXIT_COMPILER, cap.err
+        assert "/nonexistent/cc" in cap.err and "Traceback" not in cap.err
+        results[how] = sorted(p.name for p in out.iterdir())
+    assert results["option"] == results["env"] and "manifest.json" in results["env"]
+    monkeypatch.setenv("CC", "/bin/false")
+    rc, cap = _run("export_jacobian", base + ["--out", str(tmp_path / "false")], capsys)
+    assert rc == cli.EXIT_COMPILER and "printed nothing" in cap.err, cap.err
+
+
+def test_unusable_compile_cache_falls_back_or_exits_5(tmp_path, monkeypatch):
+    """$FRBCAS_CACHE a file or a read-only folder: auto -> one warning naming it, the virtual
+    machine; yes -> exit 5's CompilerMissing naming it (was a FileExistsError/PermissionError
+    traceback)."""
+    import warnings
+
+    from frbcas.compile import CompilerFallbackWarning
+    from frbcas.config import load_preset
+    from frbcas.system import TurbochargerModel
+    (tmp_path / "file").write_text("x")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    cases = [str(tmp_path / "file")] + ([str(ro / "sub")] if os.geteuid() != 0 else [])
+    try:
+        for cache in cases:
+            monkeypatch.setenv("FRBCAS_CACHE", cache)
+            model = TurbochargerModel(load_preset("jeffcott"), film="short")
+            with warnings.catch_warnings(record=True) as w:
+                warnings.simplefilter("always")
+                value, _ = cli.resolve_compiled(model, "auto")
+            msgs = [str(x.message) for x in w if issubclass(x.category, CompilerFallbackWarning)]
+            assert value is False and len(msgs) == 1 and "$FRBCAS_CACHE" in msgs[0] and cache in msgs[0], msgs
+            with pytest.raises(cli.CompilerMissing, match="FRBCAS_CACHE"):
+                cli.resolve_compiled(TurbochargerModel(load_preset("jeffcott"), film="short"), "yes")
+    finally:
+        ro.chmod(0o755)
+
+
+def test_run_down_to_rest_reports_no_ring_speed_ratio(tmp_path, capsys):
+    """--runup 20000:0:0.01: the ring speed ratio is undefined (NaN in the outputs, null in the
+    summary, said in the output) below RING_SPEED_RATIO_MIN_RPM, not 6.7e10."""
+    from frbcas.system import RING_SPEED_RATIO_MIN_RPM
+    out = tmp_path / "rd"
+    rc, cap = _run("run_transient", ["--config", "jeffcott", "--film", "short", "--runup", "20000:0:0.01",
+                                     "--no-progress", "--out", str(out)], capsys)
+    assert rc == 0, cap.err
+    rows = list(csv.DictReader(open(out / "timeseries.csv")))
+    for b in ("turbine", "compressor"):
+        r = np.array([float(row[f"{b}_ring_speed_ratio"]) for row in rows])
+        n = np.array([float(row["speed_rpm"]) for row in rows])
+        assert np.all(np.isnan(r[n < RING_SPEED_RATIO_MIN_RPM])) and np.isnan(r[-1])
+        assert np.all(np.isfinite(r[n >= RING_SPEED_RATIO_MIN_RPM])) and np.nanmax(np.abs(r)) < 100
+    s = json.loads((out / "summary.json").read_text())
+    assert f"below {RING_SPEED_RATIO_MIN_RPM:g} rpm" in s["statistics_window"]["note"]
+    assert "1e+" not in cap.out.split("ring speed ratio", 1)[1].split(",")[0]
+
+
+def test_summary_names_its_windows(tmp_path, capsys):
+    """summary.json: per bearing the final half's statistics (_final_half) and the whole run's
+    extremes (_run, with the time of the thinnest film); the whole run's thinnest film is at most
+    the final half's."""
+    out = tmp_path / "r"
+    rc, _ = _run("run_transient", ["--config", "jeffcott", "--film", "short", "--duration", "0.02", "--no-progress",
+                                   "--out", str(out)], capsys)
+    assert rc == 0
+    s = json.loads((out / "summary.json").read_text())
+    a, b = s["statistics_window"]["final_half_s"]
+    assert 0 < a < b == s["simulated_time_s"]
+    rows = list(csv.DictReader(open(out / "timeseries.csv")))
+    t = np.array([float(r["t_s"]) for r in rows])
+    for name, e in s["bearings"].items():
+        assert not any(k in e for k in ("eps_outer_max", "hmin_outer_min_m", "ring_speed_ratio_mean"))
+        for tag in ("inner", "outer"):
+            h = np.array([float(r[f"{name}_hmin_{tag}_m"]) for r in rows])
+            assert e[f"hmin_{tag}_min_run_m"] == pytest.approx(h.min(), rel=1e-8)
+            assert e[f"hmin_{tag}_min_final_half_m"] == pytest.approx(h[t >= a].min(), rel=1e-8)
+            assert e[f"hmin_{tag}_min_run_m"] <= e[f"hmin_{tag}_min_final_half_m"]
+            assert e[f"hmin_{tag}_min_run_t_s"] == pytest.approx(t[np.argmin(h)], rel=1e-8)
+            assert e[f"eps_{tag}_max_run"] >= e[f"eps_{tag}_max_final_half"]
+
+
+def test_optimiser_speed_range_is_one_range(capsys):
+    """The optimisation's speed range is said the same way by the script and the problem (it was
+    (0, 1e6] in one message and (0, 300000] in the other)."""
+    from frbcas.optimise.problem import SPEED_MAX_RPM, ClearanceOptimisation
+    from frbcas.config import load_preset
+    with pytest.raises(ValueError) as info:
+        ClearanceOptimisation(load_preset("table1"), speeds_rpm=[SPEED_MAX_RPM * 1.01])
+    with pytest.raises(SystemExit):
+        _load("optimise_clearance").parse(["--speed", str(SPEED_MAX_RPM * 1.01)])
+    text = f"(0, {SPEED_MAX_RPM:g}] rpm"
+    assert text in str(info.value) and text in capsys.readouterr().err
