@@ -413,3 +413,28 @@ def test_corrupt_or_cut_store_is_exit_2_naming_the_file(uninterrupted, tmp_path)
         lines = [ln for ln in text.splitlines() if ln.strip()]
         assert len(lines) == 1 and "--resume" in lines[0] and str(h5) in lines[0], text
         assert "Traceback" not in text
+
+
+def test_violent_run_stops_within_seconds_and_keeps_the_state_at_the_stop(tc, tmp_path):
+    """10,000x the Table 1 unbalance: the film collapses within the first revolution.  The run
+    stops within seconds of it (a non-finite film force is an unrecoverable IDAS failure; it was
+    240 s of step cutting at the default grids, 108 s at 32x9) with a film breakdown or a solver
+    failure naming the time, the rows before it saved and the state at the stop kept."""
+    import time
+    from frbcas.integrate import TransientError
+    m = TurbochargerModel(tc, grid=(16, 5))
+    t0 = time.perf_counter()
+    with pytest.raises(TransientError) as info:
+        simulate(m, duration=0.01, unbalance_scale=1e4, out_dir=str(tmp_path), compiled="auto")
+    wall = time.perf_counter() - t0
+    err = info.value
+    assert err.reason in ("film_breakdown", "solver_failure")
+    sol = err.solution
+    assert 0 < sol.t[-1] < 1e-3 and "ms" in str(err)
+    assert sol.wall_time < 15.0, (sol.wall_time, wall)
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["status"] == err.reason and s["output_points"] == sol.n_rows
+    if err.reason == "film_breakdown":
+        st = s["state_at_stop"]
+        assert st["t_s"] > sol.t[-1] and st["reason"] == "film_breakdown"
+        assert any(st["series"][f"{b}_eps_{f}"] > 0.95 for b in m.bearing_names for f in ("inner", "outer"))
