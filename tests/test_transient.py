@@ -386,6 +386,11 @@ def test_sigkilled_run_reads_back_and_resumes_bit_for_bit(kill, uninterrupted, t
     assert meta["status"] == "running"
     n = len(t)
     assert np.array_equal(t, t_full[:n]) and np.array_equal(x, x_full[:n]) and np.array_equal(s, s_full[:n])
+    if kill == "begin:4":   # as a Ctrl-C leaves it: the resumed run's summary must not keep this message
+        from frbcas.store import RunStore
+        st = RunStore.open(str(out / "run.h5"))
+        st.write_meta(dict(meta, status="interrupted", message="interrupted by the user (SIGINT)"))
+        st.close()
     # resumed: the uninterrupted run, bit for bit
     r = _script(["--resume", str(out), "--no-progress"])
     text = r.communicate(timeout=300)[0]
