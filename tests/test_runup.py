@@ -123,18 +123,19 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
     out = tmp_path / "cut"
     # a real SIGINT to this process during the 5th chunk's bookkeeping (deterministic; a timer
     # thread sending it also works but depends on the machine's speed)
-    orig, calls = TransientSolution.checkpoint, []
+    # (the chunk's append: the rows and counters in one store transaction; the first is row 0)
+    orig, calls = TransientSolution.append, []
 
-    def checkpoint(self):
+    def append(self, *a, **kw):
         calls.append(1)
         if len(calls) == 6:
             os.kill(os.getpid(), signal.SIGINT)
-        return orig(self)
+        return orig(self, *a, **kw)
 
-    monkeypatch.setattr(TransientSolution, "checkpoint", checkpoint)
+    monkeypatch.setattr(TransientSolution, "append", append)
     with pytest.raises(TransientError) as err:
         _run(model, out, chunk_revs=1)
-    monkeypatch.setattr(TransientSolution, "checkpoint", orig)
+    monkeypatch.setattr(TransientSolution, "append", orig)
     assert err.value.reason == "interrupted"
     assert "--resume" in str(err.value)
     s = json.loads((out / "summary.json").read_text())
