@@ -86,7 +86,9 @@ def _main(argv=None):
                 raise cli.UsageError("--resume", f"{str(folder / name)!r} is missing: not a stored run")
         from frbcas.store import RunStore, StoreError
         try:
-            RunStore.check(str(folder / "run.h5"))
+            store = RunStore.open(str(folder / "run.h5"))
+            meta = store.read_meta()
+            store.close()
         except StoreError as err:
             raise cli.UsageError("--resume", str(err)) from None
         given = cli.explicit_options(build_parser(), argv)
@@ -97,6 +99,11 @@ def _main(argv=None):
                                  f"{getattr(args, k)!r})" for k in conflict)
             raise cli.UsageError("--resume", f"the stored run in {resume!r} is continued with its own options; "
                                  f"these conflict with it: {ap_names} (start a new run with --out instead)")
+        if meta.get("status") == "ok":
+            raise cli.UsageError("--resume", f"{str(folder / 'run.h5')!r} is complete (status ok): nothing to continue")
+        if meta.get("status") == "film_breakdown":
+            raise cli.UsageError("--resume", f"{str(folder / 'run.h5')!r} ended with a film breakdown "
+                                 f"({meta.get('message', '')}): nothing to continue")
         for k, v in stored.items():
             if k not in RESUME_FREE:
                 setattr(args, k, _from_json(v))
