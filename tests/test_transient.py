@@ -349,7 +349,8 @@ KILLS = [("begin:4", "after chunk 2 was integrated, before it was appended (= du
          ("journal:3", "half-way through writing the undo journal of chunk 1"),
          ("apply:5", "half-way through appending chunk 3 to run.h5 (pages written and synced)"),
          ("applied:6", "chunk 4 fully in run.h5, its journal not yet removed (rolled back)"),
-         ("external", "an external SIGKILL during the integration, 1.5 s after the compile")]
+         ("external", "an external SIGKILL during the integration, 0.6 s after the compile (the 100 revolutions take "
+                      "about 2 s)")]
 
 
 @pytest.mark.parametrize("kill", [k for k, _ in KILLS], ids=[k for k, _ in KILLS])
@@ -366,7 +367,7 @@ def test_sigkilled_run_reads_back_and_resumes_bit_for_bit(kill, uninterrupted, t
         for line in p.stdout:
             if line.startswith("compiled to C") or "virtual machine" in line:
                 break
-        time.sleep(1.5)
+        time.sleep(0.6)
         p.kill()
         p.communicate(timeout=60)
     else:
