@@ -153,8 +153,10 @@ def use_compiled(compiled, model):
             compiled_functions(model)
         except CompileError as err:
             fns.compile_failed = str(err)   # warn once per model
+            from .compile import CacheDirError
+            fix = "" if isinstance(err, CacheDirError) else " (install gcc or set $CC)"
             warnings.warn(f"{str(err).splitlines()[0]}; running in CasADi's virtual machine instead, about "
-                          "3.5x slower (install gcc or set $CC)", CompilerFallbackWarning, stacklevel=3)
+                          f"3.5x slower{fix}", CompilerFallbackWarning, stacklevel=3)
             return False
         return True
     if compiled and model.n_z:
@@ -242,6 +244,10 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
     grid = [float(k) for k in range(1, n_out + 1)]
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
             "print_stats": bool(verbose), "verbose": False, "max_order": 5,
+            # a non-finite right-hand side (a film force of a film driven through zero thickness)
+            # stops IDAS at once (IDA_RES_FAIL): as a recoverable failure IDAS cut its step again and
+            # again for minutes (9,935 "daeF failed: Inf detected" in 172 steps, 240 s)
+            "regularity_check": True,
             # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
             "linear_solver": "lapacklu" if model.n_z == 0 and not jfo else "csparse"}
     if jfo:
@@ -474,6 +480,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         bar.update(bounds[start_chunk] * 1e3)
     t_wall = _time.perf_counter()
     sol.status = "running"
+    sol.message = ""    # a resumed run's earlier stop ("interrupted ...") is not its result
+    sol.stop_state = None
     sol.checkpoint()
     try:
         with _SigintFlag() as sigint:
@@ -589,6 +597,9 @@ _IDAS_REASONS = (
     ("too much work", "IDAS took max_steps internal steps between two output points",
      "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
     ("too much accuracy", "the tolerances are below what round-off allows", "a looser --rtol (>= 1e-10)"),
+    ("failed unrecoverably", "the right-hand side became non-finite (Inf/NaN film forces: an implicit step drove a "
+     "film through zero thickness -- the film collapsed)",
+     "a smaller unbalance or load, or a tighter --rtol; the state at the last output point is saved"),
 )
 
 
@@ -690,14 +701,11 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
         t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
         t_rows[-1] = bounds[k + 1]
         c2 = clock()
-        accept_rows(model, sol, xf.T, t_rows, fraction, timers)
         sol.n_steps += n_per  # output points
         sol.chunks_done = k + 1
+        # the chunk's rows and the counters in one store transaction (crash-safe, frbcas.store)
+        accept_rows(model, sol, xf.T, t_rows, fraction, timers)
         x = xf[:, -1].copy()
-        c3 = clock()
-        sol.checkpoint()
-        c4 = clock()
-        timers["store"] = timers.get("store", 0.0) + c4 - c3
         timers["other"] = timers.get("other", 0.0) + c2 - c1
         if bar is not None:
             bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))

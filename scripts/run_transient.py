@@ -28,6 +28,10 @@ RESULTS = "results/transient"
 
 
 def parse_args(argv=None):
+    return build_parser().parse_args(argv)
+
+
+def build_parser():
     ap = cli.parser(__doc__)
     cli.add_config(ap)
     g = ap.add_mutually_exclusive_group()
@@ -56,21 +60,52 @@ def parse_args(argv=None):
                          "requested end, with its own settings; results go to DIR (default: a new run)")
     ap.add_argument("--verbose", action="store_true", help="let IDAS print its messages and statistics")
     cli.add_progress(ap)
-    return ap.parse_args(argv)
+    return ap
+
+
+#: options that may be given with --resume (they do not change what is computed)
+RESUME_FREE = ("no_progress", "verbose", "resume", "results", "figures")
 
 
 def _main(argv=None):
     args = parse_args(argv)
     resume = args.resume
     if resume is not None:
-        # the stored run's own options (saved when it started); only progress/verbosity are taken from now
+        # the stored run's own options (saved when it started); only progress/verbosity/figures are taken from now
+        folder = Path(resume)
+        if not folder.is_dir():
+            raise cli.UsageError("--resume", f"{resume!r} is not a folder of a stored run (run_args.json, "
+                                 "config.toml, run.h5)")
         try:
-            with open(os.path.join(resume, "run_args.json")) as fh:
+            with open(folder / "run_args.json") as fh:
                 stored = json.load(fh)
         except (OSError, ValueError) as err:
             raise cli.UsageError("--resume", f"{resume!r} holds no readable run_args.json ({err})") from None
+        for name in ("config.toml", "run.h5"):
+            if not (folder / name).is_file():
+                raise cli.UsageError("--resume", f"{str(folder / name)!r} is missing: not a stored run")
+        from frbcas.store import RunStore, StoreError
+        try:
+            store = RunStore.open(str(folder / "run.h5"))
+            meta = store.read_meta()
+            store.close()
+        except StoreError as err:
+            raise cli.UsageError("--resume", str(err)) from None
+        given = cli.explicit_options(build_parser(), argv)
+        conflict = [k for k in given if k not in RESUME_FREE and k in stored
+                    and _norm(getattr(args, k)) != _norm(_from_json(stored[k]))]
+        if conflict:
+            ap_names = ", ".join(f"--{k.replace('_', '-')} (stored {_from_json(stored[k])!r}, given "
+                                 f"{getattr(args, k)!r})" for k in conflict)
+            raise cli.UsageError("--resume", f"the stored run in {resume!r} is continued with its own options; "
+                                 f"these conflict with it: {ap_names} (start a new run with --out instead)")
+        if meta.get("status") == "ok":
+            raise cli.UsageError("--resume", f"{str(folder / 'run.h5')!r} is complete (status ok): nothing to continue")
+        if meta.get("status") == "film_breakdown":
+            raise cli.UsageError("--resume", f"{str(folder / 'run.h5')!r} ended with a film breakdown "
+                                 f"({meta.get('message', '')}): nothing to continue")
         for k, v in stored.items():
-            if k not in ("no_progress", "verbose", "resume", "results", "figures"):
+            if k not in RESUME_FREE:
                 setattr(args, k, _from_json(v))
         args.config = os.path.join(resume, "config.toml")
         args.out = resume
@@ -161,9 +196,17 @@ def _main(argv=None):
     for b, e in s["bearings"].items():
         doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"]
                          if d["shaft_multiple"] is not None) or "none"
-        print(f"  {b}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, eps_inner max {e['eps_inner_max']:.3f}, "
-              f"eps_outer max {e['eps_outer_max']:.3f}, journal peaks {doms}")
+        r = e["ring_speed_ratio_mean_final_half"]
+        from frbcas.system import RING_SPEED_RATIO_MIN_RPM
+        ratio = f"{r:.3f}" if r is not None else f"undefined (shaft below {RING_SPEED_RATIO_MIN_RPM:g} rpm)"
+        print(f"  {b}: final half: ring speed ratio {ratio}, eps_inner max {e['eps_inner_max_final_half']:.3f}, "
+              f"eps_outer max {e['eps_outer_max_final_half']:.3f}, journal peaks {doms}; whole run: thinnest outer "
+              f"film {e['hmin_outer_min_run_m'] * 1e6:.2f} um at {e['hmin_outer_min_run_t_s'] * 1e3:.1f} ms")
     return code
+
+
+def _norm(v):
+    return json.loads(json.dumps(v))
 
 
 def _from_json(v):
