@@ -78,7 +78,8 @@ class OptionsError(ValueError):
         self.options = tuple(options)
 
 
-def _one_grid(g, what: str) -> tuple[int, int]:
+def _one_grid(g, what: str, bounds: bool = True) -> tuple[int, int]:
+    """(n_theta, n_z) as integers; ``bounds``: also within :data:`GRID_BOUNDS`."""
     try:
         nt, nz = g
     except (TypeError, ValueError):
@@ -86,15 +87,21 @@ def _one_grid(g, what: str) -> tuple[int, int]:
     out = []
     for name, v in (("n_theta", nt), ("n_z", nz)):
         lo, hi = GRID_BOUNDS[name]
-        if isinstance(v, bool) or not float(v).is_integer() or not lo <= int(v) <= hi:
+        try:
+            ok = not isinstance(v, bool) and float(v).is_integer()
+        except (TypeError, ValueError):
+            ok = False
+        if not ok or (bounds and not lo <= int(v) <= hi):
             raise OptionsError(f"{what}: {name} must be an integer in [{lo}, {hi}], got {v!r}", (what,))
         out.append(int(v))
     return out[0], out[1]
 
 
-def normalise_grid(grid) -> tuple[tuple[int, int], tuple[int, int]]:
+def normalise_grid(grid, bounds: bool = False) -> tuple[tuple[int, int], tuple[int, int]]:
     """(inner grid, outer grid) from ``None`` (the defaults), one ``(n_theta, n_z)`` for every film, or
-    a pair ``((n_theta, n_z) inner, (n_theta, n_z) outer)``.
+    a pair ``((n_theta, n_z) inner, (n_theta, n_z) outer)``; ``bounds``: each node count also
+    within :data:`GRID_BOUNDS` (the model's options check them; a helper that only reads a grid
+    does not).
 
     >>> normalise_grid((32, 9))
     ((32, 9), (32, 9))
@@ -109,9 +116,9 @@ def normalise_grid(grid) -> tuple[tuple[int, int], tuple[int, int]]:
         raise OptionsError(f"grid must be (n_theta, n_z) or ((n_theta, n_z) inner, (n_theta, n_z) outer), "
                            f"got {grid!r}", ("grid",)) from None
     if len(g) == 2 and all(isinstance(v, (tuple, list)) for v in g):
-        return _one_grid(g[0], "inner grid"), _one_grid(g[1], "outer grid")
+        return _one_grid(g[0], "inner grid", bounds), _one_grid(g[1], "outer grid", bounds)
     if len(g) == 2:
-        one = _one_grid(g, "grid")
+        one = _one_grid(g, "grid", bounds)
         return one, one
     raise OptionsError(f"grid must be (n_theta, n_z) or ((n_theta, n_z) inner, (n_theta, n_z) outer), got {grid!r}",
                        ("grid",))
@@ -264,7 +271,7 @@ class ModelOptions:
                 s(name, int(v))
         # grids: (inner, outer) from grid, overridden per film; kept as given when None
         if self.grid is not None or self.inner_grid is not None or self.outer_grid is not None:
-            gi, go = normalise_grid(self.grid)
+            gi, go = normalise_grid(self.grid, bounds=True)
             if self.inner_grid is not None:
                 gi = _one_grid(self.inner_grid, "inner_grid")
             if self.outer_grid is not None:

@@ -188,7 +188,7 @@ def main(argv=None):
     t_all = time.time()
     # FD films: the feed holes frozen or averaged in the model itself, so that frbcas.steady.linearise
     # (the Hopf check) and the IDAS transients (frbcas.integrate.simulate) see the same films as the orbits
-    model = TurbochargerModel(tc, film=args.film, grid=args.grid,
+    model = TurbochargerModel(tc, film=args.film, grid=args.grid if args.film == "fd" else None,
                               **(dict(holes=args.holes, **(dict(n_average=args.n_average) if args.holes == "averaged" else {}))
                                  if args.film == "fd" else {}))
     auto = lc.AutonomousModel(model, **({} if args.film == "fd" else dict(holes=args.holes)))

@@ -115,7 +115,7 @@ def main(argv=None):
     tc = cli.load_config(args.config, thermal=args.thermal)
     from frbcas.system import TurbochargerModel
     t0 = time.time()
-    model = TurbochargerModel(tc, film=args.film, grid=args.grid)
+    model = TurbochargerModel(tc, film=args.film, grid=args.grid if args.film == "fd" else None)
     speeds = sorted(float(s) for s in args.speed)
     prob, ws, hopf, br = cd.setup(model, speeds, n_intervals=args.intervals, degree=args.degree, **kwargs)
     t_setup = time.time() - t0

@@ -19,7 +19,6 @@ first failing step's output is printed and the status is 1.
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import subprocess
@@ -74,8 +73,10 @@ def _run(cmd, cwd, env, what):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--keep", type=Path, default=None, help="work in DIR and keep it (default: a temporary folder)")
+    from frbcas import cli     # the driver's options and exit codes (the smoke itself imports the wheel's frbcas)
+    ap = cli.parser(__doc__)
+    ap.add_argument("--keep", type=Path, default=None, metavar="DIR",
+                    help="work in DIR and keep it, outside the checkout (default: a temporary folder, removed)")
     args = ap.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix="frbcas-smoke-")) if args.keep is None else args.keep.resolve()
     work.mkdir(parents=True, exist_ok=True)

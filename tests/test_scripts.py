@@ -445,8 +445,13 @@ def _bench_transient(capsys, argv):
 def test_bench_transient_reduced_job(monkeypatch, capsys):
     # the benchmark's model on 12x5 films instead of the default grids, 0.3 revolutions
     import frbcas.system
-    monkeypatch.setattr(frbcas.system, "TurbochargerModel", functools.partial(frbcas.system.TurbochargerModel,
-                                                                              grid=(12, 5)))
+    model_class = frbcas.system.TurbochargerModel
+
+    def coarse(tc, *a, **kw):       # FD films on 12x5 (the short films have no grid)
+        if kw.get("film", "fd") == "fd":
+            kw.setdefault("grid", (12, 5))
+        return model_class(tc, *a, **kw)
+    monkeypatch.setattr(frbcas.system, "TurbochargerModel", coarse)
     _bench_transient(capsys, ["--revs", "0.3", "--skip-scaling", "--newmark-steps", "16"])
 
 

@@ -196,7 +196,7 @@ def cached_model(spec: ModelSpec):
     with _LOCK:
         m = _MODELS.get(k)
         if m is None:
-            m = TurbochargerModel(spec.tc, film=spec.film, grid=spec.grid)
+            m = TurbochargerModel(spec.tc, film=spec.film, grid=spec.grid if spec.film == "fd" else None)
             _MODELS[k] = m
         return m
 
