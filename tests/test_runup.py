@@ -338,3 +338,43 @@ def test_jacobian_evaluation_does_not_evaluate_the_right_hand_side(model):
         text = " ".join(str(jf.instruction_MX(k)) for k in range(jf.n_instructions()))
         assert re.search(r"frb_ode_jac_x_(nz|implicit)\(", text), compiled   # the Jacobian itself
         assert not re.search(r"(?<!jac_)frb_ode_c\(", text), compiled
+
+
+def test_store_rolls_back_an_unfinished_transaction(tmp_path, monkeypatch):
+    """A transaction stopped after its journal was complete (half the pages written, or all) is
+    rolled back at the next open, idempotently; a journal without its trailer (the writer died
+    while writing it) leaves the file as it was.  In-process: the store's kill hook raises."""
+    import frbcas.store as S
+    path = str(tmp_path / "s.h5")
+    st = RunStore.create(path, 3, ["a"], {"k": 0})
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(700, 3))
+    st.append(np.arange(700.0), X, X[:, :1], meta={"k": 1})
+    good = open(path, "rb").read()
+
+    class Died(Exception):
+        pass
+
+    for stage in ("apply", "applied", "journal"):
+        def hook(s, want=stage):
+            if s == want:
+                raise Died(s)
+        monkeypatch.setattr(S, "_maybe_kill", hook)
+        monkeypatch.setenv("FRBCAS_STORE_KILL", "x")    # the half-way syncs of the hook
+        with pytest.raises(Died):
+            st.append(np.arange(700.0, 1400.0), X, X[:, :1], meta={"k": 2})
+        monkeypatch.setattr(S, "_maybe_kill", lambda s: None)
+        assert os.path.exists(path + S.JOURNAL_SUFFIX)
+        if stage == "journal":   # cut in the journal: the file was never touched
+            assert open(path, "rb").read() == good
+        # the roll-back is idempotent: one killed half-way (its journal still there) is redone
+        saved = open(path + S.JOURNAL_SUFFIX, "rb").read()
+        assert S.recover(path) is (stage != "journal")
+        open(path + S.JOURNAL_SUFFIX, "wb").write(saved)
+        assert S.recover(path) is (stage != "journal")
+        assert not os.path.exists(path + S.JOURNAL_SUFFIX) and not S.recover(path)
+        assert open(path, "rb").read() == good
+        back = RunStore.open(path)
+        assert back.n == 700 and np.array_equal(back.block("x", 0, 700), X) and back.read_meta() == {"k": 1}
+        back.close()
+    st.close()
