@@ -16,8 +16,9 @@ With these, paper eq. (6)/(7) becomes::
 
 with Omega_m the mean surface speed relative to the grid frame.
 
-Mechanical scales for the DAE (displacements by a clearance, time by the shaft period) live in
-:func:`mechanical_scales`.
+Mechanical scales for the DAE (displacements by a clearance, time by 1/omega_ref with omega_ref =
+:data:`DEFAULT_OMEGA_REF`, not by the operating speed, which is a runtime parameter) are
+:class:`frbcas.system.MechanicalScales`.
 """
 
 from __future__ import annotations

@@ -316,9 +316,10 @@ class TurbochargerModel:
             if g.rates is None:
                 raise ValueError(f"state group {g.name!r} has no rates hook (rates(ctx) -> SX)")
         c_ref = min(min(b.inner.geometry.clearance_m, b.outer.geometry.clearance_m) for b in self.bearings)
-        # time scale: the configured speed, or the film scaling's reference speed when it is 0
-        rpm_ref = tc.operation.speed_rpm if tc.operation.speed_rpm > 0 else scaling.rad_s_to_rpm(scaling.DEFAULT_OMEGA_REF)
-        self.scales = MechanicalScales(length=c_ref, omega=scaling.rpm_to_rad_s(rpm_ref))
+        # time scale: the film scaling's reference speed, whatever the configured operating speed
+        # (a runtime parameter), so that configurations that differ only in their speed build the
+        # same graph and share their compiled code
+        self.scales = MechanicalScales(length=c_ref, omega=scaling.DEFAULT_OMEGA_REF)
         #: whether the model's functions evaluate the films in loop form (:attr:`lazy_elimination`)
         gumbel_fd = self.film == "fd" and self.formulation == "eliminated" and self.cavitation == "gumbel"
         self.loop_form = gumbel_fd and (opts.film_form == "loop" or (opts.film_form == "auto" and wants_loop_form(self)))

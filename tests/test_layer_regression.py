@@ -54,6 +54,18 @@ NEWMARK_RTOL = 1e-6
 
 
 @pytest.fixture(scope="module")
+def state_scale():
+    """SI value of one scaled unit of every state of the reference model: the states (recorded in
+    SI) are compared in these units (clearances, reference speeds), each on its own scale."""
+    from frbcas.config import load_preset
+    from frbcas.system import TurbochargerModel
+    spec = importlib.util.spec_from_file_location("mk", DATA / "make_layer_reference.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return TurbochargerModel(load_preset("table1").updated({"thermal": "isothermal"}), **mod.MODEL_OPTIONS).state_scale
+
+
+@pytest.fixture(scope="module")
 def computed():
     spec = importlib.util.spec_from_file_location("make_layer_reference", DATA / "make_layer_reference.py")
     mod = importlib.util.module_from_spec(spec)
@@ -96,7 +108,7 @@ def _matched_eigenvalues(a, b):
     return np.array(out)
 
 
-def test_equilibrium(computed, reference):
+def test_equilibrium(computed, reference, state_scale):
     from frbcas.config import load_preset
     from frbcas.system import TurbochargerModel
     spec = importlib.util.spec_from_file_location("mk", DATA / "make_layer_reference.py")
@@ -106,8 +118,9 @@ def test_equilibrium(computed, reference):
     names = TurbochargerModel(tc, **mod.MODEL_OPTIONS).output_names
     assert len(names) == reference["eq_outputs"].size
     assert _close_by_group(computed["eq_outputs"], reference["eq_outputs"], [_unit(n) for n in names]) <= 1
-    # scaled states: positions in clearances, velocities, spins in the reference speed
-    assert np.max(np.abs(computed["eq_x"] - reference["eq_x"])) <= STEADY_RTOL * np.max(np.abs(reference["eq_x"]))
+    # states in scaled units: positions in clearances, velocities, spins in the reference speed
+    a, b = computed["eq_x"] / state_scale, reference["eq_x"] / state_scale
+    assert np.max(np.abs(a - b)) <= STEADY_RTOL * np.max(np.abs(b))
     assert abs(computed["eq_iterations"] - reference["eq_iterations"]) <= 2
     assert computed["eq_residual"] < 1e-10 and reference["eq_residual"] < 1e-10
     ev_ref = reference["lin_eig_real"] + 1j * reference["lin_eig_imag"]
@@ -121,10 +134,11 @@ def _series_tolerance(reference, key, fine_key):
     return IDAS_ERROR_FACTOR * np.max(np.abs(coarse - fine), axis=0) + SERIES_FLOOR * np.maximum(scale, 1e-300)
 
 
-def test_idas_transient(computed, reference):
-    assert np.array_equal(computed["idas_t"], reference["idas_t"])         # the output times are set, not computed
+def test_idas_transient(computed, reference, state_scale):
+    # the output times are set (in SI, converted through the time scale: equal to round-off)
+    assert np.allclose(computed["idas_t"], reference["idas_t"], rtol=1e-12, atol=0)
     for key, fine in (("idas_series", "idas_fine_series"), ("idas_x", "idas_fine_x")):
-        tol = _series_tolerance(reference, key, fine)
+        tol = _series_tolerance(reference, key, fine)     # per column: the states' own SI units
         err = np.max(np.abs(computed[key] - reference[key]), axis=0)
         assert np.all(err <= tol), f"{key}: worst column at {np.max(err / tol):.3g} of its tolerance"
     steps, ref_steps = computed["idas_steps"], reference["idas_steps"]
@@ -142,7 +156,7 @@ def test_the_idas_tolerance_is_the_runs_own_error_not_a_blanket():
 
 
 def test_newmark_transient(computed, reference):
-    assert np.array_equal(computed["newmark_t"], reference["newmark_t"])
+    assert np.allclose(computed["newmark_t"], reference["newmark_t"], rtol=1e-12, atol=0)
     for key in ("newmark_series", "newmark_x"):
         scale = np.max(np.abs(reference[key]), axis=0)
         err = np.max(np.abs(computed[key] - reference[key]), axis=0)

@@ -233,3 +233,19 @@ def test_every_rule_refuses_something_and_allows_something():
     for rule in RULES:
         oks = {rule.ok(c) for c in combos}
         assert oks == {True, False}, rule.options
+
+
+def test_the_operating_speed_is_not_in_the_graph(tc):
+    # the speed is a runtime parameter and the time scale is the film scaling's reference speed:
+    # two configurations that differ only in their speed build the same functions, so their
+    # generated C (the compile cache's key) is the same and a speed change does not recompile
+    a = TurbochargerModel(tc, grid=(16, 5), thermal="isothermal")
+    b = TurbochargerModel(tc.updated({"operation.speed_rpm": 50e3}), grid=(16, 5), thermal="isothermal")
+    assert a.scales == b.scales
+    for name in ("f_film_inputs", "f_rhs_given_films", "f_rhs"):
+        assert getattr(a, name).serialize() == getattr(b, name).serialize(), name
+    import casadi as ca
+    ca_a, ca_b = (ca.CodeGenerator("m.c"), ca.CodeGenerator("m.c"))
+    ca_a.add(a.f_rhs)
+    ca_b.add(b.f_rhs)
+    assert ca_a.dump() == ca_b.dump()

@@ -150,11 +150,17 @@ def test_isothermal_reproduces_the_model_before_the_thermal_model(tc):
     1e-9 of each column's scale; the Newmark run (fixed steps, a fixed-point iteration to 1e-8)
     within 1e-6 of each state's scale.  States are compared where they are physical coordinates:
     the Craig-Bampton basis is now fixed by the model (:func:`frbcas.system.fixed_interface_modes`),
-    the reference's modal coordinates by the LAPACK of the machine that recorded it."""
+    the reference's modal coordinates by the LAPACK of the machine that recorded it.  The reference
+    holds its states in SI (converted once from the scaled units of the recording, whose time scale
+    was the operating speed's), compared here in the model's scaled units."""
     ref = np.load(os.path.join(DATA, "isothermal_reference.npz"))
     m = TurbochargerModel(tc.updated({"thermal": "isothermal"}), grid=GRID, film_form="sx")
     assert m.thermal is None and m.n_x == ref["x"].size
     phys = _physical_states(m)
+    si = m.state_scale
+    ref = {k: ref[k] for k in ref.files}
+    for k in ("x", "xa", "xb"):          # SI -> the model's scaled units
+        ref[k] = ref[k] / si
     unit = [n.rsplit("_", 1)[-1] if "_" in n else "-" for n in m.output_names]
 
     def close(a, b, rtol, groups):

@@ -16,7 +16,9 @@ inner / outer film temperatures); no thermal model.  Run from the repository roo
 
     PYTHONPATH=$PWD python tests/data/make_layer_reference.py
 
-writes ``tests/data/layer_reference.npz`` (float64, full precision).  These are regression values
+writes ``tests/data/layer_reference.npz`` (float64, full precision; states in SI, so that a change
+of the model's scales -- they were the operating speed's, now the film scaling's reference speed --
+leaves the reference valid).  These are regression values
 (the code against an earlier version of itself), not a validation of the physics.
 """
 
@@ -68,7 +70,9 @@ def _compute(fine: bool) -> dict:
     out = {}
     p = model.default_parameters(unbalance_scale=0.0)
     eq = equilibrium(model, p)
-    out["eq_x"] = eq.x
+    # states in SI (the scaled states' units are the model's choice: x_SI = x * model.state_scale)
+    si = model.state_scale
+    out["eq_x"] = eq.x * si
     out["eq_iterations"] = np.array(eq.iterations, float)
     out["eq_residual"] = np.array(eq.residual)
     out["eq_outputs"] = np.array([eq.outputs[n] for n in model.output_names])
@@ -76,16 +80,16 @@ def _compute(fine: bool) -> dict:
     ev = ev[np.lexsort((ev.imag, ev.real))]
     out["lin_eig_real"], out["lin_eig_imag"] = ev.real, ev.imag
     sol = simulate(model, **IDAS_OPTIONS)
-    out["idas_t"], out["idas_x"], out["idas_series"] = sol.t, sol.x, sol.ys
+    out["idas_t"], out["idas_x"], out["idas_series"] = sol.t, sol.x * si, sol.ys
     out["idas_steps"] = np.array([sol.solver_steps, sol.rhs_evals], float)
     if fine:
         # the same run at rtol = atol = 1e-8: its difference from the run above is the run's own
         # integration error, from which the test sets its tolerance (another CPU, BLAS or library
         # version takes other steps, and lands anywhere within that error)
         fine_sol = simulate(model, **{**IDAS_OPTIONS, "rtol": 1e-8, "atol": 1e-8})
-        out["idas_fine_x"], out["idas_fine_series"] = fine_sol.x, fine_sol.ys
+        out["idas_fine_x"], out["idas_fine_series"] = fine_sol.x * si, fine_sol.ys
     sol = simulate(model, **NEWMARK_OPTIONS)
-    out["newmark_t"], out["newmark_x"], out["newmark_series"] = sol.t, sol.x, sol.ys
+    out["newmark_t"], out["newmark_x"], out["newmark_series"] = sol.t, sol.x * si, sol.ys
     spec = study.ModelSpec(tc, grid=STUDY_GRID)
     row = study.evaluate_point(spec, study.StudyPoint(**STUDY_POINT))
     if row["status"] != "ok":
