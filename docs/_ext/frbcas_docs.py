@@ -9,21 +9,32 @@ At ``builder-inited`` it writes, into ``docs/_generated/`` (git-ignored, rebuilt
 * ``cli.md`` -- every script's ``--help``, run at build time;
 * ``results.md`` -- the tables and benchmark lines kept in ``results/`` (Markdown tables, JSON
   summaries of the benchmarks and runs), each with the part of ``scripts/make_results.sh`` that
-  regenerates it.
+  regenerates it;
+* ``tutorials/<name>.md`` -- one page per example ``examples/<name>.py`` (listed, in order, in the
+  toctree of ``docs/tutorials.md``): its module docstring as the text, its figures, its printed
+  output and its source.  The figures come from running the example into
+  ``docs/_generated/examples/<name>/`` unless a run of the same source is there already (the
+  SHA-256 of the example's source is stored next to its outputs, ``.source-sha256``), so a
+  rebuild is fast; ``FRBCAS_DOCS_RERUN_EXAMPLES=1`` runs every example again.
 
 A failing generator fails the build (``-W``): a script whose ``--help`` does not run, a results
-file that does not parse.
+file that does not parse, an example that exits with an error or is missing from the tutorials'
+toctree.
 """
 
 from __future__ import annotations
 
 import ast
 import dataclasses
+import hashlib
 import inspect
 import json
+import os
 import re
+import shutil
 import subprocess
 import sys
+import time
 import typing
 from pathlib import Path
 
@@ -308,10 +319,103 @@ def api_pages() -> dict[str, str]:
     return pages
 
 
+# ------------------------------------------------------------------------------------------ tutorials
+EXAMPLES = ROOT / "examples"
+TUTORIALS_INDEX = DOCS / "tutorials.md"
+#: seconds an example may run during the docs build before the build fails
+EXAMPLE_TIMEOUT_S = 900
+
+
+def tutorial_names() -> list[str]:
+    """Example names in the order of the toctree of ``docs/tutorials.md``; every
+    ``examples/*.py`` must be listed there and every entry must be an example (RuntimeError)."""
+    listed = re.findall(r"^_generated/tutorials/([\w-]+)\s*$", TUTORIALS_INDEX.read_text(), flags=re.M)
+    found = sorted(p.stem for p in EXAMPLES.glob("*.py"))
+    missing = [n for n in found if n not in listed]
+    extra = [n for n in listed if n not in found]
+    if missing or extra:
+        raise RuntimeError(f"docs/tutorials.md and examples/ disagree: examples not in its toctree {missing}, "
+                           f"toctree entries without an example {extra}")
+    return listed
+
+
+def _example_docstring(path: Path) -> tuple[str, str]:
+    """(title, body) of an example's module docstring: the first line, and the rest."""
+    doc = ast.get_docstring(ast.parse(path.read_text()))
+    if not doc:
+        raise RuntimeError(f"{path.relative_to(ROOT)} has no module docstring (the text of its tutorial)")
+    title, _, body = doc.partition("\n")
+    return title.strip().rstrip("."), body.strip()
+
+
+def run_example(name: str) -> dict:
+    """Run ``examples/<name>.py`` into ``docs/_generated/examples/<name>/`` unless the outputs there
+    are from the same source (SHA-256 in ``.source-sha256``); {"seconds", "ran", "output"}.  A
+    failing example raises RuntimeError with the end of its stderr."""
+    src = EXAMPLES / f"{name}.py"
+    digest = hashlib.sha256(src.read_bytes()).hexdigest()
+    out = OUT / "examples" / name
+    stamp, record = out / ".source-sha256", out / ".run.json"
+    rerun = os.environ.get("FRBCAS_DOCS_RERUN_EXAMPLES", "") not in ("", "0")
+    if not rerun and stamp.is_file() and stamp.read_text().strip() == digest and record.is_file():
+        return {**json.loads(record.read_text()), "ran": False}
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    env = {**os.environ, "FRBCAS_EXAMPLE_OUT": str(out), "MPLBACKEND": "Agg",
+           "PYTHONPATH": os.pathsep.join([str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
+    print(f"[frbcas_docs] running examples/{name}.py (its source changed or it has no stored run) ...",
+          file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    try:
+        r = subprocess.run([sys.executable, str(src)], capture_output=True, text=True, env=env, cwd=ROOT,
+                           timeout=EXAMPLE_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        raise RuntimeError(f"examples/{name}.py ran longer than {EXAMPLE_TIMEOUT_S} s") from None
+    seconds = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise RuntimeError(f"examples/{name}.py failed (exit {r.returncode}):\n{r.stderr[-3000:]}")
+    (out / "output.txt").write_text(r.stdout)
+    rec = {"seconds": round(seconds, 1), "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    record.write_text(json.dumps(rec) + "\n")
+    stamp.write_text(digest + "\n")       # written last: a run counts only when it completed
+    return {**rec, "ran": True}
+
+
+def tutorial_page(name: str, run: dict) -> str:
+    src = EXAMPLES / f"{name}.py"
+    title, body = _example_docstring(src)
+    out = OUT / "examples" / name
+    figures = sorted(out.glob("*.png"))
+    if not figures:
+        raise RuntimeError(f"examples/{name}.py wrote no figure (*.png) into its output folder")
+    lines = [f"# {title}", "",
+             f"*Example `examples/{name}.py`*: run it from the repository root with "
+             f"`python examples/{name}.py`; it writes its figures into `$FRBCAS_EXAMPLE_OUT` "
+             f"(default `output/examples/{name}`).  The figures and the output below are from a run "
+             f"of this source during the documentation build ({run['seconds']:.0f} s, {run['date_utc']}).", "",
+             "```{eval-rst}", body, "```", "", "## Figures", ""]
+    for f in figures:
+        lines += [f"```{{figure}} ../examples/{name}/{f.name}", f":alt: {f.stem}", "", f"`{f.name}`", "```", ""]
+    lines += ["## Printed output", "", f"```{{literalinclude}} ../examples/{name}/output.txt", ":language: text", "```",
+              "", "## Source", "", f"```{{literalinclude}} ../../../examples/{name}.py", ":language: python",
+              ":linenos:", "```", ""]
+    return "\n".join(lines)
+
+
+def tutorial_pages() -> dict[str, str]:
+    """{file name: page} of every example (running those whose stored run is stale)."""
+    pages = {}
+    for name in tutorial_names():
+        pages[f"tutorials/{name}.md"] = tutorial_page(name, run_example(name))
+    return pages
+
+
 def _generate(app):
     OUT.mkdir(exist_ok=True)
     (OUT / "api").mkdir(exist_ok=True)
-    for name, text in api_pages().items():
+    (OUT / "tutorials").mkdir(exist_ok=True)
+    for name, text in {**api_pages(), **tutorial_pages()}.items():
         path = OUT / name
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
@@ -335,7 +439,13 @@ def _escape_bars(app, what, name, obj, options, lines):
         lines[i] = _ABS.sub(r"\\|\1\\|", line)
 
 
+def _exclude_example_outputs(app, config):
+    """The examples' output folders hold data, not pages."""
+    config.exclude_patterns = [*config.exclude_patterns, "_generated/examples"]
+
+
 def setup(app):
+    app.connect("config-inited", _exclude_example_outputs)
     app.connect("builder-inited", _generate)
     app.connect("autodoc-process-docstring", _escape_bars)
     return {"version": "1", "parallel_read_safe": True}
