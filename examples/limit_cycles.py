@@ -19,7 +19,8 @@ computes these orbits directly, without running transients, with :mod:`frbcas.li
    orbit branch born at the first outer-film Hopf point, continued in speed by pseudo-arclength
    on a Gauss-Legendre collocation of the orbit (10 intervals of degree 4 here, coarse), with the
    Floquet multipliers of every orbit (stable when all but the trivial one lie inside the unit
-   circle);
+   circle).
+
 The multipliers of the collocation can be checked independently with
 :func:`frbcas.limitcycle.floquet` (a CVODES integration of the variational equations over one
 period: one multiplier must be 1, a shift along the orbit); it is left out here because it costs
