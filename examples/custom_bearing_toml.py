@@ -110,7 +110,7 @@ bearing = "turbine"        # the more heavily loaded bearing
 fig, ax = plt.subplots(figsize=(8, 4.8))
 labels = [label for _, label, _ in QUANTITIES]
 rel = [results["custom"][f"{bearing}_{q}"] / results["table1"][f"{bearing}_{q}"] for q, _, _ in QUANTITIES]
-ax.barh(np.arange(len(rel)), rel, color=["tab:green" if r >= 1 else "tab:red" for r in rel])
+ax.barh(np.arange(len(rel)), rel, color="tab:blue")
 ax.axvline(1.0, color="k", lw=0.8)
 ax.set_yticks(np.arange(len(rel)), labels, fontsize=8)
 ax.invert_yaxis()
