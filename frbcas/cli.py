@@ -197,12 +197,13 @@ def number(lo=None, hi=None, lo_incl=True, hi_incl=True, unit="", integer=False,
     return conv
 
 
-def speed_value(s, lo_incl=True):
-    """One speed in rpm inside the configuration's range [0, 1e6] ((0, 1e6] with ``lo_incl=False``)."""
-    return in_range(s, SPEED_RPM_RANGE[0], SPEED_RPM_RANGE[1], lo_incl, True, "rpm")
+def speed_value(s, lo_incl=True, hi=None):
+    """One speed in rpm inside the configuration's range [0, 1e6] ((0, 1e6] with ``lo_incl=False``;
+    ``hi`` a smaller top of the range, e.g. the optimisation's)."""
+    return in_range(s, SPEED_RPM_RANGE[0], SPEED_RPM_RANGE[1] if hi is None else hi, lo_incl, True, "rpm")
 
 
-def speed_list(text, positive=True, allow_none=False):
+def speed_list(text, positive=True, allow_none=False, hi=None):
     """Speeds in rpm: ``a,b,c`` or ``start:stop:step``; ``none`` (when allowed) for none."""
     t = str(text).strip()
     if allow_none and t.lower() == "none":
@@ -211,7 +212,7 @@ def speed_list(text, positive=True, allow_none=False):
         parts = t.split(":")
         if len(parts) != 3:
             raise argparse.ArgumentTypeError(f"{t!r}: expected START:STOP:STEP in rpm")
-        a, b = (speed_value(v, not positive) for v in parts[:2])
+        a, b = (speed_value(v, not positive, hi) for v in parts[:2])
         s = in_range(parts[2], 0.0, None, False, unit="rpm", text=f"step {parts[2]}")
         if b < a:
             raise argparse.ArgumentTypeError(f"{t!r}: STOP must be >= START")
@@ -219,7 +220,7 @@ def speed_list(text, positive=True, allow_none=False):
         if n > 10000:
             raise argparse.ArgumentTypeError(f"{t!r}: {n} speeds; allowed at most 10000")
         return tuple(a + k * s for k in range(n))
-    vals = tuple(speed_value(v, not positive) for v in t.split(",") if v.strip())
+    vals = tuple(speed_value(v, not positive, hi) for v in t.split(",") if v.strip())
     if not vals:
         raise argparse.ArgumentTypeError(f"{t!r}: expected speeds in rpm")
     return vals
@@ -228,15 +229,15 @@ def speed_list(text, positive=True, allow_none=False):
 class _Speeds(argparse.Action):
     """``--speed a b``, ``--speed a,b``, ``--speed start:stop:step`` -> a flat tuple."""
 
-    def __init__(self, *a, positive=True, allow_none=False, **kw):
-        self.positive, self.allow_none = positive, allow_none
+    def __init__(self, *a, positive=True, allow_none=False, hi=None, **kw):
+        self.positive, self.allow_none, self.hi = positive, allow_none, hi
         super().__init__(*a, **kw)
 
     def __call__(self, ap, ns, values, option_string=None):
         out = []
         for v in values:
             try:
-                out += speed_list(v, self.positive, self.allow_none)
+                out += speed_list(v, self.positive, self.allow_none, self.hi)
             except argparse.ArgumentTypeError as err:
                 raise argparse.ArgumentError(self, str(err)) from None
         setattr(ns, self.dest, tuple(out))
@@ -248,20 +249,28 @@ def grid_value(words, option="--grid"):
     :data:`MAX_GRID_NODES`."""
     if isinstance(words, str):
         words = [words]
+    words = [str(w) for w in words]
     if len(words) == 1 and "/" in words[0]:
-        a, _, b = words[0].partition("/")
-        return grid_value([a], option), grid_value([b], option)
+        parts = words[0].split("/")
+        if len(parts) != 2:
+            raise argparse.ArgumentTypeError(f"{words[0]!r}: expected one grid NTHETAxNZ (every film) or two, "
+                                             "INNER/OUTER (e.g. 80x21/32x9)")
+        return grid_value([parts[0]], option), grid_value([parts[1]], option)
     if len(words) == 1:
         parts = words[0].lower().replace(" ", "").split("x")
-    elif len(words) == 2:
+    elif len(words) == 2 and all(w.strip().isdigit() for w in words):
         deprecated(f"{option} {words[0]} {words[1]}", f"{option} {words[0]}x{words[1]}")
         parts = list(words)
+    elif len(words) == 2 and all("x" in w.lower() for w in words):
+        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: give the inner and outer grids joined by '/', "
+                                         f"{words[0]}/{words[1]}")
     else:
         parts = []
     try:
         nt, nz = (int(v) for v in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: expected NTHETAxNZ, e.g. 32x9") from None
+        raise argparse.ArgumentTypeError(f"{' '.join(words)!r}: expected NTHETAxNZ (e.g. 32x9) or INNER/OUTER "
+                                         "(e.g. 80x21/32x9)") from None
     if nt < MIN_N_THETA or nz < MIN_N_Z:
         raise argparse.ArgumentTypeError(f"{nt}x{nz}: allowed n_theta >= {MIN_N_THETA} and n_z >= {MIN_N_Z}")
     if nt * nz > MAX_GRID_NODES:
@@ -341,19 +350,19 @@ def add_config(ap, default="table1"):
 
 
 def add_speed(ap, default=None, several=False, help=None, positive=False, allow_none=False,
-              aliases=("--speed-rpm", "--speeds"), name="--speed"):
+              aliases=("--speed-rpm", "--speeds"), name="--speed", hi=None):
     """``--speed RPM`` (one value), or with ``several`` a list (space/comma separated or
     START:STOP:STEP).  ``positive``: 0 rpm not allowed."""
     if several:
-        a = ap.add_argument(name, nargs="+", action=_Speeds, positive=positive, allow_none=allow_none,
+        a = ap.add_argument(name, nargs="+", action=_Speeds, positive=positive, allow_none=allow_none, hi=hi,
                             default=default, metavar="RPM", help=help)
     else:
-        a = ap.add_argument(name, type=lambda s: speed_value(s, not positive), default=default, metavar="RPM",
+        a = ap.add_argument(name, type=lambda s: speed_value(s, not positive, hi), default=default, metavar="RPM",
                             help=help)
     for old in aliases:
         if several:
             ap.add_argument(old, dest=a.dest, nargs="+", action=_DeprecatedSpeeds, new=name, positive=positive,
-                            allow_none=allow_none, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+                            allow_none=allow_none, hi=hi, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
         else:
             add_alias(ap, old, a, name)
     return a
@@ -377,10 +386,20 @@ def add_grid(ap, default=None, help="FD film grid NTHETAxNZ (every film) or INNE
                            help=f"{help}; at most {MAX_GRID_NODES} nodes per film (default {d})")
 
 
+def folder_value(text):
+    """argparse ``type`` of a folder option: any path but an empty one (``--out ""`` would
+    write into the working directory)."""
+    if not str(text).strip():
+        raise argparse.ArgumentTypeError("an empty path; give a folder (e.g. output/run1; '.' for the working "
+                                         "directory)")
+    return str(text)
+
+
 def add_out(ap, default, results=None, what="output folder"):
     """``--out DIR`` (deprecated ``--outdir``); with ``results`` also ``--results``: write into
     that folder of the repository (which keeps the published results under git)."""
-    a = ap.add_argument("--out", default=str(default), metavar="DIR", help=f"{what} (default {default})")
+    a = ap.add_argument("--out", type=folder_value, default=str(default), metavar="DIR",
+                        help=f"{what} (default {default})")
     add_alias(ap, "--outdir", a)
     if results is not None:
         ap.add_argument("--results", action="store_true",
@@ -388,8 +407,32 @@ def add_out(ap, default, results=None, what="output folder"):
     return a
 
 
+def max_workers() -> int:
+    """Most local worker processes a script starts: the machine's cores (at least 2); more only
+    load the machine (each builds its own model) without finishing sooner."""
+    return max(2, os.cpu_count() or 1)
+
+
+def add_workers(ap, default=None, help="local processes, 1 = serial"):
+    """``--workers N`` in [1, :func:`max_workers`] (default None: all cores)."""
+    n = max_workers()
+    d = "all cores" if default is None else str(default)
+    return ap.add_argument("--workers", type=number(1, n, integer=True), default=default,
+                           help=f"{help}; allowed [1, {n}] (this machine's cores; default: {d})")
+
+
 def add_progress(ap):
     return ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def explicit_options(ap, argv=None) -> set:
+    """The destinations of the options given on the command line ``argv`` (default
+    ``sys.argv[1:]``), not taken from their defaults: ``ap`` (a script's parser, built for this
+    call: its defaults are suppressed) parses ``argv`` once more."""
+    for a in ap._actions:
+        if a.dest != "help":
+            a.default = argparse.SUPPRESS
+    return set(vars(ap.parse_args(argv)))
 
 
 def resolve_out(args, results=None, option="--out") -> Path:

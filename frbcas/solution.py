@@ -43,6 +43,9 @@ class TransientSolution:
         self.solver_steps = 0
         self.rhs_evals = 0
         self.chunks_done = 0
+        #: the state where a run stopped early, when it is not a row (film breakdown: the first row
+        #: below the breakdown fraction): {"t_s", "reason", "x", "series"}
+        self.stop_state = None
         self._fmap = {}
         self._compiled = compiled
         self._t_cache = (None, None)
@@ -60,7 +63,8 @@ class TransientSolution:
                              f"this one is {model.describe()}")
         sol = cls(model, np.asarray(meta["p"], float), meta.get("settings", {}), compiled=meta.get("compiled", False),
                   store=st)
-        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done"):
+        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done",
+                  "stop_state"):
             if k in meta:
                 setattr(sol, k, meta[k])
         return sol
@@ -69,7 +73,7 @@ class TransientSolution:
         return {"settings": self.settings, "p": self.p, "model": self.model.describe(), "status": self.status,
                 "message": self.message, "wall_time": self.wall_time, "n_steps": self.n_steps,
                 "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals, "chunks_done": self.chunks_done,
-                "compiled": self._compiled}
+                "compiled": self._compiled, "stop_state": self.stop_state}
 
     def checkpoint(self):
         """Record status and counters in the store (constant cost: no row is rewritten)."""
@@ -108,7 +112,7 @@ class TransientSolution:
         X = np.asarray(X, float).reshape(len(t), self.model.n_x)
         if Y is None:
             Y = self.evaluate_outputs(X, t)
-        self.store.append(t, X, Y)
+        self.store.append(t, X, Y, meta=self._meta())   # rows and counters in one transaction
 
     @property
     def n_rows(self) -> int:
@@ -204,6 +208,12 @@ class TransientSolution:
         return out
 
     def summary(self) -> dict:
+        """Run statistics.  Per bearing, the keys say their window: ``..._final_half...`` over the
+        final half of the run (the settled orbit; ``statistics_window`` gives its times), and
+        ``..._run...`` over the whole run (the extremes: thinnest film and largest eccentricity,
+        with their times).  The ring speed ratio is undefined (None) where the shaft turns slower
+        than :data:`frbcas.system.RING_SPEED_RATIO_MIN_RPM`."""
+        from .system import RING_SPEED_RATIO_MIN_RPM
         m = self.final(0.5)
         d = {"settings": self.settings, "status": self.status, "message": self.message,
              "wall_time_s": self.wall_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
@@ -211,25 +221,38 @@ class TransientSolution:
              "revs_per_wall_s": self.revolutions / self.wall_time if self.wall_time > 0 else None,
              "output_points": int(self.t.size), "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals,
              "bearings": {}}
+        if self.stop_state is not None:
+            d["state_at_stop"] = {k: v for k, v in self.stop_state.items() if k != "x"}
         if not m.any():
             return d
+        t = self.t
+        d["statistics_window"] = {
+            "final_half_s": [float(t[m][0]), float(t[m][-1])], "run_s": [float(t[0]), float(t[-1])],
+            "note": "keys with _final_half: over the final half of the run (final_half_s); keys with _run: over "
+                    f"the whole run; ring speed ratios undefined (null) below {RING_SPEED_RATIO_MIN_RPM:g} rpm"}
         for b in self.model.bearing_names:
             e = {}
             for part in ("journal", "ring"):
                 x, y = self[f"{b}_{part}_x_m"][m], self[f"{b}_{part}_y_m"][m]
-                e[f"{part}_orbit_amplitude_x_m"] = float(0.5 * (x.max() - x.min()))
-                e[f"{part}_orbit_amplitude_y_m"] = float(0.5 * (y.max() - y.min()))
-                e[f"{part}_mean_x_m"], e[f"{part}_mean_y_m"] = float(x.mean()), float(y.mean())
-            e["ring_speed_ratio_mean"] = float(self[f"{b}_ring_speed_ratio"][m].mean())
+                e[f"{part}_orbit_amplitude_x_final_half_m"] = float(0.5 * (x.max() - x.min()))
+                e[f"{part}_orbit_amplitude_y_final_half_m"] = float(0.5 * (y.max() - y.min()))
+                e[f"{part}_mean_x_final_half_m"], e[f"{part}_mean_y_final_half_m"] = float(x.mean()), float(y.mean())
+            r = self[f"{b}_ring_speed_ratio"][m]
+            r = r[np.isfinite(r)]
+            e["ring_speed_ratio_mean_final_half"] = float(r.mean()) if r.size else None
             for tag in ("inner", "outer"):
-                e[f"eps_{tag}_max"] = float(self[f"{b}_eps_{tag}"][m].max())
-                e[f"hmin_{tag}_min_m"] = float(self[f"{b}_hmin_{tag}_m"][m].min())
-                e[f"power_{tag}_mean_W"] = float(self[f"{b}_power_{tag}_W"][m].mean())
+                eps, h = self[f"{b}_eps_{tag}"], self[f"{b}_hmin_{tag}_m"]
+                e[f"eps_{tag}_max_final_half"] = float(eps[m].max())
+                e[f"hmin_{tag}_min_final_half_m"] = float(h[m].min())
+                e[f"eps_{tag}_max_run"] = float(eps.max())
+                e[f"hmin_{tag}_min_run_m"] = float(h.min())
+                e[f"hmin_{tag}_min_run_t_s"] = float(t[int(np.argmin(h))])
+                e[f"power_{tag}_mean_final_half_W"] = float(self[f"{b}_power_{tag}_W"][m].mean())
             if getattr(self.model, "thermal", None) is not None:    # frbcas.thermal: means and final values
                 from .thermal import THERMAL_COLUMNS
                 for c in THERMAL_COLUMNS:
                     v = self[f"{b}_{c}"]
-                    e[f"{c}_mean"], e[f"{c}_final"] = float(v[m].mean()), float(v[-1])
+                    e[f"{c}_mean_final_half"], e[f"{c}_final"] = float(v[m].mean()), float(v[-1])
             e["dominant_frequencies"] = [
                 {"hz": f, "shaft_multiple": r, "amplitude_m": a}
                 for f, r, a in self.dominant_frequencies(f"{b}_journal_x_m")]

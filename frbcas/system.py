@@ -28,8 +28,8 @@ The model is written with placeholder film outputs (``f_film_inputs``: state -> 
 
 Both give the same numbers to round-off.  The model's functions (transient, equilibrium, compiled
 code) take the loop form where the SX form is large (the option ``film_form="auto"``, above
-:data:`frbcas.functions.LOOP_FORM_MIN_BAND_WORK`: the default 80x21/32x9 grids, whose SX form has
-807k instructions, too large to compile), and the SX form of such a model is then built on first
+:data:`frbcas.functions.LOOP_FORM_MIN_BAND_WORK`: the default 80x21/32x9 grids, whose SX form is
+too large to compile; its size is measured by scripts/bench_film_form.py), and the SX form of such a model is then built on first
 use.  Measured at the default grids (scripts/bench_film_form.py, one process): one right-hand
 side 0.34 ms compiled (0.42 ms in the virtual machine) against 1.56 ms for the SX form in the
 virtual machine, the transient 3.6x faster (10 revolutions, the same 304 IDAS steps, states
@@ -100,6 +100,10 @@ __getattr__ = moved(__name__, {n: "frbcas.layout" for n in ("PARAMS", "PIDX", "N
 
 # the FD grids' defaults and helpers live with the options (frbcas.options); importable from here
 from .options import DEFAULT_INNER_GRID, DEFAULT_OUTER_GRID, ModelOptions, OptionsError, grid_tag, normalise_grid  # noqa: E402,F401
+
+
+#: below this shaft speed (rpm) the ring speed ratio outputs are NaN (undefined; summaries say so)
+RING_SPEED_RATIO_MIN_RPM = 60.0
 
 
 @dataclass(frozen=True)
@@ -531,7 +535,10 @@ class TurbochargerModel:
         onames, ovals = ["speed_rpm"], [omega * 60 / (2 * np.pi)]
         for (brg, Xj, Yj, Xr, Yr, Om_r, om, o_in, o_out) in outs:
             b = brg.name
-            ratio = Om_r / ca.if_else(ca.fabs(om) > 1e-9, om, 1e-9)
+            # undefined (NaN) where the shaft (nearly) stands: a ring spinning down on its own
+            # inertia over a shaft at ~0 rpm is no ratio (it was 6.7e10 at the end of a run-down)
+            om_min = RING_SPEED_RATIO_MIN_RPM * 2 * np.pi / 60
+            ratio = ca.if_else(ca.fabs(om) >= om_min, Om_r / ca.if_else(ca.fabs(om) >= om_min, om, 1.0), np.nan)
             onames += [f"{b}_journal_x_m", f"{b}_journal_y_m", f"{b}_ring_x_m", f"{b}_ring_y_m",
                        f"{b}_ring_speed_ratio", f"{b}_ring_speed_rpm"]
             ovals += [Xj, Yj, Xr, Yr, ratio, Om_r * 60 / (2 * np.pi)]
