@@ -23,11 +23,14 @@ to look at:
   power against time.  The ring turns at roughly a quarter of the shaft speed: the inner film
   drives it and the outer film brakes it.
 
-The numbers printed at the end are the ring speed ratio of each bearing (ring / shaft speed,
-between 0 and 1), the dominant journal frequency as a multiple of the shaft speed, and the mean
-friction power of the films.  A finer grid (``grid=(32, 9)``, the default of
-``scripts/run_transient.py``) changes these numbers by a few per cent; the
-coarse setting is for a quick look.
+The numbers printed at the end, over the final half of the run (the settled whirl; ``sol[name]``
+is any named output as an array, ``sol.final(0.5)`` selects the final half), are the ring speed
+ratio of each bearing (ring / shaft speed, between 0 and 1), the dominant journal frequency as a
+multiple of the shaft speed, the mean friction power of the films and their largest
+eccentricity.  ``sol.summary()`` collects these and more.  The coarse grid is close for these
+numbers: the run kept in ``results/transient`` (``scripts/run_transient.py``, films of 80 x 21
+inner and 32 x 9 outer nodes, the same 0.08 s) has ring speed ratios 0.207 / 0.141 and whirl
+ratios 0.093 / 0.079 x (compressor / turbine), within 3 % of the coarse run's.
 
 Run it with ``python examples/default_transient.py``; the figures go to the folder named by the
 environment variable ``FRBCAS_EXAMPLE_OUT`` (default ``output/examples/default_transient``).
@@ -41,6 +44,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
 
 import frbcas  # noqa: E402
 from frbcas import plots  # noqa: E402
@@ -65,17 +70,20 @@ plots.orbits(sol, str(OUT / "orbits.png"), fraction=0.3, equilibrium=eq.outputs)
 plots.spectrum(sol, str(OUT / "spectrum.png"), fraction=0.5)
 plots.histories(sol, str(OUT / "histories.png"))
 
-summary = sol.summary()
+# the numbers over the final half of the run (the settled whirl), from the named outputs
+half = sol.final(0.5)
 key = {"revolutions": sol.revolutions}
-for b, e in summary["bearings"].items():
-    dom = e["dominant_frequencies"][0] if e["dominant_frequencies"] else None
-    ratio = dom["shaft_multiple"] if dom else float("nan")
-    print(f"{b:10s}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, dominant journal frequency "
-          f"{dom['hz'] if dom else float('nan'):.0f} Hz = {ratio:.3f} x shaft speed, "
-          f"friction inner {e['power_inner_mean_W']:.0f} W / outer {e['power_outer_mean_W']:.0f} W, "
-          f"max eccentricity inner {e['eps_inner_max']:.2f} / outer {e['eps_outer_max']:.2f}")
-    key[f"{b}_ring_speed_ratio"] = e["ring_speed_ratio_mean"]
-    key[f"{b}_whirl_ratio"] = ratio
-    key[f"{b}_power_W"] = e["power_inner_mean_W"] + e["power_outer_mean_W"]
+for b in model.bearing_names:
+    ratio_ring = float(np.mean(sol[f"{b}_ring_speed_ratio"][half]))
+    peaks = sol.dominant_frequencies(f"{b}_journal_x_m", n=1, fraction=0.5)   # (Hz, x shaft speed, amplitude m)
+    hz, whirl, _ = peaks[0] if peaks else (float("nan"), float("nan"), 0.0)
+    power = {f: float(np.mean(sol[f"{b}_power_{f}_W"][half])) for f in ("inner", "outer")}
+    eps = {f: float(np.max(sol[f"{b}_eps_{f}"][half])) for f in ("inner", "outer")}
+    print(f"{b:10s}: ring speed ratio {ratio_ring:.3f}, dominant journal frequency {hz:.0f} Hz = {whirl:.3f} x "
+          f"shaft speed, friction inner {power['inner']:.0f} W / outer {power['outer']:.0f} W, "
+          f"max eccentricity inner {eps['inner']:.2f} / outer {eps['outer']:.2f}")
+    key[f"{b}_ring_speed_ratio"] = ratio_ring
+    key[f"{b}_whirl_ratio"] = whirl
+    key[f"{b}_power_W"] = power["inner"] + power["outer"]
 print(f"wall time {time.perf_counter() - t0:.1f} s; figures in {OUT}/")
 print("key numbers:", json.dumps(key))

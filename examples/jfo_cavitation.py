@@ -103,15 +103,18 @@ for name in ("gumbel", "jfo"):
         tr = err.solution
         print(f"  transient stopped: {err}")
         key[f"{name}_breakdown_ms"] = 1e3 * float(tr.t[-1])
-    s = tr.summary()
-    for b, e in s["bearings"].items():
-        whirl = e["dominant_frequencies"][0]["shaft_multiple"] if e["dominant_frequencies"] else float("nan")
-        print(f"  transient   {b:10s}: ring speed ratio {e['ring_speed_ratio_mean']:.3f}, friction "
-              f"{e['power_inner_mean_W'] + e['power_outer_mean_W']:.0f} W, max eccentricity inner "
-              f"{e['eps_inner_max']:.3f} / outer {e['eps_outer_max']:.3f}, whirl {whirl:.3f}x")
-        key[f"{name}_{b}_transient_ring_speed_ratio"] = e["ring_speed_ratio_mean"]
-        key[f"{name}_{b}_transient_power_W"] = e["power_inner_mean_W"] + e["power_outer_mean_W"]
-        key[f"{name}_{b}_transient_eps_inner_max"] = e["eps_inner_max"]
+    half = tr.final(0.5)                                          # the final half of the run
+    for b in model.bearing_names:
+        peaks = tr.dominant_frequencies(f"{b}_journal_x_m", n=1, fraction=0.5)
+        whirl = peaks[0][1] if peaks else float("nan")
+        ratio = float(np.mean(tr[f"{b}_ring_speed_ratio"][half]))
+        power = sum(float(np.mean(tr[f"{b}_power_{f}_W"][half])) for f in ("inner", "outer"))
+        eps_i, eps_o = (float(np.max(tr[f"{b}_eps_{f}"][half])) for f in ("inner", "outer"))
+        print(f"  transient   {b:10s}: ring speed ratio {ratio:.3f}, friction {power:.0f} W, max eccentricity "
+              f"inner {eps_i:.3f} / outer {eps_o:.3f}, whirl {whirl:.3f}x")
+        key[f"{name}_{b}_transient_ring_speed_ratio"] = ratio
+        key[f"{name}_{b}_transient_power_W"] = power
+        key[f"{name}_{b}_transient_eps_inner_max"] = eps_i
     print(f"  transient: {tr.solver_steps} IDAS steps, {tr.wall_time:.1f} s")
     key[f"{name}_solver_steps"] = tr.solver_steps
 
