@@ -183,3 +183,64 @@ def test_c_export(tmp_path):
         assert key["checksum_rel_difference"] < 1e-9
     else:
         assert "no C compiler" in stdout
+
+
+# -------------------------------------------------------------------------------- the docs hook
+def _docs_ext(monkeypatch, tmp_path):
+    """docs/_ext/frbcas_docs.py with its examples, tutorials index and output folder in tmp_path."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("frbcas_docs_under_test", ROOT / "docs" / "_ext" / "frbcas_docs.py")
+    ext = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ext)
+    (tmp_path / "examples").mkdir()
+    (tmp_path / "tutorials.md").write_text("```{toctree}\n_generated/tutorials/tiny\n```\n")
+    monkeypatch.setattr(ext, "EXAMPLES", tmp_path / "examples")
+    monkeypatch.setattr(ext, "TUTORIALS_INDEX", tmp_path / "tutorials.md")
+    monkeypatch.setattr(ext, "OUT", tmp_path / "_generated")
+    monkeypatch.delenv("FRBCAS_DOCS_RERUN_EXAMPLES", raising=False)
+    return ext
+
+
+TINY = '''"""A tiny example.
+
+It writes one figure and prints a number.
+"""
+import os
+from pathlib import Path
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+OUT = Path(os.environ.get("FRBCAS_EXAMPLE_OUT", "output/examples/tiny"))
+OUT.mkdir(parents=True, exist_ok=True)
+fig, ax = plt.subplots()
+ax.plot([0, 1], [0, VALUE])
+fig.savefig(OUT / "line.png")
+print("value", VALUE)
+'''
+
+
+def test_docs_run_examples_once_per_source(monkeypatch, tmp_path):
+    """The docs build runs an example only when its source changed (hash stored with the outputs),
+    writes its page with the docstring, figure, output and source, and fails on a failing example."""
+    ext = _docs_ext(monkeypatch, tmp_path)
+    src = tmp_path / "examples" / "tiny.py"
+    src.write_text(TINY.replace("VALUE", "1"))
+    assert ext.tutorial_names() == ["tiny"]
+    first = ext.run_example("tiny")
+    assert first["ran"] and (tmp_path / "_generated" / "examples" / "tiny" / "line.png").is_file()
+    assert ext.run_example("tiny")["ran"] is False, "an unchanged source is not run again"
+    page = ext.tutorial_page("tiny", first)
+    assert page.startswith("# A tiny example\n") and "It writes one figure" in page
+    assert "../examples/tiny/line.png" in page and "../../../examples/tiny.py" in page and "output.txt" in page
+    assert (tmp_path / "_generated" / "examples" / "tiny" / "output.txt").read_text() == "value 1\n"
+    src.write_text(TINY.replace("VALUE", "2"))
+    assert ext.run_example("tiny")["ran"], "a changed source runs again"
+    assert (tmp_path / "_generated" / "examples" / "tiny" / "output.txt").read_text() == "value 2\n"
+    src.write_text(TINY.replace("VALUE", "undefined_name"))
+    with pytest.raises(RuntimeError, match="tiny.py failed"):
+        ext.run_example("tiny")
+    # the failed run left no stamp: the next build tries again rather than keeping stale figures
+    assert not (tmp_path / "_generated" / "examples" / "tiny" / ".source-sha256").exists()
+    (tmp_path / "examples" / "other.py").write_text(TINY.replace("VALUE", "1"))
+    with pytest.raises(RuntimeError, match="not in its toctree"):
+        ext.tutorial_names()
