@@ -87,7 +87,8 @@ r = np.asarray(F(pt.xdot_consistent, pt.x, pt.z, pt.p, pt.t)).ravel()
 Jm = J(pt.alpha, pt.xdot_consistent, pt.x, pt.z, pt.p, pt.t)
 sp = Jm.sparsity()
 print(f"residual at the exported point (equilibrium): |F|_inf = {np.max(np.abs(r)):.2e} (scaled units)")
-print(f"iteration matrix: {sp.size1()} x {sp.size2()}, {sp.nnz()} nonzeros ({100 * sp.nnz() / sp.numel():.1f} % dense), "
+print(f"iteration matrix: {sp.size1()} x {sp.size2()}, {sp.nnz()} nonzeros "
+      f"({100 * sp.nnz() / sp.numel():.1f} % dense), "
       f"condition number {np.linalg.cond(np.asarray(casadi.DM(Jm))):.2e}")
 
 key = {"residual_inf": float(np.max(np.abs(r))), "n_x": manifest["model"]["n_x"], "n_z": manifest["model"]["n_z"],
@@ -101,7 +102,8 @@ if cc is not None:
     r1 = np.asarray(F(pt.xdot_consistent, x1, pt.z, pt.p, pt.t)).ravel()
     diff = float(np.max(np.abs(np.asarray(lib(pt.xdot_consistent, x1, pt.z, pt.p, pt.t)).ravel() - r1)))
     print(f"compiled library {res.library.name}: residual |F|_inf {np.max(np.abs(r_c)):.2e} at the point; at the "
-          f"state x (1 + 1e-3) |F|_inf = {np.max(np.abs(r1)):.2e}, differing from the serialised function by {diff:.1e}")
+          f"state x (1 + 1e-3) |F|_inf = {np.max(np.abs(r1)):.2e}, differing from the serialised function "
+          f"by {diff:.1e}")
     # the standalone C program: only the generated header and library
     chk = export.run_checksum_program(FOLDER)
     ref = manifest["reference_checksums"]

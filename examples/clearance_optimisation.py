@@ -61,7 +61,8 @@ ci = tc.bearings[0].inner_film.clearance_m
 print(f"\noptimum C_o/C_i = {ratio:.4f} within the bounds [{lo:g}, {hi:g}] "
       f"(Table 1: {tc.bearings[0].outer_film.clearance_m / ci:.3f}); outer clearance {ratio * ci * 1e6:.1f} um")
 for pt, rpm in zip(result.points, problem.speeds_rpm):
-    print(f"  at {rpm:.0f} rpm: friction {pt['friction_total_W']:.1f} W, oil flow {pt['flow_total_m3s'] * 6e4:.3f} L/min, "
+    print(f"  at {rpm:.0f} rpm: friction {pt['friction_total_W']:.1f} W, "
+          f"oil flow {pt['flow_total_m3s'] * 6e4:.3f} L/min, "
           f"ring speed ratios {pt['compressor_ring_speed_ratio']:.3f} / {pt['turbine_ring_speed_ratio']:.3f}")
 
 # the brute-force view: objective and the active constraint on a grid of ratios

@@ -73,7 +73,8 @@ for r in RATIOS:
     rows.append(row)
     print(f"C_o/C_i = {r:.2f}: status {row['status']}, C_o = {row['compressor_outer_clearance_m'] * 1e6:.1f} um; "
           + "; ".join(f"{b} power {row[f'{b}_power_W']:.0f} W, flow {row[f'{b}_flow_m3s'] * 6e4:.3f} L/min, "
-                      f"hmin outer {row[f'{b}_outer_hmin_m'] * 1e6:.1f} um, ring ratio {row[f'{b}_ring_speed_ratio']:.3f}"
+                      f"hmin outer {row[f'{b}_outer_hmin_m'] * 1e6:.1f} um, "
+                      f"ring ratio {row[f'{b}_ring_speed_ratio']:.3f}"
                       for b in ("compressor", "turbine")))
 
 bad = [r for r in rows if r["status"] != "ok"]

@@ -148,8 +148,8 @@ def test_jfo_cavitation(tmp_path):
             assert j == pytest.approx(g, rel=0.02)
         for m in ("gumbel", "jfo"):
             assert 0 < key[f"{m}_{b}_transient_ring_speed_ratio"] < 1
-        assert key[f"jfo_{b}_transient_ring_speed_ratio"] == pytest.approx(key[f"gumbel_{b}_transient_ring_speed_ratio"],
-                                                                           rel=0.05)
+        g = key[f"gumbel_{b}_transient_ring_speed_ratio"]
+        assert key[f"jfo_{b}_transient_ring_speed_ratio"] == pytest.approx(g, rel=0.05)
     # the loaded turbine inner film cavitates in both models; the lightly loaded compressor one does not
     assert key["gumbel_turbine_inner_cavitated"] > 0 and key["jfo_turbine_inner_cavitated"] > 0
     assert key["jfo_compressor_inner_cavitated"] == 0.0

@@ -416,8 +416,8 @@ def run_example(name: str) -> dict:
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    env = {**os.environ, "FRBCAS_EXAMPLE_OUT": str(out), "MPLBACKEND": "Agg",
-           "PYTHONPATH": os.pathsep.join([str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
+    path = [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    env = {**os.environ, "FRBCAS_EXAMPLE_OUT": str(out), "MPLBACKEND": "Agg", "PYTHONPATH": os.pathsep.join(path)}
     print(f"[frbcas_docs] running examples/{name}.py (its source changed or it has no stored run) ...",
           file=sys.stderr, flush=True)
     t0 = time.perf_counter()
