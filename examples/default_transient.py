@@ -20,8 +20,8 @@ to look at:
   of the outer film at roughly 0.1x the shaft speed.  Its frequency follows the ring: about half
   the ring speed, the mean speed of the oil in a film whose other wall (the housing) is at rest.
 * ``histories.png`` -- eccentricity ratios, ring speed ratio, minimum film thickness and friction
-  power against time.  The ring turns at roughly a quarter of the shaft speed: the inner film
-  drives it and the outer film brakes it.
+  power against time.  The rings turn at 0.14-0.21 of the shaft speed: the inner film drives
+  them and the outer film brakes them.
 
 The numbers printed at the end, over the final half of the run (the settled whirl; ``sol[name]``
 is any named output as an array, ``sol.final(0.5)`` selects the final half), are the ring speed

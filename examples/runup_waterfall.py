@@ -12,8 +12,8 @@ and each window gets a *directional* spectrum: the X and Y motion combined into 
 frequency.  What to look at:
 
 * ``waterfall_<bearing>.png`` -- one spectrum per window, stacked by shaft speed.  At low speed
-  only the synchronous 1x line (unbalance) and small sub-synchronous content are visible; above
-  roughly 40,000-60,000 rpm a forward sub-synchronous whirl at a low order (about 0.05-0.15x,
+  only the synchronous 1x line (unbalance) and small sub-synchronous content are visible; from
+  roughly 40,000 rpm on a forward sub-synchronous whirl at a low order (about 0.05-0.15x,
   the outer-film whirl that follows the slowly turning ring) grows until it dominates the motion
   by far -- the limit-cycle whirl that floating ring bearings live with.  Peaks at other orders
   (near 0.5x, backward ones) are combinations of the whirl with the 1x line.
