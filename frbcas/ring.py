@@ -107,6 +107,8 @@ def _inner_cavitation(bearing: BearingConfig, oil: OilConfig, cavitation):
 
 def _land_fraction(film) -> float:
     """Land share of a film's area: from its FD grid, or from the feed geometry of a short film."""
+    if getattr(film, "land_fraction", None) is not None:   # a map film: its source grid's
+        return film.land_fraction
     grid = getattr(film, "grid", None)
     if grid is not None:
         return grid.land_fraction
@@ -127,7 +129,8 @@ class FloatingRingBearing:
     @classmethod
     def build(cls, bearing: BearingConfig, oil: OilConfig, *, grid=None, film: str = "fd",
               cavitation: str = "gumbel", inner_grid=None, outer_grid=None):
-        """Build the two films.  ``film`` is ``"fd"`` (finite differences) or ``"short"``."""
+        """Build the two films.  ``film`` is ``"fd"`` (finite differences), ``"short"`` or ``"map"``
+        (:class:`frbcas.filmmap.MapFilm`: the Gumbel FD film tabulated once per geometry)."""
         gi = film_geometry(bearing, "inner")
         go = film_geometry(bearing, "outer")
         if film == "fd":
@@ -144,8 +147,17 @@ class FloatingRingBearing:
                                      method=SHORT_FILM_METHOD)
             outer = ShortBearingFilm(go, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1],
                                      method=SHORT_FILM_METHOD)
+        elif film == "map":
+            from .cavitation import get_model
+            from .filmmap import MapFilm
+            if get_model(cavitation).name != "gumbel":
+                raise ValueError(f"film='map' tabulates Gumbel films: cavitation must be 'gumbel', got {cavitation!r}")
+            # one map per film geometry (cached on disk, frbcas.filmmap); source grids and
+            # resolutions: frbcas.filmmap.INNER_SOURCE_GRID / OUTER_SOURCE_GRID and *_RESOLUTION
+            inner = MapFilm(gi)
+            outer = MapFilm(go)
         else:
-            raise ValueError(f"film must be 'fd' or 'short', got {film!r}")
+            raise ValueError(f"film must be 'fd', 'short' or 'map', got {film!r}")
         return cls(bearing, oil, inner, outer)
 
     @property

@@ -298,7 +298,7 @@ class TurbochargerModel:
         phi0 = self.hole_phi0 if phi0 is None else float(phi0)
         n_average = self.n_average if n_average is None else int(n_average)
         nh = self.tc.bearings[k].ring.feed_holes
-        if holes == "rotating" or self.film != "fd" or nh == 0:
+        if holes == "rotating" or self.film == "short" or nh == 0:
             return [(u_in, 1.0)]
         n = 1 if holes == "frozen" else n_average
         out = []
