@@ -313,13 +313,13 @@ class _SliceEvaluator:
         s = self.p_ref * self.geometry.radius_m**2
         Gr = (Fxy[:, 0] * cph + Fxy[:, 1] * sph) / s
         Gt = (-Fxy[:, 0] * sph + Fxy[:, 1] * cph) / s
-        pmax = Pe.max(axis=1)
-        at = Pe >= (pmax - 1e-12 * np.abs(pmax))[:, None]
-        cx = at @ np.cos(self.th_nodes)
-        sx = at @ np.sin(self.th_nodes)
-        rel = np.arctan2(sx, cx) - phi
-        is_cav = (Pl <= 1e-9 * level[:, None]) * self.is_land
-        cav = is_cav @ self.land_all / self.land_total
+        imax = Pe.argmax(axis=1)
+        pmax = Pe[np.arange(Pe.shape[0]), imax]
+        # the node of the maximum (film_integrals averages the angles of exact ties, which occur only
+        # in symmetric states such as a concentric film at rest with its feed, where the angle has
+        # no meaning)
+        rel = self.th_nodes[imax] - phi
+        cav = (Pl <= 1e-9 * level[:, None]).astype(float) @ (self.land_all * self.is_land) / self.land_total
         rows = np.column_stack([Gr, Gt, pmax, Fxy[:, 2] / self.p_ref, np.cos(rel), np.sin(rel), cav])
         return rows, flow_coef, (P, us)
 

@@ -13,7 +13,9 @@ In one process:
   implicit-function Jacobian in CasADi's virtual machine; ``--fd-compiled full`` compiles it too,
   which at 32x9 takes ~1.5 min once but at the default 80x21/32x9 grid needed more than the 24 GB
   of this machine: gcc's cc1 was killed at 24 GB resident, measured) run up 20,000 -> 160,000 rpm
-  in 5 s, of which the first ``--fd-seconds`` are run (default: all).
+  in 5 s, of which the first ``--fd-seconds`` are run (default: all);
+* the same Table 1 run-up on map films (:mod:`frbcas.filmmap`, right-hand side and Jacobian
+  compiled), the first ``--map-seconds`` (JSON key ``map_runup_revs_per_s``).
 
 Starting from rest the journals sink under gravity before the films lift them (the hmin minimum
 is ~4% of the outer clearance at 0.2 s): the breakdown limit is set to 1% of the clearance
@@ -149,6 +151,18 @@ def breakdown_report(r, rhs_s, jac_s):
     return parts
 
 
+def map_runup(seconds, compiled, breakdown, out_dir):
+    """The Table 1 run-up (20,000 -> 160,000 rpm in 5 s, the FD case's) on map films
+    (:mod:`frbcas.filmmap`, ``film="map"``): its result dict (:func:`run_case`)."""
+    from frbcas.config import load_preset
+    from frbcas.system import TurbochargerModel
+    model = TurbochargerModel(load_preset("table1"), film="map")
+    print(model.describe(), "|", model.films[0].describe())
+    r, _ = run_case("map films, 20,000 -> 160,000 rpm / 5 s", model, (20000.0, 160000.0, 5.0), seconds, compiled,
+                    breakdown, out_dir)
+    return r
+
+
 def _main(argv=None):
     ap = cli.parser(__doc__)
     ap.add_argument("--short-seconds", type=float, default=10.0, help="seconds of the 10 s Jeffcott run-up to run")
@@ -160,6 +174,8 @@ def _main(argv=None):
                     help="FD case: right-hand side compiled (yes) or the Jacobian too (full: ~1.5 min once at "
                          "32x9; at the default 80x21/32x9 the compiler needed more than 24 GB)")
     ap.add_argument("--skip-fd", action="store_true", help="run only the short-film run-up")
+    ap.add_argument("--map-seconds", type=float, default=5.0, help="seconds of the 5 s run-up on map films to run")
+    ap.add_argument("--skip-map", action="store_true", help="skip the run-up on map films")
     cli.add_grid(ap, help="FD case: film grid NTHETAxNZ (every film) or INNER/OUTER")
     args = ap.parse_args(argv)
     args.fd_compiled = True if args.fd_compiled == "yes" else "full"
@@ -207,6 +223,9 @@ def _main(argv=None):
         r["breakdown"] = breakdown_report(r, rhs_f, jac_f)
         res["fd"] = r
         fd_rate, fd_cpu_rate, fd_grid = r["revs_per_s"], r["revs_per_cpu_s"], fd.grid_tag
+    map_rate = None
+    if not args.skip_map:
+        map_rate = map_runup(args.map_seconds, "full", args.breakdown, os.path.join(tmp, "map"))["revs_per_s"]
     peak = _rss_mb()
     print(f"peak RSS: {rss_short:.0f} MB after the short-film run-up, {peak:.0f} MB at the end")
     print(f"load average at end: {_load()}")
@@ -214,7 +233,8 @@ def _main(argv=None):
                       "short_revs_per_cpu_s": res["short"]["revs_per_cpu_s"], "fd_revs_per_cpu_s": fd_cpu_rate,
                       "fd_grid": fd_grid, "peak_rss_mb": peak, "peak_rss_short_mb": rss_short, "closed_over_quadrature": ratio,
                       "short_steps": res["short"]["steps"], "fd_seconds": None if args.skip_fd else args.fd_seconds,
-                      "short_idas_floor_revs_per_s": res["short"]["idas_floor_revs_per_s"]}))
+                      "short_idas_floor_revs_per_s": res["short"]["idas_floor_revs_per_s"],
+                      "map_runup_revs_per_s": map_rate}))
     return cli.EXIT_OK
 
 

@@ -15,7 +15,11 @@ the static equilibrium over ``--revs`` revolutions of the growing whirl:
 each compared with a tight-tolerance IDAS run (orbit error = largest journal-position difference
 over the run, in units of the smallest clearance).  Then the IDAS cost per revolution at 24x6,
 48x10 and 96x16 nodes and its growth exponent in the number of film nodes.  Ends with one JSON
-line: revs_per_s, reference_revs_per_s, newmark_revs_per_s, speedup, orbit_error.
+line: revs_per_s, reference_revs_per_s, newmark_revs_per_s, speedup, orbit_error and, for the map
+films (:mod:`frbcas.filmmap`, the same transient with the four films tabulated), map_revs_per_s,
+map_full_revs_per_s (Jacobian compiled too), fd_revs_per_s (= revs_per_s), map_speedup,
+map_orbit_error (against the same FD reference as orbit_error: the map films' source grids differ
+from the FD run's, see README "Film maps") and map_build_s (the largest map build, as recorded).
 """
 
 from __future__ import annotations
@@ -68,6 +72,32 @@ def reference_run(model, x0, p, revs, outputs_per_rev, rtol):
     return sol, wall, n_calls[0]
 
 
+def map_runs(tc, fd_model, p, err, revs, rtol, opr):
+    """The same transient on map films (:mod:`frbcas.filmmap`, ``film="map"``): rev/s with the
+    right-hand side compiled (``compiled="auto"``) and with the Jacobian compiled too
+    (``"full"``), the orbit error against the same tight-tolerance FD reference as the FD runs,
+    and the build time of the maps (0 when they came from the disk cache)."""
+    from frbcas.integrate import simulate
+    from frbcas.steady import equilibrium
+    from frbcas.system import TurbochargerModel
+    t0 = time.perf_counter()
+    model = TurbochargerModel(tc, film="map")
+    build = time.perf_counter() - t0
+    maps = {f.key: f for f in model.films}
+    map_build = max(f.build_seconds for f in maps.values())
+    print(model.describe(), "|", model.films[0].describe(), "|", model.films[1].describe())
+    print(f"map films: model built in {build:.1f} s; largest map build {map_build:.1f} s"
+          + (" (from the disk cache now)" if all(f.samples["loaded"] for f in maps.values()) else ""))
+    x0 = equilibrium(model, p).x
+    out = {}
+    for kind in ("auto", "full"):
+        for _ in range(2):
+            s = simulate(model, revolutions=revs, x0=x0, rtol=rtol, atol=rtol, outputs_per_rev=opr, compiled=kind,
+                         progress=False)
+        out[kind] = (revs / s.wall_time, err(s), s.solver_steps)
+    return out, map_build
+
+
 def main(argv=None):
     from frbcas import cli
     ap = cli.parser(__doc__)
@@ -78,6 +108,7 @@ def main(argv=None):
     ap.add_argument("--newmark-steps", type=cli.number(4, 10000, integer=True), default=64, help="Newmark steps per revolution")
     ap.add_argument("--grids", type=cli.grid_list, default="24x6,48x10,96x16", help="grids of the cost-scaling runs, comma-separated")
     ap.add_argument("--skip-scaling", action="store_true", help="skip the cost-scaling runs")
+    ap.add_argument("--skip-map", action="store_true", help="skip the map-film runs")
     args = ap.parse_args(argv)
 
     from frbcas.config import load_preset
@@ -120,6 +151,9 @@ def main(argv=None):
         s = simulate(short, revolutions=args.revs, x0=xs, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
                      compiled="full")
     res["short"] = (args.revs / s.wall_time, float("nan"), s.solver_steps)
+    if not args.skip_map:
+        mres, map_build = map_runs(tc, model, p, err, args.revs, args.rtol, opr)
+        res["map"], res["map_full"] = mres["auto"], mres["full"]
     simulate(model, revolutions=1, x0=x0, integrator="newmark", outputs_per_rev=opr,
              newmark_steps_per_rev=args.newmark_steps)
     s = simulate(model, revolutions=args.revs, x0=x0, integrator="newmark", outputs_per_rev=opr,
@@ -132,7 +166,11 @@ def main(argv=None):
                    ("idas_vm", f"IDAS rtol {args.rtol:g} (CasADi VM)"),
                    ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
                    ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu"),
-                   ("short", "IDAS, short films (rhs + Jacobian in C)")):
+                   ("short", "IDAS, short films (rhs + Jacobian in C)"),
+                   ("map", "IDAS, map films (rhs in C)"),
+                   ("map_full", "IDAS, map films (rhs + Jacobian in C)")):
+        if k not in res:
+            continue
         r = res[k]
         print(f"{lab:<34}{r[0]:>10.2f}{r[1]:>18.2e}{r[2]:>14d}")
     speedup = res["idas"][0] / res["reference"][0]
@@ -159,9 +197,17 @@ def main(argv=None):
         cst = np.log([r[2] for r in rows])
         slope = float(np.polyfit(n, cst, 1)[0])
         print(f"cost grows as N^{slope:.2f} in the number of film nodes (target about N^1.2)")
-    print(json.dumps({"revs_per_s": res["idas"][0], "reference_revs_per_s": res["reference"][0],
-                      "newmark_revs_per_s": res["newmark"][0], "speedup": speedup,
-                      "orbit_error": res["idas"][1]}))
+    summary = {"revs_per_s": res["idas"][0], "reference_revs_per_s": res["reference"][0],
+               "newmark_revs_per_s": res["newmark"][0], "speedup": speedup, "orbit_error": res["idas"][1]}
+    if "map" in res:
+        fd_rate = res["idas"][0]
+        print(f"map films / FD films: {res['map'][0] / fd_rate:.1f}x (rhs in C), {res['map_full'][0] / fd_rate:.1f}x "
+              f"(Jacobian in C too); orbit error against the FD reference {res['map'][1]:.2e} c "
+              f"(the FD run at rtol {args.rtol:g}: {res['idas'][1]:.2e} c)")
+        summary.update({"map_revs_per_s": res["map"][0], "map_full_revs_per_s": res["map_full"][0],
+                        "fd_revs_per_s": fd_rate, "map_speedup": res["map"][0] / fd_rate,
+                        "map_orbit_error": res["map"][1], "map_build_s": map_build})
+    print(json.dumps(summary))
 
 
 if __name__ == "__main__":

@@ -127,7 +127,7 @@ def test_help_shows_every_default(name, capsys):
     # one block per option: its first line starts with "  -"
     blocks = re.split(r"\n(?=  -)", "\n" + text)
     flags = ("--help", "--no-progress", "--results", "--factorial", "--retry-failed", "--per-bearing", "--coupled",
-             "--verbose", "--skip-fd",
+             "--verbose", "--skip-fd", "--skip-map",
              "--no-compile", "--skip-scaling")
     for block in (b.strip() for b in blocks if b.strip()):
         opt = block.split()[0].rstrip(",")
@@ -374,7 +374,7 @@ def test_bench_optimise_job(capsys):
 
 
 def test_bench_runup_job(capsys):
-    out = _job("bench_runup", ["--short-seconds", "0.05", "--baseline-seconds", "0.05", "--skip-fd"], capsys)
+    out = _job("bench_runup", ["--short-seconds", "0.05", "--baseline-seconds", "0.05", "--skip-fd", "--skip-map"], capsys)
     res = _last_json(out)
     assert res["short_revs_per_s"] > 0 and res["fd_revs_per_s"] is None
     assert res["short_idas_floor_revs_per_s"] > res["short_revs_per_s"]   # the floor excludes the model
@@ -401,7 +401,16 @@ def test_bench_transient_reduced_job(monkeypatch, capsys):
     import frbcas.system
     monkeypatch.setattr(frbcas.system, "TurbochargerModel", functools.partial(frbcas.system.TurbochargerModel,
                                                                               grid=(12, 5)))
-    _bench_transient(capsys, ["--revs", "0.3", "--skip-scaling", "--newmark-steps", "16"])
+    # and coarse map films of coarse source films (built in seconds)
+    import frbcas.filmmap as fm
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", fm.MapResolution(12, 16, 10, 4))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", fm.MapResolution(12, 16, 10))
+    res = _bench_transient(capsys, ["--revs", "0.3", "--skip-scaling", "--newmark-steps", "16"])
+    assert res["map_revs_per_s"] > 0 and res["map_speedup"] == res["map_revs_per_s"] / res["fd_revs_per_s"]
+    # (against the 12x5 FD reference of the reduced job: the maps' sources are 40x11 / 32x9 films)
+    assert 0 < res["map_orbit_error"] < 0.5 and res["map_build_s"] > 0
 
 
 @pytest.mark.slow
