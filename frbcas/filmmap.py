@@ -79,6 +79,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import time
 import warnings
 from dataclasses import dataclass
@@ -109,6 +110,13 @@ EPS_CAP = 1.0 - 1e-9
 #: film closer than EPS_0 c (0.02 nm here) to the centre is lost.
 EPS_0 = 1e-6
 _TINY_DRIVE = 1e-12
+
+#: Films without feed holes: attitudes averaged per table node, equally spaced over one node pitch
+#: of the (uniform) source grid.  The 128 x 17 outer film varies by 0.2 / 0.44 / 0.9 % (peak to peak)
+#: at eps = 0.84 / 0.9 / 0.95 with where its line of centres falls between nodes (measured); a
+#: table taken at one attitude was 0.32 % off its source on the default run's states at any
+#: resolution, the mean over 4 attitudes 0.27 % (48 x 48 x 40).
+ATTITUDE_SAMPLES = 4
 
 #: Stretch of the feed angle: the table's nodes are uniform in eta, tan(chi) = CHI_STRETCH tan(eta),
 #: which puts more of them at small chi (the feed a few per cent of the wedge drive, where the force
@@ -161,7 +169,7 @@ INNER_SOURCE_GRID = (80, 21)
 #: artefact into every attitude.  At 128 angles the variation is below the map's error.
 OUTER_SOURCE_GRID = (128, 17)
 #: Default resolutions (convergence study: scripts/bench_filmmap.py, README "Film maps").
-INNER_RESOLUTION = MapResolution(40, 40, 18, 12)
+INNER_RESOLUTION = MapResolution(40, 48, 24, 12)
 OUTER_RESOLUTION = MapResolution(48, 48, 40)
 
 
@@ -190,7 +198,8 @@ def map_key(geometry: FilmGeometry, source_grid, resolution: MapResolution) -> s
     d = {"version": MAP_VERSION, "l_over_r": round(geometry.length_m / geometry.radius_m, 12),
          "feed": _feed_key(geometry), "source": list(map(int, source_grid)),
          "resolution": [resolution.n_eps, resolution.n_psi, resolution.n_chi] + ([resolution.n_phase] if holes else []),
-         "eps_max": EPS_MAX, "chi_stretch": CHI_STRETCH}
+         "eps_max": EPS_MAX, "chi_stretch": CHI_STRETCH,
+         "attitude_samples": ATTITUDE_SAMPLES if not holes else None}
     s = json.dumps(d, sort_keys=True)
     return hashlib.sha256(s.encode()).hexdigest()[:20]
 
@@ -340,10 +349,41 @@ class _SliceEvaluator:
         return err
 
 
+#: the evaluator and drives of the build in progress (read by the forked workers of :func:`_build_row`)
+_BUILD = None
+
+
+def _build_row(job):
+    """One eccentricity of the table: every hole phase, every (psi, eta) direction (one sparse LU
+    per phase), and the check of one random direction per phase against the film's own outputs."""
+    i, x = job
+    ev, drives, offset, phases, n_psi, n_chi, average = _BUILD
+    eps = 1.0 - math.exp(-x)
+    rng = np.random.default_rng(1000 + i)
+    rows_all = np.zeros((phases.size, n_psi, n_chi, 7))
+    flows = np.zeros((phases.size, 6))
+    worst = 0.0
+    for j, ph in enumerate(phases):
+        phi = offset + ph
+        rows, fc, (P, us) = ev.evaluate(eps, phi, drives)
+        rows_all[j] = rows.reshape(n_psi, n_chi, 7)
+        flows[j] = fc
+        n = int(rng.integers(drives.shape[0]))
+        worst = max(worst, ev.check(eps, phi, drives[n], rows[n], P, us))
+    if average:
+        # the mean over attitudes within one node pitch of the source grid (no feed holes): the
+        # film's own variation with where the line of centres falls between its nodes averaged out;
+        # theta_pmax relative to the line of centres by its mean direction
+        rows_all = rows_all.mean(axis=0, keepdims=True)
+        flows = flows.mean(axis=0, keepdims=True)
+    return i, rows_all, flows, worst
+
+
 def build_samples(geometry: FilmGeometry, source_grid, resolution: MapResolution, progress: bool = True,
-                  check_every: int = 1) -> dict:
+                  workers: int | None = None) -> dict:
     """Sample the source FD film (Gumbel) on the map's nodes: ``{"force", "aux", "flows", axes,
-    "build_s", "check_error"}`` (arrays in the layout of :func:`map_axes`, channels last)."""
+    "build_s", "check_error"}`` (arrays in the layout of :func:`map_axes`, channels last).
+    ``workers``: processes (forked) over the eccentricities (default: the machine's cores)."""
     t0 = time.perf_counter()
     pattern = _hole_pattern(geometry)
     film = FilmModel(geometry, tuple(source_grid), cavitation="gumbel")
@@ -359,28 +399,40 @@ def build_samples(geometry: FilmGeometry, source_grid, resolution: MapResolution
     n_psi, n_chi = psi.size, eta.size
     out = np.zeros((xi.size, phases.size, n_psi, n_chi, 7))
     flows = np.zeros((xi.size, phases.size, 6))
-    rng = np.random.default_rng(1)
-    worst = 0.0
+    CH = np.arctan2(chi_stretch * np.sin(ET), np.cos(ET))
+    drives = np.column_stack([(np.cos(CH) * np.cos(PS)).ravel(), (np.cos(CH) * np.sin(PS)).ravel(), np.sin(CH).ravel()])
+    # periodic axes: the last node repeats the first (psi = pi, phase = one pitch), not sampled again
+    n_ph = phases.size - 1 if pattern is not None else 1
+    if pattern is None:
+        sample = np.arange(ATTITUDE_SAMPLES) * (2 * np.pi / film.grid.n_theta) / ATTITUDE_SAMPLES
+    else:
+        sample = phases[:n_ph]
+    global _BUILD
+    _BUILD = (ev, drives, offset, sample, n_psi, n_chi, pattern is None)
     from tqdm import tqdm
-    bar = tqdm(total=xi.size * phases.size, desc=f"film map {film.grid.n_theta}x{film.grid.n_z}",
+    bar = tqdm(total=xi.size * n_ph, desc=f"film map {film.grid.n_theta}x{film.grid.n_z}",
                unit="slice", disable=not progress, leave=False)
-    k = 0
-    for i, x in enumerate(xi):
-        eps = 1.0 - math.exp(-x)
-        CH = np.arctan2(chi_stretch * np.sin(ET), np.cos(ET))
-        drives = np.column_stack([(np.cos(CH) * np.cos(PS)).ravel(), (np.cos(CH) * np.sin(PS)).ravel(),
-                                  np.sin(CH).ravel()])
-        for j, ph in enumerate(phases):
-            phi = offset + ph
-            rows, fc, (P, us) = ev.evaluate(eps, phi, drives)
-            out[i, j] = rows.reshape(n_psi, n_chi, 7)
-            flows[i, j] = fc
-            if k % check_every == 0:
-                n = int(rng.integers(drives.shape[0]))
-                worst = max(worst, ev.check(eps, phi, drives[n], rows[n], P, us))
-            k += 1
-            bar.update(1)
-    bar.close()
+    jobs = list(enumerate(xi))
+    n_workers = max(1, min(int(workers if workers is not None else (os.cpu_count() or 1)), len(jobs)))
+    worst = 0.0
+    try:
+        if n_workers > 1:
+            import multiprocessing as mp
+            with mp.get_context("fork").Pool(n_workers) as pool:
+                for i, rows, fl, w in pool.imap_unordered(_build_row, jobs):
+                    out[i, :n_ph], flows[i, :n_ph], worst = rows, fl, max(worst, w)
+                    bar.update(n_ph)
+        else:
+            for job in jobs:
+                i, rows, fl, w = _build_row(job)
+                out[i, :n_ph], flows[i, :n_ph], worst = rows, fl, max(worst, w)
+                bar.update(n_ph)
+    finally:
+        _BUILD = None
+        bar.close()
+    if pattern is not None:
+        out[:, -1], flows[:, -1] = out[:, 0], flows[:, 0]
+    out[:, :, -1] = out[:, :, 0]                               # psi = pi is psi = -pi
     eps_n = 1.0 - np.exp(-xi)
     scale = (1.0 - eps_n**2) ** 1.5
     out[..., 0:4] *= scale[:, None, None, None, None]      # G (1 - eps^2)^(3/2): force, pmax, pmean

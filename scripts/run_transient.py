@@ -36,8 +36,10 @@ def parse_args(argv=None):
                    help="linear run-up or run-down, rpm, rpm, s (default: none, constant speed)")
     ap.add_argument("--duration", type=cli.number(0.0, 10.0, False, True, "s"), default=None,
                     help="simulated time, s (default 0.08, or the run-up time)")
-    cli.add_grid(ap, help="FD film grid NTHETAxNZ (every film) or INNER/OUTER (ignored by --film short)")
-    ap.add_argument("--film", choices=("fd", "short"), default="fd", help="film model")
+    cli.add_grid(ap, help="FD film grid NTHETAxNZ (every film) or INNER/OUTER (ignored by --film short and map)")
+    ap.add_argument("--film", choices=("fd", "short", "map"), default="fd",
+                    help="film model: fd, short (short-bearing theory) or map (the Gumbel FD films tabulated once "
+                         "per geometry, frbcas.filmmap: built in about a minute, then read from the cache)")
     ap.add_argument("--integrator", choices=("idas", "newmark"), default="idas", help="time integrator")
     ap.add_argument("--rtol", type=cli.number(*cli.RTOL_RANGE), default=1e-5,
                     help=f"IDAS relative and absolute tolerance on the scaled states, allowed "

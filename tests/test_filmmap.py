@@ -325,3 +325,17 @@ def test_full_maps_on_default_run_states():
         assert e[:, 4].max() < 1e-3, e[:, 4].max()
         er = compare(m, f, [random_inputs(f, which, rng, eps_max=0.8) for _ in range(1000)])
         assert er[:, 1].max() < 1e-2, er[:, 1].max()
+
+
+def test_every_film_kind_implements_the_interface(maps):
+    """FD, short-bearing and map films are FilmKinds (frbcas.filmkind) with the same outputs."""
+    from frbcas.filmkind import FilmKind
+    from frbcas.short import ShortBearingFilm
+    m, f = maps["outer"]
+    s = ShortBearingFilm(G_OUT, method="closed")
+    u = f.inputs(x=0.4 * G_OUT.clearance_m, omega_a=9000, mu=0.01, p_feed=3e5)
+    for film in (f, s, m):
+        assert isinstance(film, FilmKind), type(film)
+        y, J = film.f_value_and_jacobian(u)
+        assert y.shape == (len(OUT), 1) and J.shape == (len(OUT), 14)
+        assert film.solve(u).load > 0 and film.describe()

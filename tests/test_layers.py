@@ -28,7 +28,7 @@ PKG = ROOT / "frbcas"
 LAYERS = (
     ("oil", "config", "scaling", "compile", "store", "deprecation", "timing"),   # the configuration reads the oil's viscosity fit
     # the physics of the parts; "design" (ratios and variants of a configuration) reads config only
-    ("rotor", "linear", "grid", "reynolds", "cavitation", "jfo", "film", "short", "filmmap", "ring", "plain", "design", "thermal"),
+    ("filmkind", "rotor", "linear", "grid", "reynolds", "cavitation", "jfo", "film", "short", "filmmap", "ring", "plain", "design", "thermal"),
     ("layout",),
     ("functions",),
     ("system",),
