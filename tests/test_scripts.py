@@ -280,7 +280,7 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 #: the scripts whose real job is tested here (test_every_script_has_a_job_test checks the list)
-JOB_TESTED = {"bench_film", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
+JOB_TESTED = {"bench_film", "bench_filmmap", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
@@ -380,6 +380,20 @@ def test_bench_runup_job(capsys):
     assert res["short_idas_floor_revs_per_s"] > res["short_revs_per_s"]   # the floor excludes the model
     # the closed-form and quadrature short films take a similar number of steps (same physics)
     assert 0.5 < res["closed_over_quadrature"] < 2.0
+
+
+def test_bench_filmmap_job(monkeypatch, capsys):
+    # coarse source films and a third of the default resolution: builds in seconds
+    import frbcas.filmmap as fm
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    out = _job("bench_filmmap", ["--revs", "0.3", "--factors", "0.3", "--states", "5"], capsys)
+    res = _last_json(out)
+    assert res["map_build_s"] > 0 and res["factor_of_build"] == 0.3
+    for which in ("inner", "outer"):
+        r = res[f"{which}_0.3"]
+        # a coarse map of a film whose states come from the default-grid run: errors of a few per cent
+        assert 0 < r["force_median"] <= r["force_max"] < 0.2 and r["torque_max"] < 1e-2
 
 
 def test_bench_study_job(capsys):
