@@ -496,6 +496,8 @@ def _casadi_spline(name: str, knots, coeffs) -> ca.Function:
 
 # ------------------------------------------------------------------------------------ cache
 _LOADED: dict = {}
+#: spline Functions per table key (MapFilm._build_splines)
+_SPLINES: dict = {}
 
 
 def map_path(key: str) -> Path:
@@ -527,6 +529,7 @@ def load_or_build(geometry: FilmGeometry, source_grid, resolution: MapResolution
             np.savez(tmp, **{k: v for k, v in s.items() if k != "loaded"})
             tmp.replace(path)
     s["key"] = key
+    s["cached"] = path is not None
     _LOADED[key] = s
     return s
 
@@ -592,7 +595,12 @@ class MapFilm:
         self.omega_ref = float(omega_ref)
         self.samples = load_or_build(geometry, self.source_grid, resolution, progress=progress, cache=cache)
         self.key = self.samples["key"]
-        self._build_splines()
+        # the spline Functions, built once per table and process (the two bearings of a
+        # turbocharger share their film geometries, and so their maps)
+        if self.key not in _SPLINES:
+            _SPLINES[self.key] = self._build_splines()
+        (self.f_force_table, self.f_aux_table, self.f_flow_table, self.xi_range, self.psi0,
+         self.chi_stretch) = _SPLINES[self.key]
         # the source grid's land weights per angle (Couette sum) and symmetry factor
         from .grid import FilmGrid
         g = FilmGrid(nt, nz, geometry.feed, geometry.radius_m, geometry.length_m, None)
@@ -608,25 +616,50 @@ class MapFilm:
         out = self._outputs(u0)
         self.f_outputs = ca.Function("map_outputs", [u], [out], ["u"], ["out"])
         self.f_outputs_smooth = self.f_outputs
-        self.f_force_jac = ca.Function("map_force_jac", [u], [out[0:2], ca.jacobian(out[0:2], u[0:2])], ["u"], ["F", "J"])
+
+    @property
+    def f_force_jac(self):
+        """Function u -> (force, d force / d (x, y)) (built on first use)."""
+        if "_f_force_jac" not in self.__dict__:
+            u = self._u_sym
+            out = self.f_outputs(u)
+            self._f_force_jac = ca.Function("map_force_jac", [u], [out[0:2], ca.jacobian(out[0:2], u[0:2])],
+                                            ["u"], ["F", "J"])
+        return self._f_force_jac
 
     # ---------------------------------------------------------------- tables
     def _build_splines(self):
+        """(force, aux and flow spline Functions, xi range, psi0, chi stretch) of the table; the
+        fitted coefficients are cached next to the samples (``<key>_fit.npz``)."""
         s = self.samples
         axes = [(s["xi"], False), (s["psi"], True), (s["chi"], False)]
         if self.pattern is not None:
             axes.append((s["phase"], True))
-        kf, cf = _fit(axes, s["force"])
-        ka, caux = _fit(axes, s["aux"])
         flow_axes = [(s["xi"], False)] + ([(s["phase"], True)] if self.pattern is not None else [])
-        kq, cq = _fit(flow_axes, s["flows"])
+        path = map_path(self.key).with_name(f"{self.key}_fit.npz") if s.get("cached", False) else None
+        fits = {}
+        if path is not None and path.exists():
+            with np.load(path) as z:
+                for name in ("force", "aux", "flows"):
+                    n = int(z[f"{name}_n"])
+                    fits[name] = ([z[f"{name}_t{k}"] for k in range(n)], z[f"{name}_c"])
+        else:
+            fits["force"] = _fit(axes, s["force"])
+            fits["aux"] = _fit(axes, s["aux"])
+            fits["flows"] = _fit(flow_axes, s["flows"])
+            if path is not None:
+                arrs = {}
+                for name, (kn, c) in fits.items():
+                    arrs[f"{name}_n"] = np.array(len(kn))
+                    arrs[f"{name}_c"] = c
+                    arrs.update({f"{name}_t{k}": t for k, t in enumerate(kn)})
+                tmp = path.with_suffix(f".tmp{os.getpid()}.npz")
+                np.savez(tmp, **arrs)
+                tmp.replace(path)
         tag = f"{self.key[:10]}"
-        self.f_force_table = _casadi_spline(f"map_force_{tag}", kf, cf)
-        self.f_aux_table = _casadi_spline(f"map_aux_{tag}", ka, caux)
-        self.f_flow_table = _casadi_spline(f"map_flow_{tag}", kq, cq)
-        self.xi_range = (float(s["xi"][0]), float(s["xi"][-1]))
-        self.psi0 = float(s["psi"][0])
-        self.chi_stretch = float(s["chi_stretch"])
+        return (_casadi_spline(f"map_force_{tag}", *fits["force"]), _casadi_spline(f"map_aux_{tag}", *fits["aux"]),
+                _casadi_spline(f"map_flow_{tag}", *fits["flows"]), (float(s["xi"][0]), float(s["xi"][-1])),
+                float(s["psi"][0]), float(s["chi_stretch"]))
 
     @property
     def build_seconds(self) -> float:
