@@ -14,8 +14,8 @@ In one process:
   which at 32x9 takes ~1.5 min once but at the default 80x21/32x9 grid needed more than the 24 GB
   of this machine: gcc's cc1 was killed at 24 GB resident, measured) run up 20,000 -> 160,000 rpm
   in 5 s, of which the first ``--fd-seconds`` are run (default: all);
-* the same Table 1 run-up on map films (:mod:`frbcas.filmmap`, right-hand side and Jacobian
-  compiled), the first ``--map-seconds`` (JSON key ``map_runup_revs_per_s``).
+* the same Table 1 run-up on map films (:mod:`frbcas.filmmap`, right-hand side compiled), the
+  first ``--map-seconds`` (JSON key ``map_runup_revs_per_s``).
 
 Starting from rest the journals sink under gravity before the films lift them (the hmin minimum
 is ~4% of the outer clearance at 0.2 s): the breakdown limit is set to 1% of the clearance
@@ -225,7 +225,9 @@ def _main(argv=None):
         fd_rate, fd_cpu_rate, fd_grid = r["revs_per_s"], r["revs_per_cpu_s"], fd.grid_tag
     map_rate = None
     if not args.skip_map:
-        map_rate = map_runup(args.map_seconds, "full", args.breakdown, os.path.join(tmp, "map"))["revs_per_s"]
+        # right-hand side compiled, the Jacobian in the virtual machine (compiling it writes the
+        # derivative splines' tables as 680 MB of C: frbcas.filmmap)
+        map_rate = map_runup(args.map_seconds, True, args.breakdown, os.path.join(tmp, "map"))["revs_per_s"]
     peak = _rss_mb()
     print(f"peak RSS: {rss_short:.0f} MB after the short-film run-up, {peak:.0f} MB at the end")
     print(f"load average at end: {_load()}")

@@ -17,7 +17,7 @@ over the run, in units of the smallest clearance).  Then the IDAS cost per revol
 48x10 and 96x16 nodes and its growth exponent in the number of film nodes.  Ends with one JSON
 line: revs_per_s, reference_revs_per_s, newmark_revs_per_s, speedup, orbit_error and, for the map
 films (:mod:`frbcas.filmmap`, the same transient with the four films tabulated), map_revs_per_s,
-map_full_revs_per_s (Jacobian compiled too), fd_revs_per_s (= revs_per_s), map_speedup,
+fd_revs_per_s (= revs_per_s), map_speedup,
 map_orbit_error (against the same FD reference as orbit_error: the map films' source grids differ
 from the FD run's, see README "Film maps") and map_build_s (the largest map build, as recorded).
 """
@@ -74,9 +74,10 @@ def reference_run(model, x0, p, revs, outputs_per_rev, rtol):
 
 def map_runs(tc, fd_model, p, err, revs, rtol, opr):
     """The same transient on map films (:mod:`frbcas.filmmap`, ``film="map"``): rev/s with the
-    right-hand side compiled (``compiled="auto"``) and with the Jacobian compiled too
-    (``"full"``), the orbit error against the same tight-tolerance FD reference as the FD runs,
-    and the build time of the maps (0 when they came from the disk cache)."""
+    right-hand side compiled (``compiled="auto"``; the Jacobian, the chain rule through the maps'
+    exact spline derivatives, in CasADi's virtual machine: compiling it too, ``"full"``, writes the
+    derivative splines' coefficient tables as 680 MB of C, measured), the orbit error against the
+    same tight-tolerance FD reference as the FD runs, and the recorded build time of the maps."""
     from frbcas.integrate import simulate
     from frbcas.steady import equilibrium
     from frbcas.system import TurbochargerModel
@@ -90,7 +91,7 @@ def map_runs(tc, fd_model, p, err, revs, rtol, opr):
           + (" (from the disk cache now)" if all(f.samples["loaded"] for f in maps.values()) else ""))
     x0 = equilibrium(model, p).x
     out = {}
-    for kind in ("auto", "full"):
+    for kind in ("auto",):
         for _ in range(2):
             s = simulate(model, revolutions=revs, x0=x0, rtol=rtol, atol=rtol, outputs_per_rev=opr, compiled=kind,
                          progress=False)
@@ -153,7 +154,7 @@ def main(argv=None):
     res["short"] = (args.revs / s.wall_time, float("nan"), s.solver_steps)
     if not args.skip_map:
         mres, map_build = map_runs(tc, model, p, err, args.revs, args.rtol, opr)
-        res["map"], res["map_full"] = mres["auto"], mres["full"]
+        res["map"] = mres["auto"]
     simulate(model, revolutions=1, x0=x0, integrator="newmark", outputs_per_rev=opr,
              newmark_steps_per_rev=args.newmark_steps)
     s = simulate(model, revolutions=args.revs, x0=x0, integrator="newmark", outputs_per_rev=opr,
@@ -167,8 +168,7 @@ def main(argv=None):
                    ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
                    ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu"),
                    ("short", "IDAS, short films (rhs + Jacobian in C)"),
-                   ("map", "IDAS, map films (rhs in C)"),
-                   ("map_full", "IDAS, map films (rhs + Jacobian in C)")):
+                   ("map", "IDAS, map films (rhs in C)")):
         if k not in res:
             continue
         r = res[k]
@@ -201,11 +201,9 @@ def main(argv=None):
                "newmark_revs_per_s": res["newmark"][0], "speedup": speedup, "orbit_error": res["idas"][1]}
     if "map" in res:
         fd_rate = res["idas"][0]
-        print(f"map films / FD films: {res['map'][0] / fd_rate:.1f}x (rhs in C), {res['map_full'][0] / fd_rate:.1f}x "
-              f"(Jacobian in C too); orbit error against the FD reference {res['map'][1]:.2e} c "
+        print(f"map films / FD films: {res['map'][0] / fd_rate:.1f}x; orbit error against the FD reference {res['map'][1]:.2e} c "
               f"(the FD run at rtol {args.rtol:g}: {res['idas'][1]:.2e} c)")
-        summary.update({"map_revs_per_s": res["map"][0], "map_full_revs_per_s": res["map_full"][0],
-                        "fd_revs_per_s": fd_rate, "map_speedup": res["map"][0] / fd_rate,
+        summary.update({"map_revs_per_s": res["map"][0], "fd_revs_per_s": fd_rate, "map_speedup": res["map"][0] / fd_rate,
                         "map_orbit_error": res["map"][1], "map_build_s": map_build})
     print(json.dumps(summary))
 

@@ -259,9 +259,9 @@ def test_load_solve_matches_source(maps):
     a = m.solve_load(0.0, -200.0, **kw)
     b = f.solve_load(0.0, -200.0, **kw)
     assert abs(a.eccentricity - b.eccentricity) < 5e-3 * b.eccentricity
-    # the 32 x 9 source film's attitude varies by ~0.5 deg with where the line of centres falls
-    # between its nodes (the map is taken at one attitude)
-    assert abs(a.attitude_deg - b.attitude_deg) < 1.0
+    # the 32 x 9 source film's force varies by several per cent (about a degree in attitude) with
+    # where the line of centres falls between its nodes; the map holds the mean over a node pitch
+    assert abs(a.attitude_deg - b.attitude_deg) < 2.0
 
 
 def test_turbocharger_on_map_films(monkeypatch):
@@ -283,7 +283,7 @@ def test_turbocharger_on_map_films(monkeypatch):
     xm, xf = equilibrium(mm, p).x, equilibrium(fd, p).x
     assert np.max(np.abs(xm - xf)[:mm.n_q]) < 1e-2
     s = simulate(mm, revolutions=2, x0=xm, outputs_per_rev=8, progress=False)
-    assert s.status == "ok" and len(s.t) == 16
+    assert s.status == "ok" and len(s.t) == 17      # t = 0 and 2 x 8 outputs
     with pytest.raises(ValueError, match="gumbel"):
         TurbochargerModel(TC, film="map", cavitation="reynolds", formulation="algebraic")
 
