@@ -36,8 +36,9 @@ geometry (L/R and the feed in units of R) serves the clearance optimisation, the
   turned by pi);
 * psi in [-pi, pi) and the hole phase (attitude modulo the hole pitch 2 pi / n_holes, inner
   films only) as periodic splines (smooth across psi = +-pi and across the pitch);
-* chi over [0, pi/2] with one node beyond either end (P_f >= 0: the inner feed is held at or above
-  p_cav, :func:`frbcas.ring.inner_feed_pressure`).
+* the feed angle chi through eta, tan(chi) = :data:`CHI_STRETCH` tan(eta), eta over [0, pi/2]
+  with one node beyond either end (P_f >= 0: the inner feed is held at or above p_cav,
+  :func:`frbcas.ring.inner_feed_pressure`); the samples' axis ``"chi"`` holds the eta nodes.
 
 Channels: the force (radial, tangential), and for the outputs pmax and pmean (also homogeneous,
 also stored times (1 - eps^2)^(3/2)), the angle of the pressure maximum from the line of centres
@@ -168,7 +169,10 @@ INNER_SOURCE_GRID = (80, 21)
 #: centres falls between its nodes (measured); a table taken at one attitude would carry that
 #: artefact into every attitude.  At 128 angles the variation is below the map's error.
 OUTER_SOURCE_GRID = (128, 17)
-#: Default resolutions (convergence study: scripts/bench_filmmap.py, README "Film maps").
+#: Default resolutions (convergence study: scripts/bench_filmmap.py, README "Film maps"): on the
+#: default run's states (481 per film) the inner maps within 0.13 % of their source's force (max),
+#: 0.025 % (median), the outer maps within 0.27 % (max); torques and power within 1e-5, supply flows
+#: within 1e-4 (relative; measured).
 INNER_RESOLUTION = MapResolution(40, 48, 24, 12)
 OUTER_RESOLUTION = MapResolution(48, 48, 40)
 

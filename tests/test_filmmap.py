@@ -339,3 +339,32 @@ def test_every_film_kind_implements_the_interface(maps):
         y, J = film.f_value_and_jacobian(u)
         assert y.shape == (len(OUT), 1) and J.shape == (len(OUT), 14)
         assert film.solve(u).load > 0 and film.describe()
+
+
+@pytest.mark.slow
+def test_map_transient_against_fd_on_the_source_grids():
+    """The default transient (110,000 rpm, 10 revolutions of the growing whirl from the
+    equilibrium, rtol 1e-5) on map films against FD films on the maps' source grids (80x21 inner,
+    128x17 outer): the orbit difference no larger than the FD run's own change from rtol 1e-5 to
+    1e-7, the maximum eccentricities and the largest film powers within 0.3 %."""
+    from frbcas.integrate import simulate
+    from frbcas.steady import equilibrium
+    from frbcas.system import TurbochargerModel
+    import frbcas.filmmap as fm
+    mm = TurbochargerModel(TC, film="map")
+    fd = TurbochargerModel(TC, grid=(fm.INNER_SOURCE_GRID, fm.OUTER_SOURCE_GRID))
+    p = fd.default_parameters()
+    kw = dict(revolutions=10, outputs_per_rev=24, progress=False)
+    sm = simulate(mm, x0=equilibrium(mm, p).x, rtol=1e-5, atol=1e-5, **kw)
+    x0 = equilibrium(fd, p).x
+    sf = simulate(fd, x0=x0, rtol=1e-5, atol=1e-5, compiled=True, **kw)
+    sf7 = simulate(fd, x0=x0, rtol=1e-7, atol=1e-7, compiled=True, **kw)
+    cols = [f"{b}_journal_{a}_m" for b in fd.bearing_names for a in ("x", "y")]
+    track = lambda s: np.column_stack([s[c] for c in cols])      # noqa: E731
+    c = fd.scales.length
+    d_map = np.max(np.abs(track(sm) - track(sf))) / c
+    d_tol = np.max(np.abs(track(sf7) - track(sf))) / c
+    assert d_map <= d_tol, (d_map, d_tol)
+    for b in fd.bearing_names:
+        for n in (f"{b}_eps_inner", f"{b}_eps_outer", f"{b}_power_inner_W", f"{b}_power_outer_W"):
+            assert abs(np.max(sm[n]) / np.max(sf[n]) - 1) < 3e-3, n
