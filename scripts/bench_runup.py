@@ -223,11 +223,12 @@ def _main(argv=None):
         r["breakdown"] = breakdown_report(r, rhs_f, jac_f)
         res["fd"] = r
         fd_rate, fd_cpu_rate, fd_grid = r["revs_per_s"], r["revs_per_cpu_s"], fd.grid_tag
-    map_rate = None
+    map_rate = map_cpu_rate = None
     if not args.skip_map:
         # right-hand side compiled, the Jacobian in the virtual machine (compiling it writes the
         # derivative splines' tables as 680 MB of C: frbcas.filmmap)
-        map_rate = map_runup(args.map_seconds, True, args.breakdown, os.path.join(tmp, "map"))["revs_per_s"]
+        rm = map_runup(args.map_seconds, True, args.breakdown, os.path.join(tmp, "map"))
+        map_rate, map_cpu_rate = rm["revs_per_s"], rm["revs_per_cpu_s"]
     peak = _rss_mb()
     print(f"peak RSS: {rss_short:.0f} MB after the short-film run-up, {peak:.0f} MB at the end")
     print(f"load average at end: {_load()}")
@@ -236,7 +237,7 @@ def _main(argv=None):
                       "fd_grid": fd_grid, "peak_rss_mb": peak, "peak_rss_short_mb": rss_short, "closed_over_quadrature": ratio,
                       "short_steps": res["short"]["steps"], "fd_seconds": None if args.skip_fd else args.fd_seconds,
                       "short_idas_floor_revs_per_s": res["short"]["idas_floor_revs_per_s"],
-                      "map_runup_revs_per_s": map_rate}))
+                      "map_runup_revs_per_s": map_rate, "map_runup_revs_per_cpu_s": map_cpu_rate}))
     return cli.EXIT_OK
 
 
