@@ -181,7 +181,8 @@ class TurbochargerModel:
     tc:
         The configuration (:class:`frbcas.config.Turbocharger`).
     film:
-        ``"fd"`` (finite-difference films) or ``"short"`` (analytic short-bearing films).
+        ``"fd"`` (finite-difference films), ``"short"`` (analytic short-bearing films) or ``"map"``
+        (the Gumbel FD films tabulated once per geometry, :mod:`frbcas.filmmap`).
     grid:
         ``(n_theta, n_z)`` of every FD film, or ``(inner, outer)`` grids (default
         :data:`DEFAULT_INNER_GRID`, :data:`DEFAULT_OUTER_GRID`; :func:`normalise_grid`).
