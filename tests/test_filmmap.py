@@ -286,6 +286,13 @@ def test_turbocharger_on_map_films(monkeypatch):
     assert s.status == "ok" and len(s.t) == 17      # t = 0 and 2 x 8 outputs
     with pytest.raises(ValueError, match="gumbel"):
         TurbochargerModel(TC, film="map", cavitation="reynolds", formulation="algebraic")
+    # frozen and averaged feed holes: the hole angle is an input of the inner maps (a table axis),
+    # so the equilibrium follows the FD film's with the same treatment
+    for holes in ("frozen", "averaged"):
+        mh = TurbochargerModel(TC, film="map", holes=holes, hole_phi0=0.3)
+        fh = TurbochargerModel(TC, grid=(SRC_IN, SRC_OUT), holes=holes, hole_phi0=0.3)
+        xa, xb = equilibrium(mh, p).x, equilibrium(fh, p).x
+        assert np.max(np.abs(xa - xb)[:mh.n_q]) < 1e-2, holes
 
 
 # ------------------------------------------------------------------------------ full resolution
