@@ -418,10 +418,12 @@ def build_samples(geometry: FilmGeometry, source_grid, resolution: MapResolution
                unit="slice", disable=not progress, leave=False)
     jobs = list(enumerate(xi))
     n_workers = max(1, min(int(workers if workers is not None else (os.cpu_count() or 1)), len(jobs)))
+    import multiprocessing as mp
+    if n_workers > 1 and "fork" not in mp.get_all_start_methods():
+        n_workers = 1     # the workers inherit the source film by fork; without fork: one process
     worst = 0.0
     try:
         if n_workers > 1:
-            import multiprocessing as mp
             with mp.get_context("fork").Pool(n_workers) as pool:
                 for i, rows, fl, w in pool.imap_unordered(_build_row, jobs):
                     out[i, :n_ph], flows[i, :n_ph], worst = rows, fl, max(worst, w)
