@@ -240,8 +240,9 @@ class TurbochargerModel:
         if self.mass_conserving and (film != "fd" or formulation != "eliminated"):
             raise ValueError("cavitation='jfo' needs film='fd' and formulation='eliminated' (its film "
                              "contents are differential states, no pressures are eliminated or algebraic)")
-        if film == "short" and formulation == "algebraic":
-            raise ValueError("the short-bearing film has no pressure unknowns: use formulation='eliminated'")
+        if film in ("short", "map") and formulation == "algebraic":
+            raise ValueError(f"the {'short-bearing' if film == 'short' else 'map'} film has no pressure unknowns: "
+                             "use formulation='eliminated'")
         if len(tc.bearings) < 1:
             raise ValueError("the turbocharger needs at least one bearing")
         self.tc = tc

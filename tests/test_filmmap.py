@@ -284,8 +284,11 @@ def test_turbocharger_on_map_films(monkeypatch):
     assert np.max(np.abs(xm - xf)[:mm.n_q]) < 1e-2
     s = simulate(mm, revolutions=2, x0=xm, outputs_per_rev=8, progress=False)
     assert s.status == "ok" and len(s.t) == 17      # t = 0 and 2 x 8 outputs
-    with pytest.raises(ValueError, match="gumbel"):
-        TurbochargerModel(TC, film="map", cavitation="reynolds", formulation="algebraic")
+    from frbcas.ring import FloatingRingBearing
+    with pytest.raises(ValueError, match="cavitation must be 'gumbel'"):
+        FloatingRingBearing.build(TC.bearings[0], TC.oil, film="map", cavitation="reynolds")
+    with pytest.raises(ValueError, match="map film has no pressure unknowns"):
+        TurbochargerModel(TC, film="map", formulation="algebraic")
     # frozen and averaged feed holes: the hole angle is an input of the inner maps (a table axis),
     # so the equilibrium follows the FD film's with the same treatment
     for holes in ("frozen", "averaged"):
