@@ -378,3 +378,32 @@ def test_map_transient_against_fd_on_the_source_grids():
     for b in fd.bearing_names:
         for n in (f"{b}_eps_inner", f"{b}_eps_outer", f"{b}_power_inner_W", f"{b}_power_outer_W"):
             assert abs(np.max(sm[n]) / np.max(sf[n]) - 1) < 3e-3, n
+
+
+@pytest.mark.slow
+def test_isothermal_breakdown_and_whirl_on_maps():
+    """Fixed film temperatures, the default run to the film breakdown: on map films the breakdown
+    within one output spacing of the FD films on the maps' source grids, the whirl frequencies
+    (dominant peak of each journal's motion) within 0.3 %."""
+    import dataclasses
+    import frbcas.filmmap as fm
+    from frbcas.integrate import TransientError, simulate
+    from frbcas.steady import equilibrium
+    from frbcas.system import TurbochargerModel
+    tci = dataclasses.replace(TC, thermal=dataclasses.replace(TC.thermal, model="isothermal"))
+    runs = {}
+    for tag, kw in (("map", dict(film="map")), ("fd", dict(grid=(fm.INNER_SOURCE_GRID, fm.OUTER_SOURCE_GRID)))):
+        m = TurbochargerModel(tci, **kw)
+        p = m.default_parameters()
+        try:
+            s = simulate(m, revolutions=40, x0=equilibrium(m, p).x, outputs_per_rev=24, compiled=True, progress=False)
+        except TransientError as err:
+            s = err.solution
+        assert s.status == "film_breakdown"
+        runs[tag] = s
+    a, b = runs["map"], runs["fd"]
+    assert abs(a.t[-1] - b.t[-1]) <= (b.t[1] - b.t[0]) * 1.0001
+    for name in ("compressor", "turbine"):
+        fa = a.dominant_frequencies(f"{name}_journal_x_m", n=1)[0][0]
+        fb = b.dominant_frequencies(f"{name}_journal_x_m", n=1)[0][0]
+        assert abs(fa / fb - 1) < 3e-3, (name, fa, fb)
