@@ -36,8 +36,9 @@ __all__ = ["ModelOptions", "OptionsError", "RULES", "Rule", "CHOICES", "FILMS", 
            "HOLES", "REDUCTIONS", "FILM_FORMS", "THERMAL", "DEFAULT_INNER_GRID", "DEFAULT_OUTER_GRID",
            "normalise_grid", "grid_tag"]
 
-#: film kinds: finite-difference Reynolds films, closed-form short-bearing films
-FILMS = ("fd", "short")
+#: film kinds: finite-difference Reynolds films, closed-form short-bearing films, film maps (the
+#: Gumbel FD films tabulated once per geometry, :mod:`frbcas.filmmap`)
+FILMS = ("fd", "short", "map")
 #: film pressures: eliminated inside the force evaluation, or IDAS algebraic states
 FORMULATIONS = ("eliminated", "algebraic")
 #: cavitation models by name (:mod:`frbcas.cavitation`)
@@ -154,17 +155,20 @@ RULES = (
     Rule(("cavitation", "formulation"), lambda o: not (o.cavitation == "reynolds" and o.formulation == "eliminated"),
          "cavitation='reynolds' in the time domain needs formulation='algebraic' (Swift-Stieber pressures "
          "cannot be eliminated by one linear solve)"),
+    Rule(("film", "cavitation"), lambda o: not (o.film == "map" and o.cavitation != "gumbel"),
+         "film='map' tabulates the Gumbel FD films: it needs cavitation='gumbel'"),
     Rule(("cavitation", "film", "formulation"),
          lambda o: not (o.cavitation == "jfo" and (o.film != "fd" or o.formulation != "eliminated")),
          "cavitation='jfo' needs film='fd' and formulation='eliminated' (its film contents are differential "
          "states; no pressures are eliminated or algebraic)"),
     Rule(("formulation", "film"), lambda o: not (o.formulation == "algebraic" and o.film != "fd"),
-         "formulation='algebraic' needs film='fd' (a short-bearing film has no pressure unknowns)"),
+         "formulation='algebraic' needs film='fd' (short-bearing and map films have no pressure unknowns)"),
     Rule(("holes", "film", "formulation", "cavitation"),
-         lambda o: o.holes == "rotating" or (o.film == "fd" and o.formulation == "eliminated"
+         lambda o: o.holes == "rotating" or (o.film in ("fd", "map") and o.formulation == "eliminated"
                                              and o.cavitation == "gumbel"),
-         f"holes='frozen' or 'averaged' needs {_GUMBEL_FD} (the hole angle is set in the eliminated Gumbel film "
-         "outputs; JFO films freeze their holes only in the steady solve)"),
+         "holes='frozen' or 'averaged' needs film='fd' or 'map', formulation='eliminated' and cavitation='gumbel' "
+         "(the hole angle is set in the eliminated Gumbel film outputs; JFO films freeze their holes only in "
+         "the steady solve; short-bearing films have no holes)"),
     Rule(("film_form", "film", "formulation", "cavitation"),
          lambda o: o.film_form == "auto" or (o.film == "fd" and o.formulation == "eliminated"
                                              and o.cavitation == "gumbel"),
@@ -176,7 +180,8 @@ RULES = (
     Rule(("n_modes", "reduction"), lambda o: o.n_modes is None or o.reduction != "none",
          "n_modes (fixed-interface modes kept) needs reduction='craig-bampton'"),
     Rule(("grid", "film"), lambda o: o.inner_grid is None or o.film == "fd",
-         "FD grids (grid, inner_grid, outer_grid) need film='fd' (short-bearing films have no grid)"),
+         "FD grids (grid, inner_grid, outer_grid) need film='fd' (short-bearing films have no grid; map films are "
+         "built from the source grids of frbcas.filmmap)"),
 )
 
 
@@ -193,8 +198,8 @@ class ModelOptions:
     Parameters
     ----------
     film:
-        ``"fd"`` (finite-difference Reynolds films, paper eqs. (5)-(10)) or ``"short"`` (closed-form
-        short-bearing films).
+        ``"fd"`` (finite-difference Reynolds films, paper eqs. (5)-(10)), ``"short"`` (closed-form
+        short-bearing films) or ``"map"`` (the Gumbel FD films tabulated, :mod:`frbcas.filmmap`).
     formulation:
         ``"eliminated"`` (pressures solved inside the force evaluation) or ``"algebraic"`` (IDAS
         algebraic states).

@@ -219,7 +219,8 @@ class TurbochargerModel:
         naming the options and what is allowed).  The keywords below are a thin front: given
         alone they build the options, given with ``options`` they replace its fields.
     film:
-        ``"fd"`` (finite-difference films) or ``"short"`` (analytic short-bearing films).
+        ``"fd"`` (finite-difference films), ``"short"`` (analytic short-bearing films) or ``"map"``
+        (the Gumbel FD films tabulated once per geometry, :mod:`frbcas.filmmap`).
     grid:
         ``(n_theta, n_z)`` of every FD film, or ``(inner, outer)`` grids (default
         :data:`frbcas.options.DEFAULT_INNER_GRID`, :data:`frbcas.options.DEFAULT_OUTER_GRID`;
@@ -336,7 +337,7 @@ class TurbochargerModel:
         phi0 = self.hole_phi0 if phi0 is None else float(phi0)
         n_average = self.n_average if n_average is None else int(n_average)
         nh = self.tc.bearings[k].ring.feed_holes
-        if holes == "rotating" or self.film != "fd" or nh == 0:
+        if holes == "rotating" or self.film == "short" or nh == 0:
             return [(u_in, 1.0)]
         n = 1 if holes == "frozen" else n_average
         out = []

@@ -77,7 +77,8 @@ def _cover():
         return {frozenset((_key(a, kw[a]), _key(b, kw[b]))) for a, b in itertools.combinations(DIMENSIONS, 2)}
 
     def cost(kw):
-        return (kw["cavitation"] == "jfo") * 3 + (kw["formulation"] == "algebraic") * 2 + (kw["thermal"] in ("lumped", "adiabatic"))
+        return ((kw["cavitation"] == "jfo") * 3 + (kw["formulation"] == "algebraic") * 2 + (kw["film"] == "map") * 2
+                + (kw["thermal"] in ("lumped", "adiabatic")))
 
     space = [(kw, pairs_of(kw)) for kw in SPACE]
     while todo:
@@ -95,6 +96,17 @@ COVER, UNCOVERED = _cover()
 @pytest.fixture(scope="module")
 def tc():
     return load_preset("table1")
+
+
+@pytest.fixture(autouse=True)
+def coarse_maps(monkeypatch):
+    """Map films of coarse source films at a coarse resolution (built in seconds, cached): what
+    these tests check is which options build, not the maps' accuracy (tests/test_filmmap.py)."""
+    import frbcas.filmmap as fm
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", fm.MapResolution(12, 16, 10, 4))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", fm.MapResolution(12, 16, 10))
 
 
 def test_the_rules_are_the_refusals_of_the_model_and_the_cover_is_complete():
@@ -167,8 +179,9 @@ def test_allowed_combination_builds_and_is_what_describe_says(kw, tc):
     assert (m.thermal is not None) == (thermal != "isothermal")
     assert (f"{thermal} thermal model" in d) if thermal != "isothermal" else ("isothermal films" in d)
     # the holes as the films see them: the ring angle enters the films only through rotating holes
+    # of FD and map films (the maps tabulate the hole phase)
     if o.formulation == "eliminated":
-        assert _ring_angle_matters(m) == (o.film == "fd" and o.holes == "rotating")
+        assert _ring_angle_matters(m) == (o.film in ("fd", "map") and o.holes == "rotating")
 
 
 def test_jfo_with_frozen_holes_is_refused_as_name_and_as_object(tc):
@@ -194,7 +207,7 @@ def test_options_and_keywords_combine(tc):
 
 
 @pytest.mark.parametrize("kw, option, text", [
-    (dict(film="ffd"), "film", "film must be one of 'fd', 'short'"),
+    (dict(film="ffd"), "film", "film must be one of 'fd', 'short', 'map'"),
     (dict(cavitation="elrod"), "cavitation", "cavitation must be one of 'gumbel', 'reynolds', 'jfo'"),
     (dict(holes="spinning"), "holes", "holes must be one of"),
     (dict(n_average=0, holes="averaged"), "n_average", r"n_average must be an integer in \[1, 64\]"),

@@ -173,7 +173,7 @@ def test_help_shows_every_default(name, capsys):
     # one block per option: its first line starts with "  -"
     blocks = re.split(r"\n(?=  -)", "\n" + text)
     flags = ("--help", "--no-progress", "--results", "--factorial", "--retry-failed", "--per-bearing", "--coupled",
-             "--verbose", "--skip-fd",
+             "--verbose", "--skip-fd", "--skip-map",
              "--no-compile", "--skip-scaling")
     for block in (b.strip() for b in blocks if b.strip()):
         opt = block.split()[0].rstrip(",")
@@ -326,7 +326,7 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 #: the scripts whose real job is tested here (test_every_script_has_a_job_test checks the list)
-JOB_TESTED = {"bench_film", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
+JOB_TESTED = {"bench_film", "bench_filmmap", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
@@ -420,12 +420,26 @@ def test_bench_optimise_job(capsys):
 
 
 def test_bench_runup_job(capsys):
-    out = _job("bench_runup", ["--short-seconds", "0.05", "--baseline-seconds", "0.05", "--skip-fd"], capsys)
+    out = _job("bench_runup", ["--short-seconds", "0.05", "--baseline-seconds", "0.05", "--skip-fd", "--skip-map"], capsys)
     res = _last_json(out)
     assert res["short_revs_per_s"] > 0 and res["fd_revs_per_s"] is None
     assert res["short_idas_floor_revs_per_s"] > res["short_revs_per_s"]   # the floor excludes the model
     # the closed-form and quadrature short films take a similar number of steps (same physics)
     assert 0.5 < res["closed_over_quadrature"] < 2.0
+
+
+def test_bench_filmmap_job(monkeypatch, capsys):
+    # coarse source films and a third of the default resolution: builds in seconds
+    import frbcas.filmmap as fm
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    out = _job("bench_filmmap", ["--revs", "0.3", "--factors", "0.3", "--states", "5"], capsys)
+    res = _last_json(out)
+    assert res["map_build_s"] > 0 and res["factor_of_build"] == 0.3
+    for which in ("inner", "outer"):
+        r = res[f"{which}_0.3"]
+        # a coarse map of a film whose states come from the default-grid run: errors of a few per cent
+        assert 0 < r["force_median"] <= r["force_max"] < 0.2 and r["torque_max"] < 1e-2
 
 
 def test_bench_study_job(capsys):
@@ -447,12 +461,21 @@ def test_bench_transient_reduced_job(monkeypatch, capsys):
     import frbcas.system
     model_class = frbcas.system.TurbochargerModel
 
-    def coarse(tc, *a, **kw):       # FD films on 12x5 (the short films have no grid)
+    def coarse(tc, *a, **kw):       # FD films on 12x5 (the short and map films have no grid)
         if kw.get("film", "fd") == "fd":
             kw.setdefault("grid", (12, 5))
         return model_class(tc, *a, **kw)
     monkeypatch.setattr(frbcas.system, "TurbochargerModel", coarse)
-    _bench_transient(capsys, ["--revs", "0.3", "--skip-scaling", "--newmark-steps", "16"])
+    # and coarse map films of coarse source films (built in seconds)
+    import frbcas.filmmap as fm
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", fm.MapResolution(12, 16, 10, 4))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", fm.MapResolution(12, 16, 10))
+    res = _bench_transient(capsys, ["--revs", "0.3", "--skip-scaling", "--newmark-steps", "16"])
+    assert res["map_revs_per_s"] > 0 and res["map_speedup"] == res["map_revs_per_s"] / res["fd_revs_per_s"]
+    # (against the 12x5 FD reference of the reduced job: the maps' sources are 40x11 / 32x9 films)
+    assert 0 < res["map_orbit_error"] < 0.5 and res["map_build_s"] > 0
 
 
 @pytest.mark.slow
