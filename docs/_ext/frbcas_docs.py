@@ -465,6 +465,33 @@ def tutorial_pages() -> dict[str, str]:
     return pages
 
 
+def default_job_page() -> str:
+    """The kept default job's numbers (``results/transient/summary.json``) as a table, for the
+    default-job page to include: the one place they are written is that file."""
+    path = ROOT / "results" / "transient" / "summary.json"
+    d = json.loads(path.read_text())
+    st = d.get("settings", {}).get("solver_stats", {})
+    um = lambda v: "–" if v is None else f"{1e6 * v:.2f} µm"          # noqa: E731
+    ms = lambda v: "–" if v is None else f"{1e3 * v:.1f} ms"          # noqa: E731
+    num = lambda v, f="{:.3g}": "–" if v is None else f.format(v)     # noqa: E731
+    lines = [f"The kept run (`results/transient/summary.json`, `bash scripts/make_results.sh transient`): "
+             f"status **{d.get('status')}**{(' (' + d['message'] + ')') if d.get('message') else ''}, "
+             f"{num(d.get('revolutions'), '{:.0f}')} revolutions in {num(d.get('simulated_time_s'), '{:g}')} s, "
+             f"{num(d.get('solver_steps'), '{:,}')} IDAS steps ({num(st.get('nlinsetups'), '{:,}')} Jacobians), "
+             f"{num(d.get('wall_time_s'), '{:.1f}')} s of integration ({num(d.get('revs_per_wall_s'), '{:.1f}')} rev/s).", "",
+             "| bearing | thinnest outer film over the run (at) | over the final half | max ε outer, final half | "
+             "thinnest inner film, final half | ring speed ratio, final half | friction power inner + outer, final half |",
+             "|---|---|---|---|---|---|---|"]
+    for name, b in d.get("bearings", {}).items():
+        g = b.get
+        power = (g("power_inner_mean_final_half_W") or 0.0) + (g("power_outer_mean_final_half_W") or 0.0)
+        lines.append(f"| {name} | {um(g('hmin_outer_min_run_m'))} ({ms(g('hmin_outer_min_run_t_s'))}) | "
+                     f"{um(g('hmin_outer_min_final_half_m'))} | {num(g('eps_outer_max_final_half'))} | "
+                     f"{um(g('hmin_inner_min_final_half_m'))} | {num(g('ring_speed_ratio_mean_final_half'))} | "
+                     f"{power:.0f} W |")
+    return "\n".join(lines) + "\n"
+
+
 def _generate(app):
     OUT.mkdir(exist_ok=True)
     (OUT / "api").mkdir(exist_ok=True)
@@ -474,7 +501,7 @@ def _generate(app):
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
     for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page),
-                       ("outputs.md", outputs_page)):
+                       ("outputs.md", outputs_page), ("default_job.md", default_job_page)):
         text = make()
         path = OUT / name
         if not path.exists() or path.read_text() != text:
