@@ -287,7 +287,7 @@ def test_turbocharger_on_map_films(monkeypatch):
     from frbcas.ring import FloatingRingBearing
     with pytest.raises(ValueError, match="cavitation must be 'gumbel'"):
         FloatingRingBearing.build(TC.bearings[0], TC.oil, film="map", cavitation="reynolds")
-    with pytest.raises(ValueError, match="map film has no pressure unknowns"):
+    with pytest.raises(ValueError, match="map films have no pressure unknowns"):
         TurbochargerModel(TC, film="map", formulation="algebraic")
     # frozen and averaged feed holes: the hole angle is an input of the inner maps (a table axis),
     # so the equilibrium follows the FD film's with the same treatment
