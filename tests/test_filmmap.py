@@ -116,11 +116,11 @@ def test_periodic_across_psi_and_hole_pitch(maps):
     for base in ([0.7, 0.3, 0.2, 0.4], [2.0, -1.0, 0.8, 0.9]):
         a, b = list(base), list(base)
         a[1], b[1] = -np.pi, np.pi - 1e-12
-        (va, ja), (vb, jb) = f(a), f(b)
+        (va, ja), (vb, jb) = (tuple(np.asarray(v) for v in f(pt)) for pt in (a, b))
         assert np.allclose(va, vb, atol=1e-9) and np.allclose(ja, jb, atol=1e-6)
         a, b = list(base), list(base)
         a[3], b[3] = 0.0, pitch - 1e-12
-        (va, ja), (vb, jb) = f(a), f(b)
+        (va, ja), (vb, jb) = (tuple(np.asarray(v) for v in f(pt)) for pt in (a, b))
         assert np.allclose(va, vb, atol=1e-9) and np.allclose(ja, jb, atol=1e-6)
     # and through the film: a state turned by one hole pitch in the grid frame gives the same force
     u = maps["inner"][1].inputs(x=0.4 * G_IN.clearance_m, y=0.1 * G_IN.clearance_m, omega_a=9000, mu=0.01,
