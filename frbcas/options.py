@@ -19,7 +19,7 @@ with FD films) default to ``None``: given where they mean nothing they are refus
 >>> ModelOptions(cavitation="jfo", holes="frozen")
 Traceback (most recent call last):
 ...
-frbcas.options.OptionsError: holes='frozen' with cavitation='jfo': holes='frozen' or 'averaged' needs film='fd', formulation='eliminated' and cavitation='gumbel' (the hole angle is set in the eliminated Gumbel film outputs; JFO films freeze their holes only in the steady solve); allowed with these: holes='rotating'
+frbcas.options.OptionsError: holes='frozen' with cavitation='jfo': holes='frozen' or 'averaged' needs film='fd' or 'map', formulation='eliminated' and cavitation='gumbel' (the hole angle is set in the eliminated Gumbel film outputs; JFO films freeze their holes only in the steady solve; short-bearing films have no holes); allowed with these: holes='rotating'
 """
 
 from __future__ import annotations

@@ -305,7 +305,7 @@ def test_bad_options_fail_clearly(tmp_path, capsys):
         export_jacobian.main(["--out", str(tmp_path), "--grid", "8by5"])
     assert "expected NTHETAxNZ" in capsys.readouterr().err
     rc = export_jacobian.main(["--out", str(tmp_path), "--film", "short", "--formulation", "algebraic"])
-    assert rc == 2 and "short-bearing film has no pressure unknowns" in capsys.readouterr().err
+    assert rc == 2 and "short-bearing and map films have no pressure unknowns" in capsys.readouterr().err
 
 
 def test_missing_compiler_is_reported(tmp_path, capsys, monkeypatch, elim):
