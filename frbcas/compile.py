@@ -27,6 +27,31 @@ import numpy as np
 CFLAGS = ("-O2", "-fPIC", "-shared")
 
 
+def code_size(f: ca.Function) -> int:
+    """Instructions of the C code of ``f``: its own (CasADi's ``n_instructions``: the operations of
+    an SX Function, the calls and vector operations of an MX one) plus those of every distinct
+    Function it calls (:meth:`casadi.Function.find_functions`), each once -- the straight-line
+    code gcc compiles, whatever the form."""
+    n = int(f.n_instructions())
+    if f.is_a("MXFunction"):
+        n += sum(int(g.n_instructions()) for g in f.find_functions() if g.name() != f.name())
+    return n
+
+
+#: gcc's wall time (s) to compile CasADi's C of a Function against its size n (:func:`code_size`,
+#: instructions), per optimisation level: t = a + b n (least squares).  Measured by
+#: ``scripts/bench_compile.py`` (gcc 12.2, this 2-core machine; data points and residuals in
+#: ``results/compile_cost.json``); filled in below from that file's fit.
+COMPILE_COST = {"-O1": (0.5, 3e-4), "-O2": (0.5, 4e-4)}
+
+
+def predicted_compile_s(n_instructions: int, flags=CFLAGS) -> float:
+    """Predicted gcc wall time (s) for ``n_instructions`` of straight-line code at ``flags``
+    (:data:`COMPILE_COST`; flags without -O1 are priced at -O2)."""
+    a, b = COMPILE_COST["-O1" if "-O1" in tuple(flags) else "-O2"]
+    return float(a + b * n_instructions)
+
+
 class CompileError(RuntimeError):
     """The C compiler is missing or failed."""
 
@@ -108,35 +133,95 @@ class CompiledFunction:
         return [o.copy() for o in self._out]
 
 
+def _generate(f: ca.Function, tmp: str) -> str:
+    """C source of ``f`` (CasADi's code generator, written in ``tmp``)."""
+    cname = f"{f.name()}.c"
+    cg = ca.CodeGenerator(cname, {"with_header": False, "casadi_int": "long long int"})
+    cg.add(f)
+    cwd = os.getcwd()
+    try:
+        os.chdir(tmp)
+        cg.generate()
+    finally:
+        os.chdir(cwd)
+    return Path(tmp, cname).read_text()
+
+
+def _library(f: ca.Function, flags, cc: str, d: Path, tmp: str) -> Path:
+    """Path of ``f``'s library in the cache folder ``d`` (hash of its C, the compiler, the flags and
+    CasADi's version), its C written in ``tmp``."""
+    src = _generate(f, tmp)
+    cflags = CFLAGS if flags is None else tuple(flags)
+    key = hashlib.sha256("\n".join([src, cc, " ".join(cflags), ca.__version__]).encode()).hexdigest()[:24]
+    return d / f"{f.name()}_{key}.so"
+
+
+def is_cached(f: ca.Function, flags=None, *, directory: str | os.PathLike | None = None) -> bool:
+    """Whether ``f`` compiled with ``flags`` is in the cache (costs generating its C, about 5 us per
+    instruction; raises :class:`CompileError` without a compiler, whose command is in the hash)."""
+    cc = _compiler()
+    d = Path(directory) if directory is not None else cache_dir()
+    with tempfile.TemporaryDirectory(dir=d) as tmp:
+        return _library(f, flags, cc, d, tmp).exists()
+
+
+def compile_functions(items, *, directory: str | os.PathLike | None = None, jobs: int | None = None):
+    """Compile several ``(Function, flags)`` at once: C is generated for each (in turn), the ones
+    not yet in the cache are compiled by up to ``jobs`` gcc processes side by side (default: the
+    machine's cores), then all are loaded.  Returns the :class:`CompiledFunction` of each, in the
+    order given, each with ``from_cache`` (True: the library was on disk, nothing compiled),
+    ``codegen_s`` (generating and hashing the C) and ``compile_s`` (the wall time of its gcc
+    process, 0 from the cache).  A failing compiler raises :class:`CompileError` naming the
+    function."""
+    import time
+    cc = _compiler()
+    d = Path(directory) if directory is not None else cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    jobs = max(1, int(jobs or os.cpu_count() or 1))
+    out = []
+    with tempfile.TemporaryDirectory(dir=d) as tmp:
+        todo = []
+        for k, (f, flags) in enumerate(items):
+            t0 = time.perf_counter()
+            sub = tempfile.mkdtemp(dir=tmp)    # one folder per function: equal names do not collide
+            lib = _library(f, flags, cc, d, sub)
+            cflags = CFLAGS if flags is None else tuple(flags)
+            rec = {"f": f, "lib": lib, "codegen_s": time.perf_counter() - t0, "compile_s": 0.0,
+                   "from_cache": lib.exists()}
+            if not rec["from_cache"] and all(r["lib"] != lib for r in todo):
+                rec["cmd"] = [cc, *cflags, str(Path(sub, f"{f.name()}.c")), "-o", str(Path(sub, lib.name)), "-lm"]
+                rec["sub"] = sub
+                todo.append(rec)
+            out.append(rec)
+        running = []
+        while todo or running:
+            while todo and len(running) < jobs:
+                rec = todo.pop(0)
+                rec["t0"] = time.perf_counter()
+                rec["proc"] = subprocess.Popen(rec["cmd"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                running.append(rec)
+            rec = running.pop(0)
+            _, err = rec["proc"].communicate()
+            rec["compile_s"] = time.perf_counter() - rec["t0"]
+            if rec["proc"].returncode != 0:
+                for r in running:
+                    r["proc"].kill()
+                raise CompileError(f"compiling {rec['f'].name()} failed:\n{err[-2000:]}")
+            os.replace(Path(rec["sub"], rec["lib"].name), rec["lib"])  # atomic on POSIX
+    res = []
+    for rec in out:
+        cf = CompiledFunction(rec["f"], rec["lib"])
+        cf.from_cache, cf.codegen_s, cf.compile_s = rec["from_cache"], rec["codegen_s"], rec["compile_s"]
+        res.append(cf)
+    return res
+
+
 def compile_function(f: ca.Function, *, directory: str | os.PathLike | None = None,
                      flags: tuple[str, ...] | None = None) -> CompiledFunction:
-    """Return ``f`` compiled to C (loaded from the disk cache when it was compiled before).
+    """Return ``f`` compiled to C (loaded from the disk cache when it was compiled before; then
+    ``from_cache`` is True and ``compile_s`` 0).
 
     The result evaluates the same expression graph as ``f`` (agreement to round-off): call it on
     numpy arrays, or use its ``.casadi`` Function inside CasADi graphs.
     """
-    cc = _compiler()
-    d = Path(directory) if directory is not None else cache_dir()
-    d.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=d) as tmp:
-        cname = f"{f.name()}.c"
-        cg = ca.CodeGenerator(cname, {"with_header": False, "casadi_int": "long long int"})
-        cg.add(f)
-        cwd = os.getcwd()
-        try:
-            os.chdir(tmp)
-            cg.generate()
-        finally:
-            os.chdir(cwd)
-        src = Path(tmp, cname).read_text()
-        cflags = CFLAGS if flags is None else tuple(flags)
-        key = hashlib.sha256("\n".join([src, cc, " ".join(cflags), ca.__version__]).encode()).hexdigest()[:24]
-        lib = d / f"{f.name()}_{key}.so"
-        if not lib.exists():
-            out = Path(tmp, lib.name)
-            res = subprocess.run([cc, *cflags, str(Path(tmp, cname)), "-o", str(out), "-lm"],
-                                 capture_output=True, text=True)
-            if res.returncode != 0:
-                raise CompileError(f"compiling {f.name()} failed:\n{res.stderr[-2000:]}")
-            os.replace(out, lib)  # atomic on POSIX
-    return CompiledFunction(f, lib)
+    return compile_functions([(f, flags)], directory=directory, jobs=1)[0]

@@ -101,6 +101,13 @@ class ModelFunctions:
         #: model was left in the virtual machine for its size (warned once)
         self.compile_failed: str | None = None
         self.not_compiled: bool = False
+        #: what was compiled (or loaded from the cache) for this model, by role: see :meth:`_compile`
+        self.compile_log: dict = {}
+        #: ``compiled="auto"``: the decision per function (:func:`frbcas.integrate.auto_compile_plan`)
+        self.auto_plan: list | None = None
+        #: the time-series outputs stay in the virtual machine though the right-hand side is
+        #: compiled (``compiled="auto"`` over its budget)
+        self.outputs_vm: bool = False
 
     # ------------------------------------------------------------------ sizes
     @cached_property
@@ -327,6 +334,88 @@ class ModelFunctions:
                 ca.Function("steady_res", [w, xfix, model.p_sym], [r]))
 
     # ------------------------------------------------------------------ compiled functions
+    @cached_property
+    def _ode_sx(self):
+        """(f_ode, flags): the right-hand side (tau_rel, x, [p, tau0]) to be compiled -- the loop
+        form (MX, C loops, :data:`SMALL_CFLAGS`) or the SX graph (:func:`model_cflags`)."""
+        model = self.model
+        n_pe = model.n_p + 1
+        if self.loop_form:
+            tau, xL, pe = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x), ca.MX.sym("pe", n_pe)
+            f_ode = ca.Function("frb_ode_loop", [tau, xL, pe], [self.rhs(xL, tau + pe[-1], pe[:-1])])
+            return f_ode, SMALL_CFLAGS, None
+        off = ca.SX.sym("tau0")
+        pe = ca.vertcat(model.p_sym, off)
+        tau = ca.SX.sym("tau_rel")
+        rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
+        f_ode = ca.Function("frb_ode", [tau, model.x_sym, pe], [rhs])
+        return f_ode, model_cflags(f_ode), (tau, pe, rhs)
+
+    @cached_property
+    def jacobian_code(self):
+        """``(kind, Function, flags)`` of the exact state Jacobian as compiled code: for
+        short-bearing films (SX) ``"ad"``, CasADi's AD Jacobian of the SX right-hand side as the
+        vector of its structural nonzeros, (tau_rel, x, [p, tau0]) -> nz; for FD films
+        ``"implicit"``, the chain rule through the films with their implicit-function Jacobians
+        (:attr:`implicit_jacobian`, densified; AD through the pressure elimination took over
+        10 min to compile).  The sparsity of the AD Jacobian is :attr:`jacobian_sparsity`."""
+        from .short import ShortBearingFilm
+        model = self.model
+        if all(isinstance(f, ShortBearingFilm) for f in model.films) and not self.loop_form:
+            tau, pe, rhs = self._ode_sx[2]
+            Jx = ca.jacobian(rhs, model.x_sym)
+            self._jacobian_sparsity = Jx.sparsity()
+            f = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
+            return "ad", f, MODEL_CFLAGS
+        tM, xM, pM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", model.n_p + 1)
+        f = ca.Function("frb_ode_jac_x_implicit_dense", [tM, xM, pM], [ca.densify(self.implicit_jacobian(tM, xM, pM))])
+        return "implicit", f, MODEL_CFLAGS
+
+    @property
+    def jacobian_sparsity(self) -> ca.Sparsity:
+        """Sparsity of the AD Jacobian whose nonzeros :attr:`jacobian_code` computes (kind "ad")."""
+        if self.jacobian_code[0] != "ad":
+            raise ValueError("jacobian_sparsity: the model's compiled Jacobian is the dense implicit-function one")
+        return self._jacobian_sparsity
+
+    def code_functions(self, jacobian: bool = True) -> dict:
+        """The functions compiled code is made of, by role: ``{"rhs": (Function, flags),
+        "outputs": (Function, flags), "jacobian": (Function, flags)}`` (the Jacobian only with
+        ``jacobian``); the sizes that :func:`frbcas.compile.code_size` measures and the cost
+        model :func:`frbcas.compile.predicted_compile_s` prices are theirs."""
+        f_ode, flags, _ = self._ode_sx
+        out = {"rhs": (f_ode, flags), "outputs": self._outputs_code("series")}
+        if jacobian:
+            _, fj, fl = self.jacobian_code
+            out["jacobian"] = (fj, fl)
+        return out
+
+    def _outputs_code(self, which: str):
+        m = self.model
+        f = self.outputs(which)
+        name = "frb_series" if which == "series" else "frb_outputs"
+        if self.loop_form:   # MX: C loops, -O2
+            args = [ca.MX.sym("x", m.n_x), ca.MX.sym("t"), ca.MX.sym("p", m.n_p)]
+            name += "_loop"
+        else:                # the SX graph itself (f inlines into it)
+            args = [m.x_sym, m.t_sym, m.p_sym]
+        fo = ca.Function(name, args, [ca.densify(f(*args))])
+        return fo, (SMALL_CFLAGS if self.loop_form else model_cflags(fo))
+
+    def _compile(self, items: dict) -> dict:
+        """Compile ``{role: (Function, flags)}`` side by side (:func:`frbcas.compile.compile_functions`)
+        and record each in :attr:`compile_log` (role -> function, size, flags, "compiled to C" or
+        "loaded from cache", seconds)."""
+        from .compile import code_size, compile_functions
+        roles = list(items)
+        cfs = compile_functions([items[r] for r in roles])
+        for r, cf in zip(roles, cfs):
+            f, flags = items[r]
+            self.compile_log[r] = {"function": f.name(), "instructions": code_size(f), "flags": " ".join(flags),
+                                   "source": "loaded from cache" if cf.from_cache else "compiled to C",
+                                   "compile_s": round(cf.compile_s, 3), "codegen_s": round(cf.codegen_s, 3)}
+        return dict(zip(roles, cfs))
+
     def compiled(self, full: bool = False, vm: bool = False) -> dict:
         """The model's right-hand side and outputs compiled to C (cached on disk by
         :mod:`frbcas.compile`): ``{"ode": Function (tau_rel, x, [p, tau0]), "outputs": the
@@ -335,10 +424,12 @@ class ModelFunctions:
         The right-hand side carries the exact Jacobian with respect to the state as its
         ``custom_jacobian``: by default the chain rule through the films with each film's
         implicit-function Jacobian (:attr:`implicit_jacobian`, uncompiled; IDAS evaluates it only
-        at its linear-solver setups, a few per hundred steps); with ``full`` the AD Jacobian
-        compiled to C (short-bearing films) or the implicit-function one compiled to C (FD
-        films).  Derivatives with respect to time and parameters are not provided (the integrator
-        needs none).
+        at its linear-solver setups, a few per hundred steps); with ``full`` the Jacobian of
+        :attr:`jacobian_code` compiled to C (the AD Jacobian of short-bearing films, the
+        implicit-function one of FD films).  Derivatives with respect to time and parameters are
+        not provided (the integrator needs none).  The functions not yet compiled are compiled side
+        by side (one gcc process per core); :attr:`compile_log` says which were compiled and which
+        loaded from the cache.
 
         ``vm=True``: the same right-hand side with the same implicit-function Jacobian, in CasADi's
         virtual machine (no compiler; IDAS would otherwise differentiate the whole SX graph, the
@@ -347,39 +438,31 @@ class ModelFunctions:
         key = "vm" if vm else ("full" if full else "c")
         if key in self._compiled:
             return self._compiled[key]
-        from .compile import compile_function
-        from .short import ShortBearingFilm
         model = self.model
         n_pe = model.n_p + 1
-        if self.loop_form:
-            # the loop form (MX): C loops, compiled in seconds at -O2 (SMALL_CFLAGS)
-            tau, xL, pe = ca.MX.sym("tau_rel"), ca.MX.sym("x", model.n_x), ca.MX.sym("pe", n_pe)
-            f_ode = ca.Function("frb_ode_loop", [tau, xL, pe], [self.rhs(xL, tau + pe[-1], pe[:-1])])
-            flags = SMALL_CFLAGS
-        else:
-            off = ca.SX.sym("tau0")
-            pe = ca.vertcat(model.p_sym, off)
-            tau = ca.SX.sym("tau_rel")
-            rhs = ca.substitute(model.rhs, model.t_sym, tau + off)
-            f_ode = ca.Function("frb_ode", [tau, model.x_sym, pe], [rhs])
-            flags = model_cflags(f_ode)
-        fe = f_ode if vm else compile_function(f_ode, flags=flags).casadi
+        f_ode, flags, _ = self._ode_sx
         tM, xM, pM, oM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", n_pe), ca.MX.sym("o", model.n_x)
         if vm:
-            Jm = self.implicit_jacobian(tM, xM, pM)
-        elif full and all(isinstance(f, ShortBearingFilm) for f in model.films):
-            Jx = ca.jacobian(rhs, model.x_sym)
-            f_jnz = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
-            f_jnz = compile_function(f_jnz, flags=MODEL_CFLAGS).casadi
-            Jm = ca.MX(Jx.sparsity(), f_jnz(tM, xM, pM))
-        elif full:
-            # FD films: the implicit-function Jacobian compiled (the AD one takes > 10 min to compile):
-            # ~1.5 min once; 0.95 ms instead of 1.95 ms per Jacobian for four 32x9 films (measured)
-            Jd = ca.Function("frb_ode_jac_x_implicit_dense", [tM, xM, pM],
-                             [ca.densify(self.implicit_jacobian(tM, xM, pM))])
-            Jm = compile_function(Jd, flags=MODEL_CFLAGS).casadi(tM, xM, pM)
+            fe, Jm = f_ode, self.implicit_jacobian(tM, xM, pM)
         else:
-            Jm = self.implicit_jacobian(tM, xM, pM)
+            todo = {"rhs": (f_ode, flags)}
+            if "series" not in self._compiled_outputs and not self.outputs_vm:
+                todo["outputs"] = self._outputs_code("series")
+            if full:
+                kind, fj, fl = self.jacobian_code
+                todo["jacobian"] = (fj, fl)
+            done = self._compile(todo)
+            fe = done["rhs"].casadi
+            if "outputs" in done:
+                self._compiled_outputs["series"] = done["outputs"].casadi
+            if not full:
+                Jm = self.implicit_jacobian(tM, xM, pM)
+            elif kind == "ad":
+                Jm = ca.MX(self.jacobian_sparsity, done["jacobian"].casadi(tM, xM, pM))
+            else:
+                # FD films: the implicit-function Jacobian compiled (~1.5 min once at 32x9; 0.95 ms
+                # instead of 1.95 ms per Jacobian for four 32x9 films, measured)
+                Jm = done["jacobian"].casadi(tM, xM, pM)
         # inlined where it is used: its nominal-output input o is unused, and a call node would make
         # every Jacobian evaluation (IDAS's jacF) evaluate the right-hand side to supply it
         # (measured: 7-9% of the short-film run-up's CPU time, identical steps)
@@ -387,7 +470,7 @@ class ModelFunctions:
                           {"always_inline": True})
         ode = ca.Function("frb_ode_c", [tM, xM, pM], [fe(tM, xM, pM)],
                           {"custom_jacobian": jac, "jac_penalty": 0, "never_inline": True})
-        series = None if vm else self.compiled_outputs("series")
+        series = None if vm or self.outputs_vm else self.compiled_outputs("series")
         self._compiled[key] = {"ode": ode, "outputs": series, "n_pe": n_pe}
         return self._compiled[key]
 
@@ -397,18 +480,8 @@ class ModelFunctions:
         if which not in ("series", "all"):
             raise ValueError(f"which must be 'series' or 'all', got {which!r}")
         if which not in self._compiled_outputs:
-            from .compile import compile_function
-            m = self.model
-            f = self.outputs(which)
-            name = "frb_series" if which == "series" else "frb_outputs"
-            if self.loop_form:   # MX: C loops, -O2
-                args = [ca.MX.sym("x", m.n_x), ca.MX.sym("t"), ca.MX.sym("p", m.n_p)]
-                name += "_loop"
-            else:                # the SX graph itself (f inlines into it)
-                args = [m.x_sym, m.t_sym, m.p_sym]
-            fo = ca.Function(name, args, [ca.densify(f(*args))])
-            flags = SMALL_CFLAGS if self.loop_form else model_cflags(fo)
-            self._compiled_outputs[which] = compile_function(fo, flags=flags).casadi
+            role = "outputs" if which == "series" else "all outputs"
+            self._compiled_outputs[which] = self._compile({role: self._outputs_code(which)})[role].casadi
         return self._compiled_outputs[which]
 
 

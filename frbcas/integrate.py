@@ -46,8 +46,8 @@ from .solution import TransientSolution
 
 __all__ = ["simulate", "TransientError", "FilmBreakdownError", "use_compiled", "compiled_functions",
            "compiled_outputs", "state_jacobian", "rhs_instructions", "output_chunks", "output_angle",
-           "consistent_pressures", "LargeModelNotCompiled", "AUTO_COMPILE_MAX_INSTRUCTIONS", "MODEL_CFLAGS",
-           "IDAS_OPTIONS"]
+           "consistent_pressures", "LargeModelNotCompiled", "AUTO_COMPILE_BUDGET_S", "MODEL_CFLAGS",
+           "IDAS_OPTIONS", "auto_compile_plan", "describe_compilation", "compilation_record"]
 
 
 class _SigintFlag:
@@ -88,20 +88,20 @@ def _progress(total, enabled):
                 "[{elapsed}<{remaining}]")
 
 
-#: Largest straight-line code (CasADi instructions, ``model.functions.code_instructions``) that
-#: ``compiled="auto"`` compiles.  Above it the C takes gcc -O1 about a minute or more to compile and
-#: runs only about 1.6x faster than CasADi's virtual machine (measured on the SX form: the
-#: 64x17/32x9 model has 374k instructions, 63 s to compile, 0.51 ms against 0.83 ms per
-#: evaluation; the default 80x21/32x9 has 805k), so "auto" runs such models in the virtual machine
-#: and says so; compiled=True compiles them.  The FD models with eliminated pressures compile their
-#: loop form (:attr:`frbcas.functions.ModelFunctions.loop_form`: a few thousand instructions at any
-#: grid, C loops), which stays far below the limit; short-bearing models are SX graphs of 10-60k.
-AUTO_COMPILE_MAX_INSTRUCTIONS = 200_000
+#: Compile budget of ``compiled="auto"`` (s): the predicted gcc time (:func:`frbcas.compile.predicted_compile_s`,
+#: the fit of ``results/compile_cost.json``) of the functions it compiles for one model, summed in
+#: the order right-hand side, outputs, exact Jacobian (the order of their gain: the right-hand side
+#: runs 2-3x faster compiled and is called twice per IDAS step; the outputs once per output point;
+#: the Jacobian at IDAS's linear-solver setups, 35x faster compiled for the Jeffcott short films).  A
+#: function that would take the sum over the budget stays in CasADi's virtual machine (said in the
+#: run's log and ``settings["compilation"]``); libraries already in the cache cost nothing and are
+#: loaded whatever their size.  Compiled libraries are cached, so the budget is paid once per model.
+AUTO_COMPILE_BUDGET_S = 60.0
 
 
 class LargeModelNotCompiled(UserWarning):
-    """``compiled="auto"`` left a large model in CasADi's virtual machine (see
-    :data:`AUTO_COMPILE_MAX_INSTRUCTIONS`)."""
+    """``compiled="auto"`` left a large model's right-hand side in CasADi's virtual machine (its
+    predicted compile time is over :data:`AUTO_COMPILE_BUDGET_S`)."""
 
 
 def rhs_instructions(model) -> int:
@@ -110,20 +110,101 @@ def rhs_instructions(model) -> int:
     return model.functions.rhs_instructions
 
 
+#: why a loop form's Jacobian stays in the virtual machine under ``compiled="auto"``
+LOOP_JACOBIAN_REASON = ("loop form: its vector operations and sparse LDL^T already run as compiled kernels in "
+                        "CasADi's virtual machine; compiled (16-40 s of gcc at the default grids) it was measured "
+                        "no faster")
+
+
+def auto_compile_plan(model, budget: float | None = None) -> list[dict]:
+    """What ``compiled="auto"`` compiles for ``model``: one record per function (``role``
+    "rhs", "outputs", "jacobian"; ``function``, ``instructions`` (:func:`frbcas.compile.code_size`),
+    ``flags``, ``predicted_s`` (gcc, :func:`frbcas.compile.predicted_compile_s`), ``cached``,
+    ``compile`` (bool) and ``reason``).  Rule: in the order right-hand side, outputs, Jacobian, a
+    function is compiled when it is in the cache, or when the predicted gcc time of the functions
+    compiled so far plus its own stays within ``budget`` (default :data:`AUTO_COMPILE_BUDGET_S`);
+    the outputs only with the right-hand side, the Jacobian of a loop form never
+    (:data:`LOOP_JACOBIAN_REASON`).  Nothing is compiled here."""
+    from .compile import code_size, is_cached, predicted_compile_s
+    budget = AUTO_COMPILE_BUDGET_S if budget is None else float(budget)
+    fns = model.functions
+    plan, spent = [], 0.0
+    for role, (f, flags) in fns.code_functions(jacobian=True).items():
+        n = code_size(f)
+        t = predicted_compile_s(n, flags)
+        rec = {"role": role, "function": f.name(), "instructions": n, "flags": " ".join(flags),
+               "predicted_s": round(t, 2), "cached": False, "compile": False, "reason": ""}
+        rhs_ok = not plan or plan[0]["compile"]
+        if role == "jacobian" and fns.loop_form:
+            rec["reason"] = LOOP_JACOBIAN_REASON
+        elif role != "rhs" and not rhs_ok:
+            rec["reason"] = "the right-hand side is not compiled"
+        elif is_cached(f, flags):
+            rec.update(cached=True, compile=True, reason="in the cache (no compile cost)")
+        elif spent + t <= budget:
+            spent += t
+            rec.update(compile=True, reason=f"predicted {t:.1f} s of gcc; {spent:.1f} s of the {budget:.0f} s budget")
+        else:
+            rec["reason"] = (f"predicted {t:.1f} s of gcc would take the model's compilation to {spent + t:.1f} s, "
+                             f"over the {budget:.0f} s budget (AUTO_COMPILE_BUDGET_S; compiled='full' compiles it)")
+        plan.append(rec)
+    return plan
+
+
+def describe_compilation(model) -> list[str]:
+    """One line per function of ``model``: compiled to C (gcc seconds), loaded from the cache, or
+    left in CasADi's virtual machine and why (:func:`auto_compile_plan`'s decision when
+    ``compiled="auto"`` ran, :attr:`frbcas.functions.ModelFunctions.compile_log`)."""
+    fns = model.functions
+    plan = {r["role"]: r for r in (fns.auto_plan or [])}
+    lines = []
+    for role in ("rhs", "outputs", "jacobian"):
+        log, rec = fns.compile_log.get(role), plan.get(role)
+        what = {"rhs": "right-hand side", "outputs": "outputs", "jacobian": "exact Jacobian"}[role]
+        if log is not None:
+            how = (f"compiled to C in {log['compile_s']:.1f} s" if log["source"] == "compiled to C"
+                   else "loaded from cache")
+            lines.append(f"{what} ({log['function']}, {log['instructions']:,} instructions, {log['flags'].split()[0]}): "
+                         f"{how}" + (f" (auto: {rec['reason']})" if rec else ""))
+        elif rec is not None:
+            lines.append(f"{what} ({rec['function']}, {rec['instructions']:,} instructions): CasADi's virtual machine "
+                         f"({rec['reason']})")
+    return lines
+
+
+def compilation_record(model) -> dict:
+    """``settings["compilation"]`` of a run: per role the compile log (compiled / loaded from
+    cache, seconds) and the ``compiled="auto"`` decision with its reason."""
+    fns = model.functions
+    plan = {r["role"]: r for r in (fns.auto_plan or [])}
+    out = {}
+    for role in ("rhs", "outputs", "jacobian"):
+        log, rec = fns.compile_log.get(role), plan.get(role)
+        if log is None and rec is None:
+            continue
+        d = dict(log) if log else {"function": rec["function"], "instructions": rec["instructions"],
+                                   "source": "virtual machine"}
+        if rec is not None:
+            d["auto_reason"] = rec["reason"]
+            d["predicted_s"] = rec["predicted_s"]
+        out[role] = d
+    return out
+
+
 def use_compiled(compiled, model):
-    """Resolve ``compiled="auto"|True|False|"full"``: auto compiles the right-hand side when a C
-    compiler is available, the model has no algebraic states and the straight-line part of its
-    code (``model.functions.code_instructions``: the SX graph, or the loop form's few thousand
-    instructions at the default FD grids) is at most :data:`AUTO_COMPILE_MAX_INSTRUCTIONS` long (a
-    larger one runs in the virtual machine with one :class:`LargeModelNotCompiled` warning); "full"
-    also compiles the exact
-    Jacobian (tens of seconds of compilation once for short-bearing films, the AD Jacobian; about
-    1.5 min for FD films in the SX form, the implicit-function Jacobian, worth it for long runs;
-    16-40 s for the loop form of the default grids, measured no faster there than the virtual
-    machine).
+    """Resolve ``compiled="auto"|True|False|"full"``: "auto" compiles per function what
+    :func:`auto_compile_plan` decides (right-hand side, outputs, exact Jacobian within the compile
+    budget :data:`AUTO_COMPILE_BUDGET_S`, by the measured compile-cost model; the Jeffcott and
+    Table 1 short-film models get all three) when a C compiler is available and the model has no
+    algebraic states; a right-hand side left in the virtual machine for its size gives one
+    :class:`LargeModelNotCompiled` warning.  True compiles the right-hand side and outputs;
+    "full" also the exact Jacobian (about 1.5 min once for FD films in the SX form; 16-40 s for the
+    loop form of the default grids, measured no faster there than the virtual machine).  Returns
+    "full", True or False (what the integrator gets).
 
     The compilation happens here (once per model, cached on disk), so that a run's wall time
-    excludes it.  With "auto" a missing or failing compiler gives one
+    excludes it; :func:`describe_compilation` says what was compiled, loaded from the cache or
+    left in the virtual machine.  With "auto" a missing or failing compiler gives one
     :class:`frbcas.compile.CompilerFallbackWarning` and the CasADi virtual machine (about 3.5x
     slower); with True or "full" it raises :class:`frbcas.compile.CompileError`."""
     from .compile import CompileError, CompilerFallbackWarning
@@ -141,27 +222,37 @@ def use_compiled(compiled, model):
         fns = model.functions
         if model.n_z or fns.compile_failed or fns.not_compiled:
             return False
-        n = fns.code_instructions
-        if n > AUTO_COMPILE_MAX_INSTRUCTIONS:
+        if fns.auto_plan is None:
+            try:
+                fns.auto_plan = auto_compile_plan(model)
+            except CompileError as err:
+                return _compiler_failed(fns, err, CompilerFallbackWarning)
+        plan = {r["role"]: r for r in fns.auto_plan}
+        if not plan["rhs"]["compile"]:
             fns.not_compiled = True   # say it once per model
-            warnings.warn(f"the model's right-hand side has {n:,} instructions (over {AUTO_COMPILE_MAX_INSTRUCTIONS:,}): "
-                          "running it in CasADi's virtual machine (compiling it takes a minute or more once and "
-                          "makes it about 1.7x faster: compiled='yes' / --compiled yes)", LargeModelNotCompiled,
-                          stacklevel=3)
+            warnings.warn(f"the model's right-hand side has {plan['rhs']['instructions']:,} instructions: running it in "
+                          f"CasADi's virtual machine ({plan['rhs']['reason']}; compiling it makes it about 1.7x faster: "
+                          "compiled='yes' / --compiled yes)", LargeModelNotCompiled, stacklevel=3)
             return False
+        full = plan["jacobian"]["compile"]
+        fns.outputs_vm = not plan["outputs"]["compile"]
         try:
-            compiled_functions(model)
+            compiled_functions(model, full=full)
         except CompileError as err:
-            fns.compile_failed = str(err)   # warn once per model
-            warnings.warn(f"{str(err).splitlines()[0]}; running in CasADi's virtual machine instead, about "
-                          "3.5x slower (install gcc or set $CC)", CompilerFallbackWarning, stacklevel=3)
-            return False
-        return True
+            return _compiler_failed(fns, err, CompilerFallbackWarning)
+        return "full" if full else True
     if compiled and model.n_z:
         raise ValueError("compiled=True needs formulation='eliminated' (no algebraic states)")
     if compiled:
         compiled_functions(model)
     return bool(compiled)
+
+
+def _compiler_failed(fns, err, category):
+    fns.compile_failed = str(err)   # warn once per model
+    warnings.warn(f"{str(err).splitlines()[0]}; running in CasADi's virtual machine instead, about "
+                  "3.5x slower (install gcc or set $CC)", category, stacklevel=4)
+    return False
 
 
 def compiled_functions(model, full=False, vm=False):
@@ -353,7 +444,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
              supply_pressure=None, tc=None, compiled="auto", resume=None,
-             verbose=False) -> TransientSolution:
+             verbose=False, csv="auto") -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -368,8 +459,10 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         IDAS chunk (the unit of progress, store appends, breakdown checks and Ctrl-C).  Newmark
         keeps equal time steps (spaced for the run's top speed).
     out_dir:
-        Folder of the run: ``run.h5`` (the store, appended and flushed per chunk), and at the end
-        (also after a failure or Ctrl-C) ``timeseries.csv`` and ``summary.json``.
+        Folder of the run: ``run.h5`` (the store, appended and flushed per batch of chunks,
+        :data:`OUTPUT_BATCH_ROWS`), and at the end (also after a failure or Ctrl-C) ``summary.json``
+        and ``timeseries.csv`` (``csv``: "auto" up to :data:`frbcas.solution.CSV_MAX_ROWS` rows,
+        True, False; :meth:`TransientSolution.save`).
     resume:
         Folder (or ``run.h5``) of a stored run that stopped early (Ctrl-C, crash, solver failure):
         continue it to its requested end with the same settings (which must be given again, as
@@ -406,6 +499,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     """
     if not 0 < breakdown_fraction < 1:
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
+    if csv not in ("auto", True, False):
+        raise ValueError(f"csv must be 'auto', True or False, got {csv!r}")
     p = model.default_parameters(speed_rpm, runup=runup, gravity=gravity, unbalance_scale=unbalance_scale,
                                  supply_pressure=supply_pressure, tc=tc)
     omega_ref = model.scales.omega
@@ -434,6 +529,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
                     model=model.describe(), compiled=compiled)
     settings["films"] = sorted({f.describe() for f in model.films})
+    settings["compilation"] = compilation_record(model)
     if resume is not None and x0 is None:
         x0 = _stored_initial_state(resume, model)
     # consistent initial conditions from the static equilibrium at the start speed
@@ -496,7 +592,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         sol.status = err.reason
         sol.message = str(err)
         if out_dir is not None:
-            sol.save(out_dir)
+            sol.save(out_dir, csv=csv)
         else:
             sol.checkpoint()
         err.solution = sol
@@ -507,7 +603,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     sol.wall_time = wall_before + _time.perf_counter() - t_wall
     sol.status = "ok"
     if out_dir is not None:
-        sol.save(out_dir)
+        sol.save(out_dir, csv=csv)
     else:
         sol.checkpoint()
     return sol
@@ -659,9 +755,21 @@ def _time_map(t0, tm, t1, n, omega_ref):
     return a, s1, s2
 
 
+#: output rows gathered from consecutive IDAS chunks before their outputs are evaluated, tested
+#: for breakdown and appended to the store with one checkpoint (the chunks themselves, where IDAS
+#: restarts, are unchanged: the same numbers).  One batch costs about 5-10 ms whatever its size
+#: (CasADi's call and conversions, three HDF5 appends, the metadata and two flushes): per 16-rev
+#: chunk of the Jeffcott run-up that was 2.6 + 3.0 s of its integration (627 chunks, loaded
+#: machine); in batches of 4096 rows (16 chunks) it is 16x fewer.  Progress, Ctrl-C and IDAS
+#: failures are still handled per chunk (pending rows are flushed first, so a breakdown before a
+#: failure is reported as the breakdown).
+OUTPUT_BATCH_ROWS = 4096
+
+
 def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps, fraction, bar,
               compiled=False, verbose=False, sigint=None):
-    """Chunks ``start_chunk`` .. of the schedule ``bounds`` / ``mids`` (s), ``n_per`` outputs each."""
+    """Chunks ``start_chunk`` .. of the schedule ``bounds`` / ``mids`` (s), ``n_per`` outputs each;
+    their rows go to the store in batches of about :data:`OUTPUT_BATCH_ROWS`."""
     omega_ref = model.scales.omega
     x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
@@ -669,40 +777,64 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
     # wall time of the run's parts (s): the integrator calls, the outputs, the store
     timers = sol.settings.setdefault("timers_s", {})
     clock = _time.perf_counter
-    for k in range(start_chunk, len(bounds) - 1):
-        tau0, s1, s2 = _time_map(bounds[k], mids[k], bounds[k + 1], n_per, omega_ref)
-        c0 = clock()
+    pending = []       # (states rows, times) of chunks integrated, not yet in the store
+    n_chunks = len(bounds) - 1
+
+    def flush(k_done):
+        """Outputs, breakdown test and store append of the pending chunks (``k_done`` chunks done)."""
+        if not pending:
+            return
+        X = np.concatenate([q[0] for q in pending])
+        T = np.concatenate([q[1] for q in pending])
+        pending.clear()
         try:
-            res, _ = _call(F, verbose, x0=x, z0=z, p=np.r_[p, tau0, s1, s2])
-        except RuntimeError as err:
-            _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction,
-                               compiled, verbose, err)
-        c1 = clock()
-        timers["integrator"] = timers.get("integrator", 0.0) + c1 - c0
-        _add_stats(sol, F)
-        xf = np.asarray(res["xf"])
-        if model.n_z:
-            z = np.asarray(res["zf"])[:, -1]
-        if not np.all(np.isfinite(xf)):
-            raise TransientError(f"IDAS returned non-finite states after t = {tau0 / omega_ref * 1e3:.4f} ms",
-                                 reason="solver_failure")
-        sig = np.arange(1, n_per + 1, dtype=float)
-        t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
-        t_rows[-1] = bounds[k + 1]
-        c2 = clock()
-        accept_rows(model, sol, xf.T, t_rows, fraction, timers)
-        sol.n_steps += n_per  # output points
-        sol.chunks_done = k + 1
-        x = xf[:, -1].copy()
+            accept_rows(model, sol, X, T, fraction, timers)
+        except FilmBreakdownError as err:
+            sol.n_steps += err.rows_ok
+            raise
+        sol.n_steps += len(T)  # output points
+        sol.chunks_done = k_done
         c3 = clock()
         sol.checkpoint()
-        c4 = clock()
-        timers["store"] = timers.get("store", 0.0) + c4 - c3
-        timers["other"] = timers.get("other", 0.0) + c2 - c1
-        if bar is not None:
-            bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))
-        if sigint is not None and sigint.flag and k + 1 < len(bounds) - 1:
-            raise KeyboardInterrupt
+        timers["store"] = timers.get("store", 0.0) + clock() - c3
+
+    try:
+        for k in range(start_chunk, n_chunks):
+            tau0, s1, s2 = _time_map(bounds[k], mids[k], bounds[k + 1], n_per, omega_ref)
+            c0 = clock()
+            try:
+                res, _ = _call(F, verbose, x0=x, z0=z, p=np.r_[p, tau0, s1, s2])
+            except RuntimeError as err:
+                flush(k)
+                _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction,
+                                   compiled, verbose, err)
+            c1 = clock()
+            timers["integrator"] = timers.get("integrator", 0.0) + c1 - c0
+            _add_stats(sol, F)
+            xf = np.asarray(res["xf"])
+            if model.n_z:
+                z = np.asarray(res["zf"])[:, -1]
+            if not np.all(np.isfinite(xf)):
+                flush(k)
+                raise TransientError(f"IDAS returned non-finite states after t = {tau0 / omega_ref * 1e3:.4f} ms",
+                                     reason="solver_failure")
+            sig = np.arange(1, n_per + 1, dtype=float)
+            t_rows = (tau0 + (s1 + s2 * sig) * sig) / omega_ref
+            t_rows[-1] = bounds[k + 1]
+            pending.append((xf.T, t_rows))
+            x = xf[:, -1].copy()
+            c2 = clock()
+            timers["other"] = timers.get("other", 0.0) + c2 - c1
+            stop = sigint is not None and sigint.flag and k + 1 < n_chunks
+            if stop or k + 1 == n_chunks or sum(len(q[1]) for q in pending) >= OUTPUT_BATCH_ROWS:
+                flush(k + 1)
+            if bar is not None:
+                bar.update(min((bounds[k + 1] - bounds[k]) * 1e3, bar.total - bar.n))
+            if stop:
+                raise KeyboardInterrupt
+    except KeyboardInterrupt:   # Ctrl-C at a chunk boundary, or a second one anywhere: keep what is integrated
+        flush(sol.chunks_done + len(pending))   # the pending chunks follow the stored ones
+        raise
 
 
 def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction, compiled,

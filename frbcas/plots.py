@@ -1,6 +1,15 @@
 """Figures of transients: orbits (the paper's Figure 4), time histories, spectra, waterfalls.
 
-Units in labels: µm, ms, Hz; one colour per bearing and one line style per film throughout."""
+Units in labels: µm, ms, Hz; one colour per bearing and one line style per film throughout.
+
+The cost of a figure does not grow with the run: histories are drawn from their min/max per pixel
+column (:func:`frbcas.decimate.minmax`, the extremes kept exactly), an orbit window longer than
+:data:`ORBIT_MAX_POINTS` output points as its envelope (:func:`frbcas.decimate.polar_envelope`)
+with the last of its points as the orbit, the spectrum over a window sized by the physics
+(:func:`spectrum_window_rows`), and a run-up's spectrogram and waterfall over at most
+:data:`RUNUP_MAX_WINDOWS` windows spread evenly over the run.  Measured on the 10 s Jeffcott run-up
+(160,000 output points): every figure in about 1 s, the same as for its first second.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from .decimate import minmax, polar_envelope  # noqa: E402
 
 
 UM = "\u00b5m"   # micrometre sign for axis labels
@@ -31,6 +42,11 @@ def _whirl_sense(x, y):
     return 1 if area > 0 else -1
 
 
+#: output points of an orbit window drawn as a line; a longer window is drawn as its envelope
+#: (:func:`frbcas.decimate.polar_envelope`) with its last ORBIT_MAX_POINTS points as the orbit
+ORBIT_MAX_POINTS = 4000
+
+
 def orbits(sol, path, fraction=0.3, equilibrium=None):
     """Journal and ring centre orbits at every bearing over the final ``fraction`` of the run (µm,
     housing frame, +X towards +Y is the shaft's sense of rotation; gravity along -Y): the start and
@@ -47,14 +63,26 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
         ci, co = brg.inner.geometry.clearance_m * 1e6, brg.outer.geometry.clearance_m * 1e6
         for i, part in enumerate(("journal", "ring")):
             ax = axes[i, j]
-            x, y = sol[f"{b}_{part}_x_m"][m] * 1e6, sol[f"{b}_{part}_y_m"][m] * 1e6
+            xf, yf = sol[f"{b}_{part}_x_m"][m] * 1e6, sol[f"{b}_{part}_y_m"][m] * 1e6
             r = co + ci if part == "journal" else co
             circle = "C_o + C_i" if part == "journal" else "C_o"
-            ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label="orbit")
+            if xf.size > ORBIT_MAX_POINTS:
+                # a long window: its envelope (extremes exact) and the orbit over its last points
+                (xo, yo), (xi, yi) = polar_envelope(xf, yf)
+                ax.fill(xo, yo, color=_bearing_colour(j), alpha=0.15, lw=0,
+                        label="envelope of the window (farthest point per degree)")
+                ax.plot(xo, yo, lw=0.5, color=_bearing_colour(j))
+                ax.plot(xi, yi, ":", lw=0.6, color=_bearing_colour(j), label="inner envelope (nearest point per degree)")
+                x, y = xf[-ORBIT_MAX_POINTS:], yf[-ORBIT_MAX_POINTS:]
+                revs = ORBIT_MAX_POINTS / max(int(sol.settings.get("outputs_per_rev", 16)), 1)
+                ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label=f"orbit, last {revs:.0f} revolutions")
+            else:
+                x, y = xf, yf
+                ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label="orbit")
             ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.6, label="clearance circle (centre limit)")
-            if x.size:
-                ax.plot(x[0], y[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[0] * 1e3:.1f} ms)")
-                ax.plot(x[-1], y[-1], "s", color="k", ms=5, label=f"end (t = {t[-1] * 1e3:.1f} ms)")
+            if xf.size:
+                ax.plot(xf[0], yf[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[0] * 1e3:.1f} ms)")
+                ax.plot(xf[-1], yf[-1], "s", color="k", ms=5, label=f"end (t = {t[-1] * 1e3:.1f} ms)")
             if x.size > 8:
                 k = int(np.argmax(x))   # arrow at the rightmost point, along the motion
                 k = min(max(k, 1), x.size - 2)
@@ -68,8 +96,8 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
                 ex, ey = equilibrium[f"{b}_{part}_x_m"] * 1e6, equilibrium[f"{b}_{part}_y_m"] * 1e6
                 ax.plot(ex, ey, "+", color="tab:green", ms=11, mew=2, label="static equilibrium")
             ax.set_aspect("equal")
-            ext = max(np.max(np.abs(np.r_[x - x.mean(), y - y.mean()])) if x.size else 0.0, 1e-9)
-            cx, cy = (x.mean(), y.mean()) if x.size else (0.0, 0.0)
+            ext = max(np.max(np.abs(np.r_[xf - xf.mean(), yf - yf.mean()])) if xf.size else 0.0, 1e-9)
+            cx, cy = (xf.mean(), yf.mean()) if xf.size else (0.0, 0.0)
             if ext < 0.2 * r:
                 h = 1.5 * ext
                 ax.set_xlim(cx - h, cx + h)
@@ -97,17 +125,23 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
 
 def histories(sol, path):
     """Eccentricity ratio, ring speed ratio, minimum film thickness and friction power against
-    time; one colour per bearing and one line style per film in every panel, one legend above."""
+    time; one colour per bearing and one line style per film in every panel, one legend above.
+    Each line is drawn through the first, last, smallest and largest sample of each of 1000
+    equal time bins (:func:`frbcas.decimate.minmax`): the same pixels, the extremes exact."""
     names = sol.model.bearing_names
     fig, axes = plt.subplots(4, 1, figsize=(8, 10.5), sharex=True)
     t = sol.t * 1e3
+
+    def line(ax, y, *a, **kw):   # min/max per pixel column: the extremes drawn exactly
+        ax.plot(*minmax(t, y), *a, **kw)
+
     for k, b in enumerate(names):
         c = _bearing_colour(k)
         for f, ls in FILM_STYLES.items():
-            axes[0].plot(t, sol[f"{b}_eps_{f}"], ls, color=c, lw=0.8, label=f"{b} {f} film")
-            axes[2].plot(t, sol[f"{b}_hmin_{f}_m"] * 1e6, ls, color=c, lw=0.8)
-            axes[3].plot(t, sol[f"{b}_power_{f}_W"], ls, color=c, lw=0.8)
-        axes[1].plot(t, sol[f"{b}_ring_speed_ratio"], "-", color=c, lw=1.0)
+            line(axes[0], sol[f"{b}_eps_{f}"], ls, color=c, lw=0.8, label=f"{b} {f} film")
+            line(axes[2], sol[f"{b}_hmin_{f}_m"] * 1e6, ls, color=c, lw=0.8)
+            line(axes[3], sol[f"{b}_power_{f}_W"], ls, color=c, lw=0.8)
+        line(axes[1], sol[f"{b}_ring_speed_ratio"], "-", color=c, lw=1.0)
     for ax, lab in zip(axes, ("eccentricity ratio", "ring speed ratio\n(ring / shaft)",
                               f"minimum film\nthickness ({UM})", "friction power (W)")):
         ax.set_ylabel(lab)
@@ -131,9 +165,9 @@ def temperatures(sol, path):
     for k, b in enumerate(names):
         c = _bearing_colour(k)
         for f, ls in (("inner", "-"), ("outer", "--"), ("ring", ":")):
-            axes[0].plot(t, sol[f"{b}_T_{f}_C"], ls, color=c, lw=1.0, label=f"{b} {f}")
+            axes[0].plot(*minmax(t, sol[f"{b}_T_{f}_C"]), ls, color=c, lw=1.0, label=f"{b} {f}")
         for q, ls in (("Q_shaft_W", "-"), ("Q_oil_outer_W", "--"), ("Q_ring_in_W", ":"), ("Q_housing_W", "-.")):
-            axes[1].plot(t, sol[f"{b}_{q}"], ls, color=c, lw=1.0, label=f"{b} {q[2:-2].replace('_', ' ')}")
+            axes[1].plot(*minmax(t, sol[f"{b}_{q}"]), ls, color=c, lw=1.0, label=f"{b} {q[2:-2].replace('_', ' ')}")
     axes[0].set_ylabel("temperature (degC)")
     axes[1].set_ylabel("heat flow (W)")
     axes[1].set_xlabel("t (ms)")
@@ -146,27 +180,50 @@ def temperatures(sol, path):
     plt.close(fig)
 
 
+#: longest spectrum window (shaft revolutions): a bin width of 1/512 of the running frequency
+SPECTRUM_MAX_REVS = 512
+SPECTRUM_MIN_REVS = 16
+
+
+def spectrum_window_revs(sol, fraction=0.5):
+    """Revolutions of the spectrum window at the end of a run, sized by the physics, or None for
+    the whole final ``fraction``.  At constant speed: the final ``fraction``, at most
+    :data:`SPECTRUM_MAX_REVS`.  In a run-up: the longest window over which the running frequency
+    moves by less than one frequency bin -- N revolutions at speed Omega and acceleration a last
+    T = 2 pi N / Omega, the frequency moves by a T / (2 pi) = a N / Omega and the bin is
+    1 / T = Omega / (2 pi N), equal at N = Omega / sqrt(2 pi a) (141 revolutions at the end of the
+    0 -> 120,000 rpm / 10 s run-up), within [SPECTRUM_MIN_REVS, SPECTRUM_MAX_REVS]."""
+    from .layout import speed_schedule
+    t_end = float(sol.t[-1]) if sol.t.size else 0.0
+    omega, _, alpha = speed_schedule(t_end, sol.p)
+    n = omega / np.sqrt(2 * np.pi * abs(alpha)) if abs(alpha) > 0 and omega > 0 else SPECTRUM_MAX_REVS
+    n = min(max(n, SPECTRUM_MIN_REVS), SPECTRUM_MAX_REVS)
+    return None if n >= sol.revolutions * fraction else float(n)
+
+
 def spectrum(sol, path, fraction=0.5):
     """Amplitude spectra (Hann window, log scale) of the journal centre's X and Y motion at every
-    bearing over the final ``fraction`` of the run: 1x drawn at the exact running frequency, the
-    largest sub-synchronous peaks labelled (interpolated frequency), the bin width stated; the
-    frequency axis reaches 3x running speed (or the Nyquist frequency)."""
+    bearing over the last :func:`spectrum_window_revs` revolutions of the final ``fraction`` of the
+    run: 1x drawn at the exact running frequency, the largest sub-synchronous peaks labelled
+    (interpolated frequency), the bin width stated; the frequency axis reaches 3x running speed (or
+    the Nyquist frequency)."""
     names = sol.model.bearing_names
     fig, axes = plt.subplots(len(names), 1, figsize=(8.5, 3.6 * len(names)), squeeze=False)
-    m = sol.final(fraction)
+    revs = spectrum_window_revs(sol, fraction)
+    m = sol.window(fraction, revs)
     shaft_hz = float(np.mean(sol["speed_rpm"][m]) / 60.0) if m.any() else 0.0
     for k, (ax, b) in enumerate(zip(axes[:, 0], names)):
-        f, Ax = sol.spectrum(f"{b}_journal_x_m", fraction)
-        _, Ay = sol.spectrum(f"{b}_journal_y_m", fraction)
+        f, Ax = sol.spectrum(f"{b}_journal_x_m", fraction, revs)
+        _, Ay = sol.spectrum(f"{b}_journal_y_m", fraction, revs)
         if f.size == 0:
             ax.text(0.5, 0.5, "too few output points for a spectrum", transform=ax.transAxes, ha="center")
             continue
         df = f[1] - f[0]
         c = _bearing_colour(k)
-        ax.semilogy(f, np.maximum(Ax * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
-        ax.semilogy(f, np.maximum(Ay * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
         fmax = min(3.0 * shaft_hz, f[-1]) if shaft_hz > 0 else f[-1]
         shown = f <= fmax
+        ax.semilogy(f[shown], np.maximum(Ax[shown] * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
+        ax.semilogy(f[shown], np.maximum(Ay[shown] * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
         A = np.maximum(Ax, Ay) * 1e6
         top = A[shown].max()
         pos = A[shown][A[shown] > 0]
@@ -181,7 +238,7 @@ def spectrum(sol, path, fraction=0.5):
             ax.axvline(2 * shaft_hz, color="0.6", ls=":", lw=0.6)
             ax.text(2 * shaft_hz, top * 2, " 2x", fontsize=7, color="0.4", va="bottom")
         n = 0
-        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction):
+        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction, last_revs=revs):
             if ratio is not None and ratio < 0.97 and n < 3:
                 ax.annotate(f"{fi:.0f} Hz = {ratio:.3f}x (sub-synchronous)", (fi, a * 1e6), fontsize=7,
                             xytext=(25, -14 * n - 4), textcoords="offset points",
@@ -189,7 +246,8 @@ def spectrum(sol, path, fraction=0.5):
                 n += 1
         ax.set_xlim(0, fmax)
         ax.set_ylim(floor, top * 6)
-        ax.set_title(f"{b} journal centre: amplitude spectrum, final {fraction:.0%} of the run "
+        span = f"final {fraction:.0%} of the run" if revs is None else f"last {revs:.0f} revolutions"
+        ax.set_title(f"{b} journal centre: amplitude spectrum over the {span} "
                      f"({1 / df * 1e3:.1f} ms, Hann window, bin width {df:.1f} Hz)", fontsize=9)
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel(f"amplitude ({UM})")
@@ -294,17 +352,36 @@ def order_peaks(speeds, freqs, amps, min_rel=0.05, max_order=1.5, min_global=0.0
         k1 = lo + int(np.argmax(A[lo:hi]))
         sync.append((sp, f[k1], orders[k1], A[k1]))
         amax = A[np.abs(orders) <= max_order].max()
-        for i in range(1, len(A) - 1):
-            if (A[i] >= A[i - 1] and A[i] >= A[i + 1] and 0.05 < abs(orders[i]) < 0.95
-                    and A[i] >= min_rel * amax and A[i] >= min_global * gmax and A[i] > 0):
-                sub.append((sp, f[i], orders[i], A[i]))
+        a, o = A[1:-1], orders[1:-1]
+        ok = ((a >= A[:-2]) & (a >= A[2:]) & (np.abs(o) > 0.05) & (np.abs(o) < 0.95)
+              & (a >= min_rel * amax) & (a >= min_global * gmax) & (a > 0))
+        for i in np.flatnonzero(ok) + 1:
+            sub.append((sp, f[i], orders[i], A[i]))
     return np.array(sync).reshape(-1, 4), np.array(sub).reshape(-1, 4)
 
 
+#: at most this many spectral windows in a run-up's spectrogram and waterfall, spread evenly over
+#: the run (a spectrogram has a few hundred pixel rows; the 10 s Jeffcott run-up has 627 windows)
+RUNUP_MAX_WINDOWS = 300
+
+
+def spread(windows, n_max=RUNUP_MAX_WINDOWS):
+    """At most ``n_max`` of ``windows``, evenly spread (first and last kept)."""
+    if len(windows) <= n_max:
+        return list(windows)
+    return [windows[i] for i in np.unique(np.linspace(0, len(windows) - 1, n_max).round().astype(int))]
+
+
 def _bearing_spectra(sol, bearing):
-    t = sol.t
-    return directional_spectra(t, sol[f"{bearing}_journal_x_m"] * 1e6, sol[f"{bearing}_journal_y_m"] * 1e6,
-                               sol["speed_rpm"], runup_windows(sol))
+    """Directional spectra of a bearing's journal whirl in the run-up's windows (at most
+    :data:`RUNUP_MAX_WINDOWS`), computed once per solution and bearing."""
+    cache = sol.__dict__.setdefault("_runup_spectra", {})
+    key = (bearing, sol.n_rows if hasattr(sol, "n_rows") else len(sol.t))
+    if key not in cache:
+        cache[key] = directional_spectra(sol.t, sol[f"{bearing}_journal_x_m"] * 1e6,
+                                         sol[f"{bearing}_journal_y_m"] * 1e6, sol["speed_rpm"],
+                                         spread(runup_windows(sol)))
+    return cache[key]
 
 
 def _label_orders(ax, sub, x_is_order=False, n_labels=6, n_rows=80):
@@ -400,10 +477,15 @@ def ring_speed_ratio_vs_speed(sol, path):
     rpm = sol["speed_rpm"]
     fig, ax = plt.subplots(figsize=(8, 4.5))
     out = {}
+    starts = np.array([a for a, _ in wins], dtype=int)
+    counts = np.array([c - a for a, c in wins], dtype=float)
+    stop = wins[-1][1] if wins else 0
+
+    def means(v):   # window means, one pass (windows are consecutive blocks)
+        return np.add.reduceat(v[:stop], starts) / counts if wins else np.zeros(0)
+
     for b in sol.model.bearing_names:
-        r = sol[f"{b}_ring_speed_ratio"]
-        sp = np.array([rpm[a:c].mean() for a, c in wins])
-        rr = np.array([r[a:c].mean() for a, c in wins])
+        sp, rr = means(rpm), means(sol[f"{b}_ring_speed_ratio"])
         ax.plot(sp, rr, "-", lw=1.0, label=b)
         out[b] = (sp, rr)
     ax.set_xlabel("shaft speed (rpm)")

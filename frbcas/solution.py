@@ -20,6 +20,11 @@ from .store import RunStore
 
 __getattr__ = moved(__name__, {"BEARING_COLUMNS": "frbcas.layout"})
 
+#: ``save(csv="auto")`` writes ``timeseries.csv`` up to this many output rows (about 600 shaft
+#: revolutions at 16 points per revolution; 0.3 s of formatting); longer runs keep their record in
+#: the HDF5 store ``run.h5`` only, so that the end of a run costs the same whatever its length
+CSV_MAX_ROWS = 10_000
+
 
 class TransientSolution:
     """Time history of a transient with named outputs (SI), kept in a :class:`frbcas.store.RunStore`
@@ -43,6 +48,8 @@ class TransientSolution:
         self.solver_steps = 0
         self.rhs_evals = 0
         self.chunks_done = 0
+        #: what :meth:`save` did with timeseries.csv ("written" or why not)
+        self.csv_note = None
         self._fmap = {}
         self._compiled = compiled
         self._t_cache = (None, None)
@@ -87,7 +94,7 @@ class TransientSolution:
         f = self._fmap.get((which, n))
         tau = np.asarray(t) * self.model.scales.omega
         P = np.tile(self.p[:, None], (1, n))
-        if self._compiled and self.model.n_z == 0:
+        if self._compiled and self.model.n_z == 0 and not (which == "series" and self.model.functions.outputs_vm):
             if f is None:
                 f = self._fmap[(which, n)] = self.model.functions.compiled_outputs(which).map(n)
             return np.asarray(f(X.T, tau, P)).T
@@ -164,11 +171,21 @@ class TransientSolution:
         """Index mask of the final ``fraction`` of the run (the 'final cycles')."""
         return self.t >= self.t[0] + (1 - fraction) * (self.t[-1] - self.t[0])
 
-    def spectrum(self, name, fraction=0.5):
-        """Amplitude spectrum (Hann window) of an output over the final ``fraction``.
+    def window(self, fraction=0.5, last_revs=None):
+        """Row mask of the final ``fraction`` of the run, further limited to its last ``last_revs``
+        shaft revolutions (``last_revs`` x ``outputs_per_rev`` rows) when given."""
+        m = self.final(fraction)
+        if last_revs is not None:
+            n = int(round(last_revs * int(self.settings.get("outputs_per_rev", 16))))
+            m[:max(m.size - n, 0)] = False
+        return m
+
+    def spectrum(self, name, fraction=0.5, last_revs=None):
+        """Amplitude spectrum (Hann window) of an output over the final ``fraction`` (and at most
+        its last ``last_revs`` revolutions, :meth:`window`).
 
         Returns (frequency Hz, amplitude in the output's unit)."""
-        m = self.final(fraction)
+        m = self.window(fraction, last_revs)
         if m.sum() < 8:
             return np.zeros(0), np.zeros(0)
         s = self[name][m]
@@ -180,9 +197,10 @@ class TransientSolution:
         f = np.fft.rfftfreq(s.size, dt)
         return f, A
 
-    def dominant_frequencies(self, name, n=3, fraction=0.5, min_rel=0.05):
-        """Largest spectral peaks as (frequency Hz, multiple of shaft speed, amplitude)."""
-        f, A = self.spectrum(name, fraction)
+    def dominant_frequencies(self, name, n=3, fraction=0.5, min_rel=0.05, last_revs=None):
+        """Largest spectral peaks as (frequency Hz, multiple of shaft speed, amplitude) over
+        :meth:`window` (``fraction``, ``last_revs``)."""
+        f, A = self.spectrum(name, fraction, last_revs)
         if f.size < 3:
             return []
         pk = [i for i in range(1, len(A) - 1) if A[i] >= A[i - 1] and A[i] >= A[i + 1]]
@@ -191,7 +209,7 @@ class TransientSolution:
         if not pk or A[pk[0]] < 1e-12:
             return []
         amax = A[pk[0]]
-        shaft_hz = np.mean(self["speed_rpm"][self.final(fraction)]) / 60.0
+        shaft_hz = np.mean(self["speed_rpm"][self.window(fraction, last_revs)]) / 60.0
         out = []
         for i in pk:
             if A[i] < min_rel * amax or len(out) >= n:
@@ -210,7 +228,7 @@ class TransientSolution:
              "revolutions": self.revolutions,
              "revs_per_wall_s": self.revolutions / self.wall_time if self.wall_time > 0 else None,
              "output_points": int(self.t.size), "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals,
-             "bearings": {}}
+             "timeseries_csv": self.csv_note, "bearings": {}}
         if not m.any():
             return d
         for b in self.model.bearing_names:
@@ -244,27 +262,47 @@ class TransientSolution:
         cols += [n for g in self.model.layout.groups[1:] for n in g.series]    # e.g. the thermal model's
         return cols
 
-    def write_csv(self, path, block=16384):
+    def write_csv(self, path, block=4096):
         """Write ``timeseries.csv`` (columns :meth:`timeseries_columns`) from the store, block by
-        block (linear in the run length, bounded memory)."""
+        block: linear in the run length, bounded memory, every value to full precision (``%.17g``:
+        read back it is the stored float64 exactly).  One block is formatted by one C-level string
+        formatting of all its values (about 0.6 us per value here, against 0.9 us for
+        ``numpy.savetxt`` at 9 digits)."""
         cols = self.timeseries_columns()
         names = self.model.series_names
         idx = [names.index(c) for c in cols[1:]]
         n = self.store.n
         tmp = path + ".part"
+        row = ",".join(["%.17g"] * len(cols)) + "\n"
         with open(tmp, "w", newline="") as fh:
             fh.write(",".join(cols) + "\n")
             for a in range(0, n, block):
                 b = min(a + block, n)
                 S = self.store.block("series", a, b)[:, idx]
-                np.savetxt(fh, np.column_stack([self.store.f["t"][a:b], S]), fmt="%.9g", delimiter=",")
+                M = np.column_stack([self.store.f["t"][a:b], S])
+                fh.write((row * (b - a)) % tuple(M.ravel().tolist()))
         os.replace(tmp, path)
 
-    def save(self, out_dir):
-        """Write ``timeseries.csv`` and ``summary.json`` into ``out_dir`` (from the store; the
-        store itself, ``run.h5``, is written as the run goes when the run has an output folder)."""
+    def save(self, out_dir, csv="auto"):
+        """Write ``summary.json`` and, by ``csv``, ``timeseries.csv`` into ``out_dir`` (from the
+        store; the store itself, ``run.h5``, is written as the run goes when the run has an output
+        folder, and is the run's complete record).  ``csv``: ``"auto"`` writes the CSV for runs of
+        at most :data:`CSV_MAX_ROWS` output rows (a long run-up's CSV would cost time in proportion
+        to its length: about 4 s for the 160,000 rows of the 10 s Jeffcott run-up), True always,
+        False never; the summary says which (``timeseries_csv``)."""
+        if csv not in ("auto", True, False):
+            raise ValueError(f"csv must be 'auto', True or False, got {csv!r}")
         os.makedirs(out_dir, exist_ok=True)
-        self.write_csv(os.path.join(out_dir, "timeseries.csv"))
+        path = os.path.join(out_dir, "timeseries.csv")
+        if csv is True or (csv == "auto" and self.n_rows <= CSV_MAX_ROWS):
+            self.write_csv(path)
+            self.csv_note = "written"
+        else:
+            if os.path.exists(path):   # a CSV of an earlier run in this folder would not be this run's
+                os.remove(path)
+            self.csv_note = (f"not written: {self.n_rows} rows > CSV_MAX_ROWS = {CSV_MAX_ROWS} (csv='auto'); the "
+                             "record is run.h5 (TransientSolution.open(model, path), h5py); write it with "
+                             "sol.write_csv(path) or run_transient.py --csv yes")
         with open(os.path.join(out_dir, "summary.json"), "w") as fh:
             json.dump(self.summary(), fh, indent=2, default=str)
         self.checkpoint()

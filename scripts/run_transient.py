@@ -54,6 +54,13 @@ def parse_args(argv=None):
     ap.add_argument("--resume", metavar="DIR", default=None,
                     help="continue the stored run in DIR (run.h5, after Ctrl-C, a crash or a solver failure) to its "
                          "requested end, with its own settings; results go to DIR (default: a new run)")
+    ap.add_argument("--breakdown", type=cli.number(0.0, 1.0, False, False), default=0.05,
+                    help="stop at film breakdown: a film's minimum thickness below this fraction of its clearance, "
+                         "allowed (0, 1) (a run-up from rest: 0.01, the journals sink before the films lift them)")
+    ap.add_argument("--csv", choices=("auto", "yes", "no"), default="auto",
+                    help="write timeseries.csv: auto for runs of at most 10,000 output rows (frbcas.solution."
+                         "CSV_MAX_ROWS; a long run-up keeps its record in run.h5 only, read it with "
+                         "TransientSolution.open or h5py), yes always (full precision, ~0.6 us per value), no never")
     ap.add_argument("--verbose", action="store_true", help="let IDAS print its messages and statistics")
     cli.add_progress(ap)
     return ap.parse_args(argv)
@@ -105,8 +112,12 @@ def _main(argv=None):
               + ", ".join(f"{f.geometry.length_m / (2 * f.geometry.radius_m):.2f}" for f in model.films[:2]))
     print(model.describe(), f"(built in {build_s:.1f} s)")
     compiled, compile_s = (False, 0.0) if args.integrator == "newmark" else cli.resolve_compiled(model, args.compiled)
-    if compiled:
-        print(f"compiled to C in {compile_s:.1f} s (cached for later runs)")
+    from frbcas.integrate import describe_compilation
+    lines = describe_compilation(model) if args.integrator == "idas" else []
+    for line in lines:
+        print(f"  {line}")
+    if not lines:
+        print("  everything in CasADi's virtual machine" + (" (--compiled no)" if args.compiled == "no" else ""))
     duration = args.duration if args.duration is not None else (args.runup[2] if args.runup else 0.08)
     out.mkdir(parents=True, exist_ok=True)
     if resume is None:
@@ -115,11 +126,13 @@ def _main(argv=None):
             json.dump({k: v for k, v in vars(args).items() if k != "resume"}, fh, indent=1)
         tc.to_toml(str(out / "config.toml"))
     code = cli.EXIT_OK
+    csv = {"auto": "auto", "yes": True, "no": False}[args.csv]
     try:
         sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
                        integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
                        progress=not args.no_progress, out_dir=str(out), compiled=compiled,
-                       outputs_per_rev=args.points_per_rev, resume=resume, verbose=args.verbose)
+                       outputs_per_rev=args.points_per_rev, resume=resume, verbose=args.verbose,
+                       breakdown_fraction=args.breakdown, csv=csv)
     except ValueError as err:
         raise cli.UsageError("", str(err)) from None
     except TransientError as err:
@@ -127,14 +140,16 @@ def _main(argv=None):
         if cli.interrupted() or err.reason == "interrupted":
             sol.status = "interrupted"
             sol.message = "interrupted by the user (SIGINT); results saved up to the last completed chunk"
-            sol.save(str(out))
+            sol.save(str(out), csv=csv)
             code = cli.EXIT_INTERRUPTED
         else:
             code = cli.EXIT_BREAKDOWN if err.reason == "film_breakdown" else cli.EXIT_SOLVER
         print(f"stopped: {sol.message}", file=sys.stderr)
+    t_post = time.perf_counter()
     s = sol.summary()
     s["build_s"] = build_s
     s["compile_s"] = compile_s
+    s["compilation_log"] = lines
     s["wall_time_note"] = "wall_time_s and revs_per_wall_s: the integration only (build_s and compile_s excluded)"
     eq_out = None
     if args.runup is None and code != cli.EXIT_INTERRUPTED:
@@ -150,14 +165,19 @@ def _main(argv=None):
                   + ", ".join(f"{w:.3f}x (zeta {z:+.3f})" for w, z, _, _ in lin.table()[:4]))
         except EquilibriumError as err:
             s["linearised_modes"] = f"no equilibrium: {err}"
-    for folder in dict.fromkeys([f for f in (out, figures) if f]):
+    folders = list(dict.fromkeys([f for f in (out, figures) if f]))
+    for folder in folders:
         transient_figures(sol, str(folder), runup=args.runup is not None, equilibrium=eq_out)
+    s["figures_and_summary_s"] = time.perf_counter() - t_post
+    for folder in folders:
         with open(os.path.join(folder, "summary.json"), "w") as fh:
             json.dump(s, fh, indent=2, default=str)
     print(f"{sol.revolutions:.0f} revolutions in {sol.wall_time:.1f} s wall "
           f"({s['revs_per_wall_s'] or 0:.1f} rev/s, {sol.solver_steps} steps; build {build_s:.1f} s and "
-          f"compile {compile_s:.1f} s not counted); results in {out}/"
-          + (f" and {figures}/" if figures else ""))
+          f"compile {compile_s:.1f} s not counted; figures and summary {s['figures_and_summary_s']:.1f} s); "
+          f"results in {out}/" + (f" and {figures}/" if figures else ""))
+    if sol.csv_note and sol.csv_note != "written":
+        print(f"  timeseries.csv {sol.csv_note}")
     for b, e in s["bearings"].items():
         doms = ", ".join(f"{d['shaft_multiple']:.3f}x" for d in e["dominant_frequencies"]
                          if d["shaft_multiple"] is not None) or "none"

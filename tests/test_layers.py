@@ -26,7 +26,7 @@ PKG = ROOT / "frbcas"
 
 #: The layers of frbcas, lowest first (module or subpackage names)
 LAYERS = (
-    ("oil", "config", "scaling", "compile", "store", "deprecation", "timing"),   # the configuration reads the oil's viscosity fit
+    ("oil", "config", "scaling", "compile", "store", "deprecation", "timing", "decimate"),   # the configuration reads the oil's viscosity fit
     # the physics of the parts; "design" (ratios and variants of a configuration) reads config only
     ("rotor", "linear", "grid", "reynolds", "cavitation", "jfo", "film", "short", "ring", "plain", "design", "thermal"),
     ("layout",),

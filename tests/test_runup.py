@@ -118,7 +118,36 @@ def test_points_per_revolution_follow_the_speed(model):
 
 
 # ------------------------------------------------------------------ interruption and resume
+def test_output_batches_do_not_change_the_run(model, tmp_path, monkeypatch):
+    """The chunks' rows go to the store in batches (OUTPUT_BATCH_ROWS): the same chunks, IDAS
+    restarts and numbers as a store append and checkpoint after every chunk, bit for bit, and fewer
+    checkpoints."""
+    import frbcas.integrate as integ
+    calls = []
+    orig = TransientSolution.checkpoint
+
+    def counting(self):
+        calls.append(1)
+        return orig(self)
+
+    monkeypatch.setattr(TransientSolution, "checkpoint", counting)
+    batched = _run(model, tmp_path / "batched", chunk_revs=1)
+    n_batched = len(calls)
+    monkeypatch.setattr(integ, "OUTPUT_BATCH_ROWS", 1)
+    calls.clear()
+    per_chunk = _run(model, tmp_path / "per_chunk", chunk_revs=1)
+    assert np.array_equal(batched.x, per_chunk.x) and np.array_equal(batched.t, per_chunk.t)
+    assert np.array_equal(batched.ys, per_chunk.ys)
+    assert batched.solver_steps == per_chunk.solver_steps and batched.n_steps == per_chunk.n_steps
+    assert batched.chunks_done == per_chunk.chunks_done == per_chunk.settings["n_chunks"]
+    assert len(calls) >= per_chunk.settings["n_chunks"] > n_batched
+
+
 def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_path, monkeypatch):
+    # one store append and checkpoint per chunk (no batching), so that the SIGINT below falls into
+    # the 5th chunk's bookkeeping
+    import frbcas.integrate as integ
+    monkeypatch.setattr(integ, "OUTPUT_BATCH_ROWS", 1)
     full = _run(model, tmp_path / "full", chunk_revs=1)
     out = tmp_path / "cut"
     # a real SIGINT to this process during the 5th chunk's bookkeeping (deterministic; a timer
