@@ -39,17 +39,32 @@ def code_size(f: ca.Function) -> int:
 
 
 #: gcc's wall time (s) to compile CasADi's C of a Function against its size n (:func:`code_size`,
-#: instructions), per optimisation level: t = a + b n (least squares).  Measured by
-#: ``scripts/bench_compile.py`` (gcc 12.2, this 2-core machine; data points and residuals in
-#: ``results/compile_cost.json``); filled in below from that file's fit.
-COMPILE_COST = {"-O1": (0.5, 3e-4), "-O2": (0.5, 4e-4)}
+#: instructions), per optimisation level: t = c (n / 1e4)^k, fitted in log-log by
+#: ``scripts/bench_compile.py`` to 14 points per level (gcc 12.2 on this shared 2-core machine,
+#: one gcc at a time, load average 3-7 from other jobs; the points, the load at each and the fit in
+#: ``results/compile_cost.json``):
+#:
+#: ========================================  ======  =====================  =====================
+#: function (model)                          n       -O1 s                  -O2 s
+#: ========================================  ======  =====================  =====================
+#: right-hand side / outputs (Jeffcott)      5.7k    1.6 / 1.6              2.8 / 2.5
+#: Jacobian, AD nonzeros (Jeffcott)          36k     7.0                    37.8
+#: Jacobian, AD nonzeros (Table 1 short)     80k     25.4                   33.4
+#: Jacobian, implicit (Table 1 FD 12x5 SX)   98k     17.4                   23.1
+#: Jacobian, implicit (Table 1 FD 16x5 SX)   130k    117 (load 6.8)         98 (load 5.3)
+#: right-hand side (Table 1 FD 24x6 SX)      28k     5.7                    18.3
+#: ========================================  ======  =====================  =====================
+#:
+#: -O1: c = 1.99 s, k = 1.27; -O2: c = 3.47 s, k = 1.17; the largest residual is about 110% (the
+#: machine's load moves single points by 2x): a price for deciding, not a promise.
+COMPILE_COST = {"-O1": (1.99, 1.27), "-O2": (3.47, 1.17)}
 
 
 def predicted_compile_s(n_instructions: int, flags=CFLAGS) -> float:
     """Predicted gcc wall time (s) for ``n_instructions`` of straight-line code at ``flags``
     (:data:`COMPILE_COST`; flags without -O1 are priced at -O2)."""
-    a, b = COMPILE_COST["-O1" if "-O1" in tuple(flags) else "-O2"]
-    return float(a + b * n_instructions)
+    c, k = COMPILE_COST["-O1" if "-O1" in tuple(flags) else "-O2"]
+    return float(c * (max(n_instructions, 1) / 1e4) ** k)
 
 
 class CompileError(RuntimeError):

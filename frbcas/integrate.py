@@ -96,7 +96,12 @@ def _progress(total, enabled):
 #: function that would take the sum over the budget stays in CasADi's virtual machine (said in the
 #: run's log and ``settings["compilation"]``); libraries already in the cache cost nothing and are
 #: loaded whatever their size.  Compiled libraries are cached, so the budget is paid once per model.
-AUTO_COMPILE_BUDGET_S = 60.0
+#: Priced by the fit (single-core gcc seconds; the functions are then compiled side by side on the
+#: cores): the Jeffcott short films 14 s in all (right-hand side 1.8, outputs 1.8, Jacobian 10), the
+#: Table 1 short films 33 s (Jacobian 28): both get their Jacobian compiled; Table 1 on FD films in
+#: the SX form at 12x5 would take 41 s (its implicit-function Jacobian 36 s, measured 17-117 s):
+#: its Jacobian stays in the virtual machine, as at every finer grid.
+AUTO_COMPILE_BUDGET_S = 40.0
 
 
 class LargeModelNotCompiled(UserWarning):
@@ -603,7 +608,9 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     sol.wall_time = wall_before + _time.perf_counter() - t_wall
     sol.status = "ok"
     if out_dir is not None:
+        c_save = _time.perf_counter()
         sol.save(out_dir, csv=csv)
+        sol.save_s = _time.perf_counter() - c_save   # summary.json and the CSV, after the integration
     else:
         sol.checkpoint()
     return sol

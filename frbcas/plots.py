@@ -19,6 +19,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import LogLocator, NullFormatter  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .decimate import minmax, polar_envelope  # noqa: E402
@@ -193,9 +194,12 @@ def spectrum_window_revs(sol, fraction=0.5):
     T = 2 pi N / Omega, the frequency moves by a T / (2 pi) = a N / Omega and the bin is
     1 / T = Omega / (2 pi N), equal at N = Omega / sqrt(2 pi a) (141 revolutions at the end of the
     0 -> 120,000 rpm / 10 s run-up), within [SPECTRUM_MIN_REVS, SPECTRUM_MAX_REVS]."""
-    from .layout import speed_schedule
+    from .layout import PIDX, speed_schedule
     t_end = float(sol.t[-1]) if sol.t.size else 0.0
-    omega, _, alpha = speed_schedule(t_end, sol.p)
+    omega = speed_schedule(t_end, sol.p)[0]
+    t0, T = sol.p[PIDX["ramp_start"]], sol.p[PIDX["ramp_duration"]]
+    # the ramp's acceleration when the run ends on it (also exactly at its end)
+    alpha = (sol.p[PIDX["speed_end"]] - sol.p[PIDX["speed_start"]]) / T if T > 0 and t0 < t_end <= t0 + T * (1 + 1e-9) else 0.0
     n = omega / np.sqrt(2 * np.pi * abs(alpha)) if abs(alpha) > 0 and omega > 0 else SPECTRUM_MAX_REVS
     n = min(max(n, SPECTRUM_MIN_REVS), SPECTRUM_MAX_REVS)
     return None if n >= sol.revolutions * fraction else float(n)
@@ -246,6 +250,10 @@ def spectrum(sol, path, fraction=0.5):
                 n += 1
         ax.set_xlim(0, fmax)
         ax.set_ylim(floor, top * 6)
+        # at most 8 labelled decades, no minor labels: a log axis over many decades otherwise
+        # labels dozens of ticks in mathtext, which is most of this figure's cost
+        ax.yaxis.set_major_locator(LogLocator(numticks=8))
+        ax.yaxis.set_minor_formatter(NullFormatter())
         span = f"final {fraction:.0%} of the run" if revs is None else f"last {revs:.0f} revolutions"
         ax.set_title(f"{b} journal centre: amplitude spectrum over the {span} "
                      f"({1 / df * 1e3:.1f} ms, Hann window, bin width {df:.1f} Hz)", fontsize=9)
@@ -292,18 +300,100 @@ def waterfall(sol, path, name=None, window_revs=16):
     plt.close(fig)
 
 
-def transient_figures(sol, out_dir, runup=False, equilibrium=None):
-    """orbits.png, histories.png, spectrum.png (waterfall.png for a run-up; temperatures.png with
-    the thermal model) in ``out_dir``; ``equilibrium``: model outputs at the static equilibrium,
-    marked in the orbits."""
-    os.makedirs(out_dir, exist_ok=True)
-    orbits(sol, os.path.join(out_dir, "orbits.png"), equilibrium=equilibrium)
-    histories(sol, os.path.join(out_dir, "histories.png"))
-    spectrum(sol, os.path.join(out_dir, "spectrum.png"))
+#: processes that draw a transient's figures side by side (forked, Linux): matplotlib's fixed cost
+#: per figure (text layout, ticks, PNG) is most of the post-processing once the data are decimated
+#: (measured 0.3-0.8 s per figure on this machine, 9 figures for a run-up); None: the machine's
+#: cores, at most 2; 1: in this process
+FIGURE_JOBS = None
+
+
+def _figure_tasks(sol, out_dir, runup, equilibrium):
+    """(estimated seconds, name, callable) of every figure of :func:`transient_figures`."""
+    j = os.path.join
+    tasks = [(0.8, "orbits", lambda: orbits(sol, j(out_dir, "orbits.png"), equilibrium=equilibrium)),
+             (0.4, "histories", lambda: histories(sol, j(out_dir, "histories.png"))),
+             (0.9, "spectrum", lambda: spectrum(sol, j(out_dir, "spectrum.png")))]
     if getattr(sol.model, "thermal", None) is not None:
-        temperatures(sol, os.path.join(out_dir, "temperatures.png"))
+        tasks.append((0.4, "temperatures", lambda: temperatures(sol, j(out_dir, "temperatures.png"))))
     if runup:
-        runup_figures(sol, out_dir)
+        for b in sol.model.bearing_names:
+            def both(b=b):   # one task: the two share the bearing's spectra (computed once)
+                runup_spectrogram(sol, j(out_dir, f"spectrogram_{b}.png"), b)
+                runup_waterfall(sol, j(out_dir, f"waterfall_{b}.png"), b)
+            tasks.append((0.8, f"spectrogram and waterfall, {b}", both))
+        tasks.append((0.3, "ring speed ratio", lambda: ring_speed_ratio_vs_speed(sol, j(out_dir, "ring_speed_ratio_vs_speed.png"))))
+    return tasks
+
+
+def _figure_columns(sol):
+    """The time-series columns the figures read."""
+    names = ["speed_rpm"]
+    for b in sol.model.bearing_names:
+        names += [f"{b}_{part}_{ax}_m" for part in ("journal", "ring") for ax in ("x", "y")]
+        names += [f"{b}_{q}_{f}" for q in ("eps",) for f in FILM_STYLES]
+        names += [f"{b}_hmin_{f}_m" for f in FILM_STYLES] + [f"{b}_power_{f}_W" for f in FILM_STYLES]
+        names.append(f"{b}_ring_speed_ratio")
+    if getattr(sol.model, "thermal", None) is not None:    # temperatures(): the thermal columns
+        names += [n for n in sol.model.series_names if "_T_" in n or "_Q_" in n]
+    return names
+
+
+def _run_tasks(tasks, conn=None):
+    import traceback
+    try:
+        for _, _, fn in tasks:
+            fn()
+    except Exception:   # noqa: BLE001 - reported to the parent, which raises
+        if conn is None:
+            raise
+        conn.send(traceback.format_exc())
+        return
+    if conn is not None:
+        conn.send(None)
+
+
+def transient_figures(sol, out_dir, runup=False, equilibrium=None, jobs=None):
+    """orbits.png, histories.png, spectrum.png (for a run-up also the spectrograms, waterfalls and
+    the ring speed ratio against speed; temperatures.png with the thermal model) in ``out_dir``;
+    ``equilibrium``: model outputs at the static equilibrium, marked in the orbits.
+
+    ``jobs`` processes draw them side by side (default :data:`FIGURE_JOBS`): the columns the
+    figures read are read into memory first (:meth:`TransientSolution.preload`), then the figures
+    are split by their estimated cost between this process and forked ones (Linux; elsewhere, or
+    with ``jobs=1``, all here).  A figure that fails in a forked process raises here with its
+    traceback."""
+    import multiprocessing as mp
+    os.makedirs(out_dir, exist_ok=True)
+    if jobs is None:
+        jobs = FIGURE_JOBS if FIGURE_JOBS is not None else min(2, os.cpu_count() or 1)
+    if jobs > 1 and "fork" in mp.get_all_start_methods() and hasattr(sol, "view"):
+        sol = sol.view(_figure_columns(sol))
+        tasks = _figure_tasks(sol, out_dir, runup, equilibrium)
+        groups = [[] for _ in range(jobs)]
+        load = [0.0] * jobs
+        for task in sorted(tasks, key=lambda t: -t[0]):     # greedy: the costliest first, to the least loaded
+            k = int(np.argmin(load))
+            groups[k].append(task)
+            load[k] += task[0]
+        ctx = mp.get_context("fork")
+        procs = []
+        for g in groups[1:]:
+            if not g:
+                continue
+            recv, send = ctx.Pipe(duplex=False)
+            pr = ctx.Process(target=_run_tasks, args=(g, send), daemon=True)
+            pr.start()
+            procs.append((pr, recv, g))
+        _run_tasks(groups[0])
+        for pr, recv, g in procs:
+            msg = recv.recv() if recv.poll(600) else "no answer within 600 s"
+            pr.join()
+            if msg is not None or pr.exitcode != 0:
+                names = ", ".join(t[1] for t in g)
+                raise RuntimeError(f"drawing the figures ({names}) in a forked process failed (exit code "
+                                   f"{pr.exitcode}): {msg}")
+    else:
+        _run_tasks(_figure_tasks(sol, out_dir, runup, equilibrium))
 
 
 # ---------------------------------------------------------------------------------------- run-ups

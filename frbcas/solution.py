@@ -48,8 +48,10 @@ class TransientSolution:
         self.solver_steps = 0
         self.rhs_evals = 0
         self.chunks_done = 0
-        #: what :meth:`save` did with timeseries.csv ("written" or why not)
+        #: what :meth:`save` did with timeseries.csv ("written" or why not), and the seconds the
+        #: end of the run spent in it (set by :func:`frbcas.integrate.simulate`)
         self.csv_note = None
+        self.save_s = 0.0
         self._fmap = {}
         self._compiled = compiled
         self._t_cache = (None, None)
@@ -148,6 +150,10 @@ class TransientSolution:
         return self.store.block("outputs", 0, self.store.n)
 
     # ------------------------------------------------------------------ access
+    def view(self, names) -> "SolutionView":
+        """An in-memory, read-only :class:`SolutionView` of the time-series columns ``names``."""
+        return SolutionView(self, names)
+
     def __getitem__(self, name):
         if name in self.model.series_names:
             return self.store.column("series", self.model.series_names.index(name))
@@ -306,3 +312,29 @@ class TransientSolution:
         with open(os.path.join(out_dir, "summary.json"), "w") as fh:
             json.dump(self.summary(), fh, indent=2, default=str)
         self.checkpoint()
+
+
+class SolutionView:
+    """Some time-series columns of a :class:`TransientSolution` read into memory, with the
+    solution's read API (``t``, ``n_rows``, ``revolutions``, ``sol[name]``, ``final``, ``window``,
+    ``spectrum``, ``dominant_frequencies``, ``model``, ``p``, ``settings``): what figures drawn in
+    forked processes read (:func:`frbcas.plots.transient_figures`), which must not touch the HDF5
+    file the parent holds open.  Memory: 8 bytes per row and column."""
+
+    def __init__(self, sol, names):
+        self.model, self.p, self.settings = sol.model, sol.p, sol.settings
+        self.t = np.asarray(sol.t)
+        self.n_rows = int(self.t.size)
+        self._columns = {n: np.asarray(sol[n]) for n in dict.fromkeys(names)}
+
+    def __getitem__(self, name):
+        try:
+            return self._columns[name]
+        except KeyError:
+            raise KeyError(f"column {name!r} is not in this view; it holds {', '.join(self._columns)}") from None
+
+    revolutions = TransientSolution.revolutions
+    final = TransientSolution.final
+    window = TransientSolution.window
+    spectrum = TransientSolution.spectrum
+    dominant_frequencies = TransientSolution.dominant_frequencies

@@ -7,8 +7,8 @@ Table 1 rotors on short-bearing films, Table 1 on FD films in the SX form (the b
 graph) at small grids, and the loop form of the default grids.
 
 Every function is compiled into a fresh temporary folder (nothing from the cache), one gcc at a
-time (the machine's other jobs are reported as the load average).  Fits t = a + b n per
-optimisation level by least squares and prints the fit, its largest relative residual and the
+time (the machine's other jobs are reported as the load average).  Fits t = c (n / 1e4)^k per
+optimisation level (least squares in log-log) and prints the fit, its largest relative residual and the
 data points; ``--results`` writes them to ``results/compile_cost.json`` (the data behind
 :data:`frbcas.compile.COMPILE_COST`).  Last line: one JSON object.
 """
@@ -30,14 +30,16 @@ RESULTS = "results/compile_cost.json"
 
 
 def fit(points):
-    """Least-squares (a, b) of t = a + b n and the largest relative residual."""
+    """Least-squares power law t = c (n / 1e4)^k in log-log (the compile time grows faster than
+    the size at -O2: 5.7k -> 36k instructions took gcc 2.8 -> 38 s), and the largest relative
+    residual.  Returns (c, k, residual)."""
     import numpy as np
     n = np.array([p["instructions"] for p in points], float)
     t = np.array([p["compile_s"] for p in points], float)
-    A = np.column_stack([np.ones_like(n), n])
-    (a, b), *_ = np.linalg.lstsq(A, t, rcond=None)
-    rel = np.abs(a + b * n - t) / t
-    return float(a), float(b), float(rel.max())
+    A = np.column_stack([np.ones_like(n), np.log(n / 1e4)])
+    (lc, k), *_ = np.linalg.lstsq(A, np.log(t), rcond=None)
+    rel = np.abs(np.exp(lc) * (n / 1e4) ** k - t) / t
+    return float(np.exp(lc)), float(k), float(rel.max())
 
 
 def _models(which):
@@ -72,7 +74,22 @@ def _main(argv=None):
                     help="skip functions larger than this (instructions), allowed [1, 1e7]")
     ap.add_argument("--levels", default="-O1,-O2", help="optimisation levels to measure, comma-separated")
     ap.add_argument("--results", action="store_true", help=f"write the data points and the fit to {RESULTS}")
+    ap.add_argument("--refit", action="store_true", help=f"only fit the data points already in {RESULTS} again (default: measure)")
     args = ap.parse_args(argv)
+    if args.refit:
+        with open(RESULTS) as fh:
+            rec = json.load(fh)
+        rec["fit"] = {}
+        for lev in ("-O1", "-O2"):
+            pts = [p for p in rec["points"] if p["level"] == lev]
+            c, k, r = fit(pts)
+            rec["fit"][lev] = {"c_s": c, "k": k, "max_relative_residual": r, "points": len(pts)}
+            print(f"{lev}: t = {c:.2f} s x (instructions / 1e4)^{k:.2f} (largest residual {100 * r:.0f}% over "
+                  f"{len(pts)} points)")
+        with open(RESULTS, "w") as fh:
+            json.dump(rec, fh, indent=1)
+        print(json.dumps({"fit": rec["fit"], "n_points": len(rec["points"])}))
+        return cli.EXIT_OK
     which = set(args.models.split(","))
     bad = which - {"short", "sx", "loop"}
     if bad:
@@ -107,14 +124,15 @@ def _main(argv=None):
     for lev in levels:
         pts = [p for p in points if p["level"] == lev]
         if len(pts) >= 2:
-            a, b, r = fit(pts)
-            fits[lev] = {"a_s": a, "b_s_per_instruction": b, "max_relative_residual": r, "points": len(pts)}
-            print(f"{lev}: t = {a:.3f} s + {b * 1e6:.2f} us x instructions (largest residual {100 * r:.0f}% over "
+            c, k, r = fit(pts)
+            fits[lev] = {"c_s": c, "k": k, "max_relative_residual": r, "points": len(pts)}
+            print(f"{lev}: t = {c:.2f} s x (instructions / 1e4)^{k:.2f} (largest residual {100 * r:.0f}% over "
                   f"{len(pts)} points)")
     if args.results:
         with open(RESULTS, "w") as fh:
             json.dump({"note": "gcc wall time against CasADi instructions (scripts/bench_compile.py); one gcc at a time "
-                               "on a shared 2-core machine", "fit": fits, "points": points}, fh, indent=1)
+                               "on a shared 2-core machine (load average at each point); fit t = c (n / 1e4)^k in "
+                               "log-log", "fit": fits, "points": points}, fh, indent=1)
         print(f"written {RESULTS}")
     print(json.dumps({"fit": fits, "n_points": len(points)}))
     return cli.EXIT_OK

@@ -1,33 +1,38 @@
 #!/usr/bin/env python
-"""Benchmark of long run-ups: shaft revolutions per wall second, IDAS steps, right-hand-side
-evaluations, peak memory, and where the time goes.
+"""Benchmark of long run-ups, end to end: build, compilation, integration and post-processing,
+with revolutions per wall second, IDAS steps, right-hand-side evaluations, peak memory and where
+the integration's time goes.
 
 In one process:
 
-* the Jeffcott preset on two FRBs with short-bearing films (closed form, right-hand side and
-  Jacobian compiled to C: ``compiled="full"``) run up 0 -> 120,000 rpm in 10 s (10,000 shaft
-  revolutions), output to an HDF5 store in a temporary folder (as ``run_transient.py`` does);
-* the baseline in the same process: the same run-up with the Gauss-quadrature short films
-  (ShortBearingFilm(method="quadrature"), the previous default) over its first ``--baseline-seconds``;
-* the default turbocharger (preset table1) with FD films (right-hand side compiled, the
-  implicit-function Jacobian in CasADi's virtual machine; ``--fd-compiled full`` compiles it too,
-  which at 32x9 takes ~1.5 min once but at the default 80x21/32x9 grid needed more than the 24 GB
-  of this machine: gcc's cc1 was killed at 24 GB resident, measured) run up 20,000 -> 160,000 rpm
-  in 5 s, of which the first ``--fd-seconds`` are run (default: all).
+* **end to end** (``scripts/run_transient.py`` in a subprocess, as a user runs it: interpreter
+  start, imports, model build, ``compiled="auto"`` -- libraries from the cache when they are there --,
+  integration, summary/CSV, figures), timed from outside: the Jeffcott preset on two FRBs with
+  short-bearing films run up 0 -> 120,000 rpm in 10 s (10,000 revolutions; breakdown limit 1% of the
+  clearance, ``--breakdown``); the same speed range in 1 s (1,000 revolutions) for the
+  post-processing of a 10x shorter run; the Table 1 turbocharger with FD films (default grids,
+  loop form) run up 20,000 -> 160,000 rpm in 5 s, of which the first ``--fd-seconds`` are run.
+  The script's summary.json gives ``integration_s`` (IDAS and the per-batch outputs and store),
+  ``compile_s``, ``build_s`` and ``postprocess_s`` (summary.json, timeseries.csv, every figure);
+* **the old path** in this process: the same run-up with what ``compiled="auto"`` did before (the
+  right-hand side and outputs compiled, the exact Jacobian in CasADi's virtual machine) and one store
+  append and checkpoint per 16-revolution chunk (``OUTPUT_BATCH_ROWS = 1``), over its first
+  ``--old-seconds``: its integration time, and its ring speed ratios, largest eccentricities and
+  smallest film thicknesses against the new path's (``results_change``); ``--old-checkout DIR``
+  also runs the end-to-end command with another checkout's frbcas (e.g. the commit before this
+  work, ``git archive``), for its end-to-end and post-processing times;
+* **the compile cost** of the Jeffcott model from an empty cache (``compiled="auto"``: what it
+  compiles, gcc side by side on the cores), once (``--skip-cold`` leaves it out);
+* the baseline of the closed-form short films: the quadrature ones (ShortBearingFilm(method=
+  "quadrature")) over the first ``--baseline-seconds``, against the closed form over the same.
 
-Starting from rest the journals sink under gravity before the films lift them (the hmin minimum
-is ~4% of the outer clearance at 0.2 s): the breakdown limit is set to 1% of the clearance
-(``--breakdown``) so the run-up goes through.  Compilation and integrator construction are done
-in a short warm-up run first and are not timed.  Memory: peak resident set size of the process
-(``resource.getrusage``; tracemalloc is not used: it slows the run's Python parts several times).
-Reports the load average seen and, besides the wall time, the process's CPU time (user + system)
-with revolutions per CPU second, which a shared, loaded machine disturbs less.  The breakdown of
-the integrator's time uses IDAS's own timers of the right-hand side and Jacobian calls (CasADi's
-``t_wall_daeF`` / ``t_wall_jacF``, wrappers included); the batched C cost of one evaluation is
-printed for comparison, and the rate IDAS's own work alone allows (its time per step outside the
-model's evaluations times the steps per revolution of the run: ``short_idas_floor_revs_per_s``).
-The FD case runs at the converged default grid (inner 80x21 / outer 32x9) unless ``--grid`` says
-otherwise (its tag is in the JSON line).  Last line: one JSON object.
+Where the integration's time goes uses IDAS's own timers of the right-hand side and Jacobian calls
+(CasADi's ``t_wall_daeF`` / ``t_wall_jacF``); the batched C cost of one evaluation is printed for
+comparison, and the rate IDAS's own work alone allows (its time per step outside the model's
+evaluations times the steps per revolution: ``short_idas_floor_revs_per_s``).  Memory: peak
+resident set size.  The load average is reported (a shared machine); CPU times beside wall times.
+Last line: one JSON object (``short`` / ``short_1s`` / ``fd``: ``end_to_end_s``, ``integration_s``,
+``postprocess_s``, ``compile_s``, ...).
 """
 
 from __future__ import annotations
@@ -106,6 +111,7 @@ def run_case(label, model, runup, seconds, compiled, breakdown, out_dir):
     st = sol.settings.get("solver_stats", {})
     tm = sol.settings.get("timers_s", {})
     r = {"label": label, "status": status, "simulated_s": float(sol.t[-1]), "revolutions": sol.revolutions,
+         "integration_s": sol.wall_time,
          "wall_s": wall, "revs_per_s": sol.revolutions / wall, "cpu_s": cpu, "revs_per_cpu_s": sol.revolutions / cpu,
          "steps": sol.solver_steps, "t_rhs_s": float(st.get("t_wall_daeF", 0.0) + st.get("t_wall_dae", 0.0)),
          "rhs_evals": sol.rhs_evals, "jacobians": int(st.get("nlinsetups", 0)),
@@ -149,39 +155,160 @@ def breakdown_report(r, rhs_s, jac_s):
     return parts
 
 
+def end_to_end(label, argv, out_dir, checkout=None):
+    """``scripts/run_transient.py argv --out out_dir`` in a subprocess (the checkout's frbcas, or
+    ``checkout``'s), timed from outside; returns the summary's timings and results."""
+    import subprocess
+    root = pathlib.Path(checkout or pathlib.Path(__file__).resolve().parents[1])
+    env = dict(os.environ, PYTHONPATH=str(root))
+    cmd = [sys.executable, str(root / "scripts" / "run_transient.py"), *argv, "--no-progress", "--out", str(out_dir)]
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if res.returncode not in (0, 3):
+        raise RuntimeError(f"{label}: run_transient.py exited {res.returncode}:\n{res.stderr[-3000:]}")
+    with open(os.path.join(out_dir, "summary.json")) as fh:
+        s = json.load(fh)
+    integ = float(s["wall_time_s"])
+    post = s.get("postprocess_s")
+    if post is None:   # an older checkout: the figures and the CSV/summary are what is not integration, build, compile
+        post = wall - integ - float(s.get("build_s", 0.0)) - float(s.get("compile_s", 0.0))
+    st = s["settings"].get("solver_stats", {})
+    r = {"label": label, "end_to_end_s": wall, "integration_s": integ, "postprocess_s": float(post),
+         "compile_s": float(s.get("compile_s", 0.0)), "build_s": float(s.get("build_s", 0.0)),
+         "startup_and_rest_s": wall - integ - float(post) - float(s.get("compile_s", 0.0)) - float(s.get("build_s", 0.0)),
+         "revolutions": s["revolutions"], "revs_per_s": s["revolutions"] / integ if integ > 0 else None,
+         "steps": s["solver_steps"], "rhs_evals": s["rhs_evals"], "jacobians": int(st.get("nlinsetups", 0)),
+         "t_rhs_s": float(st.get("t_wall_daeF", 0.0) + st.get("t_wall_dae", 0.0)),
+         "t_jacobian_s": float(st.get("t_wall_jacF", 0.0)), "timers_s": s["settings"].get("timers_s", {}),
+         "wall_s": integ, "rows": s["output_points"], "status": s["status"],
+         "compilation": s.get("compilation_log"), "timeseries_csv": s.get("timeseries_csv"),
+         "results": _results(s), "exit": res.returncode}
+    print(f"{label}: end to end {wall:.1f} s = integration {integ:.1f} s ({r['revs_per_s'] or 0:.0f} rev/s, "
+          f"{r['steps']} steps, {r['jacobians']} Jacobians) + post-processing {post:.2f} s + compile {r['compile_s']:.1f} s "
+          f"+ build {r['build_s']:.1f} s + start-up/imports {r['startup_and_rest_s']:.1f} s; status {r['status']}; "
+          f"load {_load()[0]:.1f}", flush=True)
+    for line in s.get("compilation_log") or []:
+        print(f"    {line}")
+    return r
+
+
+def _results(summary):
+    """The numbers compared between paths: per bearing the ring speed ratio (mean over the final
+    half), the largest eccentricities and the smallest film thicknesses there."""
+    out = {}
+    for b, e in summary.get("bearings", {}).items():
+        for k in ("ring_speed_ratio_mean", "eps_inner_max", "eps_outer_max", "hmin_inner_min_m", "hmin_outer_min_m"):
+            out[f"{b}_{k}"] = e[k]
+    return out
+
+
+def _compare(new, old):
+    """Relative differences of the compared numbers, new against old."""
+    return {k: (new[k] - old[k]) / abs(old[k]) if old[k] else None for k in new if k in old}
+
+
 def _main(argv=None):
     ap = cli.parser(__doc__)
-    ap.add_argument("--short-seconds", type=float, default=10.0, help="seconds of the 10 s Jeffcott run-up to run")
-    ap.add_argument("--baseline-seconds", type=float, default=1.0,
-                    help="seconds of the same run-up with the quadrature short films (baseline)")
-    ap.add_argument("--fd-seconds", type=float, default=5.0, help="seconds of the 5 s FD run-up to run")
-    ap.add_argument("--breakdown", type=float, default=0.01, help="breakdown limit, fraction of the clearance")
-    ap.add_argument("--fd-compiled", choices=("yes", "full"), default="yes",
-                    help="FD case: right-hand side compiled (yes) or the Jacobian too (full: ~1.5 min once at "
-                         "32x9; at the default 80x21/32x9 the compiler needed more than 24 GB)")
-    ap.add_argument("--skip-fd", action="store_true", help="run only the short-film run-up")
+    ap.add_argument("--short-seconds", type=cli.number(0.0, 10.0, False, True, "s"), default=10.0,
+                    help="seconds of the 10 s Jeffcott run-up to run end to end, allowed (0, 10]")
+    ap.add_argument("--old-seconds", type=cli.number(0.0, 10.0, True, True, "s"), default=None,
+                    help="seconds of the same run-up by the old path in this process (default: --short-seconds; "
+                         "0: not run), allowed [0, 10]")
+    ap.add_argument("--old-checkout", default=None, metavar="DIR",
+                    help="another checkout (e.g. the commit before, from git archive) whose run_transient.py runs "
+                         "the same end-to-end command, for its times (default: none)")
+    ap.add_argument("--baseline-seconds", type=cli.number(0.0, 10.0, False, True, "s"), default=1.0,
+                    help="seconds of the same run-up with the quadrature short films (baseline), allowed (0, 10]")
+    ap.add_argument("--fd-seconds", type=cli.number(0.0, 5.0, False, True, "s"), default=0.2,
+                    help="seconds of the 5 s FD run-up to run end to end (default 0.2: 76 revolutions, about 10 s at "
+                         "the default grids), allowed (0, 5]")
+    ap.add_argument("--breakdown", type=cli.number(0.0, 1.0, False, False), default=0.01,
+                    help="breakdown limit, fraction of the clearance, allowed (0, 1)")
+    ap.add_argument("--skip-fd", action="store_true", help="run only the short-film run-ups")
+    ap.add_argument("--skip-cold", action="store_true", help="do not measure the compilation from an empty cache (default: measured)")
     cli.add_grid(ap, help="FD case: film grid NTHETAxNZ (every film) or INNER/OUTER")
     args = ap.parse_args(argv)
-    args.fd_compiled = True if args.fd_compiled == "yes" else "full"
+    old_seconds = args.short_seconds if args.old_seconds is None else args.old_seconds
+    if args.old_checkout is not None and not (pathlib.Path(args.old_checkout) / "scripts" / "run_transient.py").is_file():
+        raise cli.UsageError("--old-checkout", f"{args.old_checkout!r} holds no scripts/run_transient.py")
 
+    import frbcas.integrate as integ
     import frbcas.ring as ring
     from frbcas.config import load_preset
     from frbcas.system import TurbochargerModel
 
     print(f"load average at start: {_load()}")
     tmp = tempfile.mkdtemp(prefix="bench_runup_")
-    short = TurbochargerModel(load_preset("jeffcott"), film="short")
-    print(short.describe(), "|", short.films[0].describe())
     res = {}
-    r, sol = run_case("short films, closed form, 0 -> 120,000 rpm / 10 s", short, (0.0, 120000.0, 10.0),
-                      args.short_seconds, "full", args.breakdown, os.path.join(tmp, "short"))
-    res["short"] = r
+    # ---- the compile cost from an empty cache
+    if not args.skip_cold:
+        cold = os.path.join(tmp, "cache")
+        old_env = os.environ.get("FRBCAS_CACHE")
+        os.environ["FRBCAS_CACHE"] = cold
+        try:
+            m = TurbochargerModel(load_preset("jeffcott"), film="short")
+            t0 = time.perf_counter()
+            integ.use_compiled("auto", m)
+            cold_s = time.perf_counter() - t0
+            lines = integ.describe_compilation(m)
+        finally:
+            if old_env is None:
+                os.environ.pop("FRBCAS_CACHE")
+            else:
+                os.environ["FRBCAS_CACHE"] = old_env
+        res["compile_cold"] = {"compile_s": cold_s, "log": lines, "plan": m.functions.auto_plan}
+        print(f"compiled='auto' from an empty cache: {cold_s:.1f} s (gcc side by side on {os.cpu_count()} cores)")
+        for line in lines:
+            print(f"    {line}")
+
+    # ---- end to end: the 10 s run-up, the 1 s one, and the FD run-up
+    short_argv = ["--config", "jeffcott", "--film", "short", "--breakdown", str(args.breakdown)]
+    T = args.short_seconds
+    res["short"] = end_to_end("short films, 0 -> 120,000 rpm / 10 s", short_argv + ["--runup", "0:120000:10", "--duration", str(T)],
+                              os.path.join(tmp, "short"))
+    res["short_1s"] = end_to_end("short films, 0 -> 120,000 rpm / 1 s (10x shorter)",
+                                 short_argv + ["--runup", f"0:120000:{T / 10:g}"], os.path.join(tmp, "short_1s"))
+    ratio_post = res["short"]["postprocess_s"] / res["short_1s"]["postprocess_s"]
+    print(f"post-processing: {res['short']['postprocess_s']:.2f} s for {res['short']['revolutions']:.0f} revolutions, "
+          f"{res['short_1s']['postprocess_s']:.2f} s for {res['short_1s']['revolutions']:.0f} ({ratio_post:.2f}x for a 10x "
+          f"longer run)")
+    if args.old_checkout:
+        res["short_old_checkout"] = end_to_end(f"the same with {args.old_checkout}",
+                                               short_argv + ["--runup", "0:120000:10", "--duration", str(T)],
+                                               os.path.join(tmp, "short_old"), checkout=args.old_checkout)
+
+    short = TurbochargerModel(load_preset("jeffcott"), film="short")
+    integ.use_compiled("full", short)
     rhs_s, jac_s = _rhs_cost(short, "full")
     print(f"  one RHS evaluation {rhs_s * 1e6:.2f} us, one state Jacobian {jac_s * 1e6:.1f} us (C, batched)")
-    res["short"]["breakdown"] = breakdown_report(r, rhs_s, jac_s)
-    rss_short = _rss_mb()
-    del sol
+    res["short"]["breakdown"] = breakdown_report(res["short"], rhs_s, jac_s)
 
+    # ---- the old path in this process: Jacobian in the virtual machine, one store append per chunk
+    change = None
+    if old_seconds > 0:
+        batch = integ.OUTPUT_BATCH_ROWS
+        integ.OUTPUT_BATCH_ROWS = 1
+        try:
+            ro, sol_old = run_case("old path (Jacobian in the virtual machine, store per chunk)", short,
+                                   (0.0, 120000.0, 10.0), old_seconds, True, args.breakdown, os.path.join(tmp, "old"))
+        finally:
+            integ.OUTPUT_BATCH_ROWS = batch
+        old_res = _results(sol_old.summary())
+        res["old_path"] = {k: ro[k] for k in ("integration_s", "wall_s", "revs_per_s", "steps", "jacobians",
+                                               "t_jacobian_s", "t_rhs_s", "timers_s", "simulated_s")}
+        del sol_old
+        if abs(old_seconds - T) < 1e-12:
+            change = _compare(res["short"]["results"], old_res)
+            res["results_change"] = change
+            res["old_path"]["results"] = old_res
+            print("new path against the old one (relative): " + ", ".join(f"{k} {v:+.2%}" for k, v in change.items()
+                                                                         if v is not None))
+        if abs(old_seconds - T) < 1e-12:
+            print(f"  integration: new {res['short']['integration_s']:.1f} s against old {ro['integration_s']:.1f} s")
+    rss_short = _rss_mb()
+
+    # ---- the quadrature baseline
     ring.SHORT_FILM_METHOD = "quadrature"
     try:
         quad = TurbochargerModel(load_preset("jeffcott"), film="short")
@@ -189,32 +316,36 @@ def _main(argv=None):
         ring.SHORT_FILM_METHOD = "closed"
     rb, _ = run_case("baseline: quadrature short films 32x3", quad, (0.0, 120000.0, 10.0),
                      args.baseline_seconds, "full", args.breakdown, os.path.join(tmp, "quad"))
-    # the same first seconds with the closed form, for a ratio at equal work
     rc, _ = run_case("closed form, same seconds", short, (0.0, 120000.0, 10.0), args.baseline_seconds, "full",
                      args.breakdown, os.path.join(tmp, "short_b"))
     ratio = rc["revs_per_s"] / rb["revs_per_s"]
     print(f"closed form / quadrature over the first {args.baseline_seconds:g} s: {ratio:.2f}x "
           f"(steps {rc['steps']} vs {rb['steps']})")
 
-    fd_rate = fd_cpu_rate = fd_grid = None
+    # ---- the FD run-up end to end
     if not args.skip_fd:
-        fd = TurbochargerModel(load_preset("table1"), grid=args.grid)
-        print(fd.describe())
-        r, _ = run_case("FD films, 20,000 -> 160,000 rpm / 5 s", fd, (20000.0, 160000.0, 5.0), args.fd_seconds,
-                        args.fd_compiled, args.breakdown, os.path.join(tmp, "fd"))
-        rhs_f, jac_f = _rhs_cost(fd, args.fd_compiled)
-        print(f"  one RHS evaluation {rhs_f * 1e6:.1f} us, one state Jacobian {jac_f * 1e6:.1f} us")
-        r["breakdown"] = breakdown_report(r, rhs_f, jac_f)
-        res["fd"] = r
-        fd_rate, fd_cpu_rate, fd_grid = r["revs_per_s"], r["revs_per_cpu_s"], fd.grid_tag
+        fd_argv = ["--config", "table1", "--runup", "20000:160000:5", "--duration", str(args.fd_seconds),
+                   "--breakdown", str(args.breakdown)]
+        if args.grid is not None:
+            from frbcas.system import grid_tag
+            fd_argv += ["--grid", grid_tag(args.grid)]
+        res["fd"] = end_to_end(f"FD films, 20,000 -> 160,000 rpm / 5 s, first {args.fd_seconds:g} s", fd_argv,
+                               os.path.join(tmp, "fd"))
     peak = _rss_mb()
-    print(f"peak RSS: {rss_short:.0f} MB after the short-film run-up, {peak:.0f} MB at the end")
+    print(f"peak RSS: {rss_short:.0f} MB after the short-film runs, {peak:.0f} MB at the end")
     print(f"load average at end: {_load()}")
-    print(json.dumps({"short_revs_per_s": res["short"]["revs_per_s"], "fd_revs_per_s": fd_rate,
-                      "short_revs_per_cpu_s": res["short"]["revs_per_cpu_s"], "fd_revs_per_cpu_s": fd_cpu_rate,
-                      "fd_grid": fd_grid, "peak_rss_mb": peak, "peak_rss_short_mb": rss_short, "closed_over_quadrature": ratio,
-                      "short_steps": res["short"]["steps"], "fd_seconds": None if args.skip_fd else args.fd_seconds,
-                      "short_idas_floor_revs_per_s": res["short"]["idas_floor_revs_per_s"]}))
+    keys = ("end_to_end_s", "integration_s", "postprocess_s", "compile_s", "build_s", "revolutions", "revs_per_s",
+            "steps", "jacobians", "status")
+    out = {name: {k: res[name][k] for k in keys} for name in ("short", "short_1s", "fd", "short_old_checkout") if name in res}
+    out.update({"postprocess_10x_over_1x": ratio_post, "results_change": change,
+                "old_path_integration_s": res.get("old_path", {}).get("integration_s"),
+                "old_path_seconds": old_seconds,
+                "compile_cold_s": res.get("compile_cold", {}).get("compile_s"),
+                "short_revs_per_s": res["short"]["revs_per_s"], "fd_revs_per_s": res["fd"]["revs_per_s"] if "fd" in res else None,
+                "peak_rss_mb": peak, "closed_over_quadrature": ratio, "short_steps": res["short"]["steps"],
+                "fd_seconds": None if args.skip_fd else args.fd_seconds,
+                "short_idas_floor_revs_per_s": res["short"]["idas_floor_revs_per_s"], "load_end": _load()[0]})
+    print(json.dumps(out))
     return cli.EXIT_OK
 
 

@@ -169,6 +169,9 @@ def _main(argv=None):
     for folder in folders:
         transient_figures(sol, str(folder), runup=args.runup is not None, equilibrium=eq_out)
     s["figures_and_summary_s"] = time.perf_counter() - t_post
+    # the end of the run: summary.json and timeseries.csv written by simulate, then the figures
+    s["save_s"] = sol.save_s
+    s["postprocess_s"] = sol.save_s + s["figures_and_summary_s"]
     for folder in folders:
         with open(os.path.join(folder, "summary.json"), "w") as fh:
             json.dump(s, fh, indent=2, default=str)

@@ -366,3 +366,130 @@ def test_jacobian_evaluation_does_not_evaluate_the_right_hand_side(model):
         text = " ".join(str(jf.instruction_MX(k)) for k in range(jf.n_instructions()))
         assert re.search(r"frb_ode_jac_x_(nz|implicit)\(", text), compiled   # the Jacobian itself
         assert not re.search(r"(?<!jac_)frb_ode_c\(", text), compiled
+
+
+# ------------------------------------------------------------------ post-processing of long runs
+def test_minmax_decimation_keeps_the_extremes_exactly():
+    """M4 decimation (frbcas.decimate.minmax): at most 4 samples per bin, every sample kept is one of
+    the series' own, the extremes of the whole series and of every bin are kept exactly, first and
+    last samples too; on a non-uniform abscissa (output points following a run-up's speed) and
+    with NaNs (never chosen while a bin has numbers)."""
+    from frbcas.decimate import minmax, minmax_indices
+    rng = np.random.default_rng(1)
+    n = 160_000
+    t = np.sort(rng.uniform(0.0, 10.0, n)) ** 1.5          # dense at the end, as in a run-up
+    y = np.sin(40 * t) * (1 + t) + rng.normal(0, 0.3, n)
+    y[rng.integers(0, n, 50)] = np.nan
+    k = minmax_indices(t, y, 1000)
+    assert k.size <= 4 * 1000 and np.all(np.diff(k) > 0)
+    td, yd = minmax(t, y, 1000)
+    assert np.array_equal(td, t[k]) and np.array_equal(yd, y[k], equal_nan=True)
+    assert np.nanmax(yd) == np.nanmax(y) and np.nanmin(yd) == np.nanmin(y)
+    assert k[0] == 0 and k[-1] == n - 1
+    # in every bin of equal width in t: the bin's own extremes are among the kept samples
+    edges = t[0] + (t[-1] - t[0]) * np.arange(1, 1000) / 1000
+    starts = np.r_[0, np.searchsorted(t, edges)]
+    for a, b in zip(starts[::37], np.r_[starts[1:], n][::37]):
+        if b > a and np.any(np.isfinite(y[a:b])):
+            kept = y[k[(k >= a) & (k < b)]]
+            assert np.nanmax(kept) == np.nanmax(y[a:b]) and np.nanmin(kept) == np.nanmin(y[a:b])
+    # short series come back whole; bad input is named
+    assert np.array_equal(minmax_indices(t[:100], y[:100], 1000), np.arange(100))
+    with pytest.raises(ValueError, match="n_bins"):
+        minmax_indices(t, y, 0)
+    with pytest.raises(ValueError, match="non-decreasing"):
+        minmax_indices(t[::-1], y, 10)
+
+
+def test_polar_envelope_keeps_the_orbit_extremes():
+    """The envelope of a long orbit (frbcas.decimate.polar_envelope): samples of the orbit itself,
+    closed, at most about two per degree, with the orbit's bounding box and largest radius exactly;
+    the inner envelope holds the smallest radius."""
+    from frbcas.decimate import polar_envelope
+    rng = np.random.default_rng(2)
+    th = np.linspace(0, 400 * np.pi, 48_000)
+    r = 1.0 + 0.3 * np.sin(0.013 * th) + 0.05 * rng.normal(size=th.size)
+    x, y = 3.0 + r * np.cos(th), -2.0 + 0.7 * r * np.sin(th)
+    (xo, yo), (xi, yi) = polar_envelope(x, y)
+    assert xo.size <= 360 + 5 and xo[0] == xo[-1] and yo[0] == yo[-1]
+    assert set(zip(xo, yo)) <= set(zip(x, y)) and set(zip(xi, yi)) <= set(zip(x, y))
+    assert (xo.min(), xo.max(), yo.min(), yo.max()) == (x.min(), x.max(), y.min(), y.max())
+    r2 = (x - x.mean()) ** 2 + (y - y.mean()) ** 2
+    assert np.max((xo - x.mean()) ** 2 + (yo - y.mean()) ** 2) == r2.max()
+    assert np.min((xi - x.mean()) ** 2 + (yi - y.mean()) ** 2) == r2.min()
+
+
+def test_csv_round_trips_full_precision_and_is_optional_for_long_runs(model, tmp_path, monkeypatch):
+    """timeseries.csv holds every stored value exactly (read back, the float64 of the store bit for
+    bit); with csv='auto' a run longer than CSV_MAX_ROWS writes none (the summary says why: the
+    record is run.h5), csv=True writes it anyway."""
+    import frbcas.solution as solution
+    sol = _run(model, tmp_path / "a", duration=0.02)
+    assert sol.n_rows <= solution.CSV_MAX_ROWS
+    header = (tmp_path / "a" / "timeseries.csv").read_text().splitlines()[0].split(",")
+    data = np.loadtxt(tmp_path / "a" / "timeseries.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(data[:, 0], sol.t)
+    for j, name in enumerate(header[1:], start=1):
+        assert np.array_equal(data[:, j], sol[name]), name
+    assert json.loads((tmp_path / "a" / "summary.json").read_text())["timeseries_csv"] == "written"
+    monkeypatch.setattr(solution, "CSV_MAX_ROWS", sol.n_rows - 1)
+    _run(model, tmp_path / "b", duration=0.02)
+    assert not (tmp_path / "b" / "timeseries.csv").exists()
+    note = json.loads((tmp_path / "b" / "summary.json").read_text())["timeseries_csv"]
+    assert note.startswith("not written") and "run.h5" in note
+    _run(model, tmp_path / "c", duration=0.02, csv=True)
+    assert (tmp_path / "c" / "timeseries.csv").exists()
+    with pytest.raises(ValueError, match="csv"):
+        _run(model, tmp_path / "d", duration=0.02, csv="maybe")
+
+
+def test_figures_in_forked_processes_equal_the_serial_ones(model, tmp_path):
+    """transient_figures draws in two processes (forked, the columns read into memory first) the
+    same files as in one; the spectrum window of a run-up is sized by the physics (fewer
+    revolutions than the final half)."""
+    from frbcas.plots import spectrum_window_revs, transient_figures
+    sol = _run(model, None)
+    transient_figures(sol, str(tmp_path / "one"), runup=True, jobs=1)
+    transient_figures(sol, str(tmp_path / "two"), runup=True, jobs=2)
+    one = sorted(p.name for p in (tmp_path / "one").iterdir())
+    assert one == sorted(p.name for p in (tmp_path / "two").iterdir()) and len(one) == 3 + 2 * 2 + 1
+    for name in one:
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name
+    revs = spectrum_window_revs(sol)
+    assert revs is not None and 16 <= revs < 0.5 * sol.revolutions
+
+
+# ------------------------------------------------------------------ compiled="auto"
+def test_auto_compiles_the_small_models_jacobian_and_says_when_it_comes_from_the_cache(monkeypatch, tmp_path):
+    """The Jeffcott short-film model is small: compiled='auto' compiles its right-hand side,
+    outputs and exact Jacobian (returns 'full'), gcc side by side; the log says "compiled to C in
+    ... s" the first time and "loaded from cache" (no seconds of compilation) the second time, in a
+    new model; with a budget below the Jacobian's predicted compile time (and an empty cache) the
+    Jacobian stays in the virtual machine and the reason names the budget."""
+    import frbcas.integrate as integ
+    from frbcas.compile import COMPILE_COST, predicted_compile_s
+    monkeypatch.setenv("FRBCAS_CACHE", str(tmp_path / "cache"))
+    m1 = TurbochargerModel(load_preset("jeffcott"), film="short")
+    assert integ.use_compiled("auto", m1) == "full"
+    log1 = m1.functions.compile_log
+    assert {r: log1[r]["source"] for r in log1} == {r: "compiled to C" for r in ("rhs", "outputs", "jacobian")}
+    lines1 = integ.describe_compilation(m1)
+    assert len(lines1) == 3 and all("compiled to C in" in line for line in lines1)
+    m2 = TurbochargerModel(load_preset("jeffcott"), film="short")
+    assert integ.use_compiled("auto", m2) == "full"
+    lines2 = integ.describe_compilation(m2)
+    assert all("loaded from cache" in line and "compiled to C" not in line for line in lines2), lines2
+    assert all(r["cached"] and r["compile"] for r in m2.functions.auto_plan)
+    rec = integ.compilation_record(m2)
+    assert {r: rec[r]["source"] for r in rec} == {r: "loaded from cache" for r in ("rhs", "outputs", "jacobian")}
+    # the plan prices every function by the fitted cost model
+    for r in m2.functions.auto_plan:
+        assert r["predicted_s"] == pytest.approx(predicted_compile_s(r["instructions"], r["flags"].split()), abs=0.01)
+    assert set(COMPILE_COST) == {"-O1", "-O2"}
+    # an empty cache and a budget for the right-hand side and outputs only
+    monkeypatch.setenv("FRBCAS_CACHE", str(tmp_path / "empty"))
+    m3 = TurbochargerModel(load_preset("jeffcott"), film="short")
+    plan = {r["role"]: r for r in integ.auto_compile_plan(m3, budget=m2.functions.auto_plan[0]["predicted_s"]
+                                                          + m2.functions.auto_plan[1]["predicted_s"] + 0.05)}
+    assert plan["rhs"]["compile"] and plan["outputs"]["compile"] and not plan["jacobian"]["compile"]
+    assert "budget" in plan["jacobian"]["reason"] and not any(r["cached"] for r in plan.values())

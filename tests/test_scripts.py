@@ -280,7 +280,7 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 #: the scripts whose real job is tested here (test_every_script_has_a_job_test checks the list)
-JOB_TESTED = {"bench_film", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
+JOB_TESTED = {"bench_compile", "bench_film", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
@@ -319,6 +319,9 @@ def test_run_transient_short_film_job(tmp_path, capsys):
     # turns slower than the shaft
     assert np.allclose([float(r["speed_rpm"]) for r in rows], 110_000.0, rtol=1e-12)
     assert all(0 < float(r["compressor_ring_speed_ratio"]) < 1 for r in rows[1:])
+    # --compiled no: nothing compiled, and the run says so; the end of the run is timed
+    assert summary["compilation_log"] == [] and summary["timeseries_csv"] == "written"
+    assert summary["postprocess_s"] >= summary["save_s"] > 0
 
 
 def test_export_jacobian_short_film_job(tmp_path, capsys):
@@ -374,12 +377,34 @@ def test_bench_optimise_job(capsys):
 
 
 def test_bench_runup_job(capsys):
-    out = _job("bench_runup", ["--short-seconds", "0.05", "--baseline-seconds", "0.05", "--skip-fd"], capsys)
+    out = _job("bench_runup", ["--short-seconds", "0.05", "--baseline-seconds", "0.05", "--skip-fd", "--skip-cold"],
+               capsys)
     res = _last_json(out)
     assert res["short_revs_per_s"] > 0 and res["fd_revs_per_s"] is None
     assert res["short_idas_floor_revs_per_s"] > res["short_revs_per_s"]   # the floor excludes the model
     # the closed-form and quadrature short films take a similar number of steps (same physics)
     assert 0.5 < res["closed_over_quadrature"] < 2.0
+    # end to end = integration + post-processing + compile + build + the interpreter's start, each > 0
+    for case in ("short", "short_1s"):
+        r = res[case]
+        assert r["status"] == "ok" and r["revolutions"] > 0
+        assert 0 < r["integration_s"] < r["end_to_end_s"] and r["postprocess_s"] > 0 and r["compile_s"] >= 0
+        assert r["integration_s"] + r["postprocess_s"] + r["compile_s"] + r["build_s"] < r["end_to_end_s"]
+    assert res["postprocess_10x_over_1x"] > 0 and "fd" not in res
+    # the new path against the old one over the same 0.05 s: the same physics, the differences of
+    # round-off in the Jacobian (compiled against the virtual machine) grown by the integration
+    assert res["old_path_seconds"] == 0.05 and res["old_path_integration_s"] > 0
+    assert max(abs(v) for v in res["results_change"].values()) < 1e-3
+
+
+def test_bench_compile_job(capsys):
+    """The compile-cost measurement on the Jeffcott model's two smallest functions at -O1 (fresh
+    folders, no cache): gcc times measured and a power law fitted through them."""
+    out = _job("bench_compile", ["--models", "short", "--max-instructions", "6000", "--levels=-O1"], capsys)
+    res = _last_json(out)
+    assert res["n_points"] == 2
+    fit = res["fit"]["-O1"]
+    assert fit["points"] == 2 and fit["c_s"] > 0 and np.isfinite(fit["k"])
 
 
 def test_bench_study_job(capsys):

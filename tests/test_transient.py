@@ -237,15 +237,21 @@ def test_jeffcott_rotor_in_the_coupled_model():
     assert sol.status == "ok" and np.all(np.isfinite(sol["turbine_journal_x_m"]))
 
 
-def test_auto_leaves_a_large_model_in_the_virtual_machine_and_says_so(tc, monkeypatch):
-    """compiled='auto' compiles only right-hand sides up to AUTO_COMPILE_MAX_INSTRUCTIONS; a larger
-    one runs in CasADi's virtual machine with one LargeModelNotCompiled warning (not silently), and
-    the virtual-machine run (with the implicit-function Jacobian) equals a compiled=False run."""
+def test_auto_leaves_a_large_model_in_the_virtual_machine_and_says_so(tc, monkeypatch, tmp_path):
+    """compiled='auto' compiles what its compile budget allows (AUTO_COMPILE_BUDGET_S, priced by the
+    compile-cost model); a right-hand side over it runs in CasADi's virtual machine with one
+    LargeModelNotCompiled warning (not silently), every function's reason names the budget, and the
+    virtual-machine run (with the implicit-function Jacobian) equals a compiled=False run."""
     import frbcas.integrate as integ
+    monkeypatch.setenv("FRBCAS_CACHE", str(tmp_path))   # nothing in the cache: the budget decides
     m = TurbochargerModel(tc, grid=(16, 5))
-    monkeypatch.setattr(integ, "AUTO_COMPILE_MAX_INSTRUCTIONS", 1000)
+    monkeypatch.setattr(integ, "AUTO_COMPILE_BUDGET_S", 1e-3)
     with pytest.warns(integ.LargeModelNotCompiled, match="instructions"):
         assert integ.use_compiled("auto", m) is False
+    plan = {r["role"]: r for r in m.functions.auto_plan}
+    assert not plan["rhs"]["compile"] and "budget" in plan["rhs"]["reason"]
+    assert not plan["jacobian"]["compile"] and not plan["outputs"]["compile"]
+    assert any("virtual machine" in line for line in integ.describe_compilation(m))
     assert integ.rhs_instructions(m) > 1000
     a = integ.simulate(m, revolutions=2, compiled="auto")
     b = integ.simulate(m, revolutions=2, compiled=False)
@@ -262,7 +268,11 @@ def test_default_model_compiles_its_loop_form_and_equals_the_sx_form(tc):
     import frbcas.integrate as integ
     m = TurbochargerModel(tc)
     fns = m.functions
-    assert fns.loop_form and fns.code_instructions < integ.AUTO_COMPILE_MAX_INSTRUCTIONS
+    plan = {r["role"]: r for r in integ.auto_compile_plan(m)}
+    # the loop form's right-hand side and outputs are small (C loops): within the budget; its
+    # Jacobian stays in the virtual machine (measured no faster compiled)
+    assert fns.loop_form and plan["rhs"]["compile"] and plan["outputs"]["compile"]
+    assert plan["rhs"]["instructions"] < 20_000 and plan["jacobian"]["reason"] == integ.LOOP_JACOBIAN_REASON
     # under LOOP_FORM="auto": the default grids are above the band work of the loop form, the
     # coarse grid of these tests below it (its compiled SX form is faster)
     from frbcas.functions import LOOP_FORM_MIN_BAND_WORK, band_work
