@@ -31,6 +31,16 @@ BEARING_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 FILM_STYLES = {"inner": "-", "outer": "--"}
 
 
+def _margins(fig, left=0.85, right=0.25, bottom=0.6, top=0.45, wspace=0.3, hspace=0.45):
+    """Fixed margins in inches (and the gaps between panels as fractions of a panel), instead of
+    ``tight_layout``: that measures every text of the figure in a draw of its own before the
+    draw that saves it, about 40% of a figure's cost here (measured on the spectrum: 3.0 of 7.0 s,
+    profiled), and the figures' texts are known."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        wspace=wspace, hspace=hspace)
+
+
 def _bearing_colour(k):
     return BEARING_COLOURS[k % len(BEARING_COLOURS)]
 
@@ -113,13 +123,13 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
             ax.set_ylabel(f"Y ({UM}), gravity along -Y")
             ax.grid(alpha=0.25)
     fig.suptitle(f"Orbits in the housing frame: final {fraction:.0%} of the run "
-                 f"({t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms of {sol.revolutions:.0f} shaft revolutions); "
+                 f"({t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms of {sol.revolutions:.0f} shaft revolutions);\n"
                  "the shaft turns from +X to +Y", fontsize=10)
     h, lab = axes[0, 0].get_legend_handles_labels()
     h.append(plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=12))
     lab.append("whirl direction")
     fig.legend(h, lab, loc="lower center", ncol=3, fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
+    _margins(fig, left=0.8, bottom=1.25, top=1.0, wspace=0.35, hspace=0.45)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -152,7 +162,7 @@ def histories(sol, path):
     fig.legend(h, lab, loc="upper center", ncol=len(names), fontsize=8, frameon=False,
                title="colour: bearing; solid: inner film, dashed: outer film (ring speed ratio: one line per bearing)",
                title_fontsize=8)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    _margins(fig, left=1.0, bottom=0.55, top=0.85, hspace=0.12)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -176,7 +186,7 @@ def temperatures(sol, path):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
     axes[0].set_title("films (solid inner, dashed outer) and rings (dotted)", fontsize=9)
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -261,7 +271,7 @@ def spectrum(sol, path, fraction=0.5):
         ax.set_ylabel(f"amplitude ({UM})")
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.25)
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -295,7 +305,7 @@ def waterfall(sol, path, name=None, window_revs=16):
     ax.set_ylabel("speed (rpm)")
     ax.set_title(f"waterfall of {name}")
     ax.legend()
-    fig.tight_layout()
+    _margins(fig, right=1.0)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -524,7 +534,7 @@ def runup_spectrogram(sol, path, bearing=None):
     ax.set_ylabel("shaft speed (rpm)")
     ax.set_title(f"{bearing} journal: spectrogram of the run-up")
     ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
+    _margins(fig, right=1.0)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return sync, sub
@@ -555,7 +565,7 @@ def runup_waterfall(sol, path, bearing=None, n_lines=40):
     ax.set_xlabel("order (whirl frequency / shaft frequency; < 0 backward)")
     ax.set_ylabel("shaft speed (rpm); line height: whirl amplitude")
     ax.set_title(f"{bearing} journal: waterfall of the run-up (largest amplitude {top:.3g} um)")
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return sync, sub
@@ -583,7 +593,7 @@ def ring_speed_ratio_vs_speed(sol, path):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("ring speed ratio through the run-up")
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return out

@@ -1,17 +1,24 @@
 #!/usr/bin/env bash
 # Regenerates the tracked results/ from the scripts, in the order used for the published files.
-# Usage: scripts/make_results.sh [part ...]   (parts: transient study optimisation isothermal
+# Usage: scripts/make_results.sh [part ...]   (parts: transient runup compile study optimisation isothermal
 #        thermal cycles plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo; default: all).  Each part writes only its
 #        own folder of results/; long time series stay in output/ (git-ignored).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 parts=("$@")
-[ ${#parts[@]} -eq 0 ] && parts=(transient study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)
+[ ${#parts[@]} -eq 0 ] && parts=(transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)
 py() { echo "+ python $*" >&2; python "$@"; }
 for part in "${parts[@]}"; do
   case "$part" in
     transient)     # the default job: Table 1 at 110,000 rpm, thermal films (results/transient)
       py scripts/run_transient.py --results --no-progress || [ $? -eq 3 ] ;;
+    runup)         # the Jeffcott rotor on short films run up 0 -> 120,000 rpm in 10 s (10,000 rev): figures and
+                   # summary.json in results/runup (run.h5 in output/runup); the run-up benchmark (~10 min)
+      py scripts/run_transient.py --config jeffcott --film short --runup 0:120000:10 --breakdown 0.01 --no-progress \
+         --out output/runup --figures results/runup
+      py scripts/bench_runup.py | tee results/runup/bench_runup.txt | tail -n 1 | python -m json.tool > results/runup/bench_runup.json ;;
+    compile)       # gcc's compile time against the size of the model's functions (results/compile_cost.json; ~10 min)
+      py scripts/bench_compile.py --models short,sx --max-instructions 150000 --results ;;
     study)         # Figures 5 and 6, steady and transient, and the paper comparison (thermal default)
       rm -f results/study/study_steady.csv results/study/study_transient.csv   # from scratch (a study CSV resumes)
       py scripts/parameter_study.py --results --no-progress
@@ -56,6 +63,6 @@ for part in "${parts[@]}"; do
                          # inner-film Hopf point (results/bifurcation/table1; a few minutes)
       py scripts/bifurcation.py --config table1 --results --no-progress --grid 32x9 --speed 42000:52000:1000 \
          --intervals 12 --max-points 10 --whirl-speed 47000 ;;
-    *) echo "unknown part $part (transient study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)" >&2; exit 2 ;;
+    *) echo "unknown part $part (transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)" >&2; exit 2 ;;
   esac
 done
