@@ -570,6 +570,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         sol.append(np.array([0.0]), x0[None, :])
         start_chunk, x_start = 0, x0
     wall_before = sol.wall_time
+    cpu_before, cpu0 = sol.cpu_time, _time.process_time()
     bar = _progress(duration * 1e3, progress)
     if bar is not None and start_chunk:
         bar.update(bounds[start_chunk] * 1e3)
@@ -594,6 +595,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
                                      + _resume_hint(out_dir), reason="interrupted") from None
     except TransientError as err:
         sol.wall_time = wall_before + _time.perf_counter() - t_wall
+        sol.cpu_time = cpu_before + _time.process_time() - cpu0
         sol.status = err.reason
         sol.message = str(err)
         if out_dir is not None:
@@ -606,11 +608,13 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         if bar is not None:
             bar.close()
     sol.wall_time = wall_before + _time.perf_counter() - t_wall
+    sol.cpu_time = cpu_before + _time.process_time() - cpu0
     sol.status = "ok"
     if out_dir is not None:
-        c_save = _time.perf_counter()
+        c_save, p_save = _time.perf_counter(), _time.process_time()
         sol.save(out_dir, csv=csv)
         sol.save_s = _time.perf_counter() - c_save   # summary.json and the CSV, after the integration
+        sol.save_cpu_s = _time.process_time() - p_save
     else:
         sol.checkpoint()
     return sol

@@ -44,6 +44,9 @@ class TransientSolution:
         self.status = "running"
         self.message = ""
         self.wall_time = 0.0
+        #: CPU seconds of this process in the integration (beside the wall time, which the
+        #: machine's other jobs stretch)
+        self.cpu_time = 0.0
         self.n_steps = 0
         self.solver_steps = 0
         self.rhs_evals = 0
@@ -51,7 +54,7 @@ class TransientSolution:
         #: what :meth:`save` did with timeseries.csv ("written" or why not), and the seconds the
         #: end of the run spent in it (set by :func:`frbcas.integrate.simulate`)
         self.csv_note = None
-        self.save_s = 0.0
+        self.save_s = self.save_cpu_s = 0.0
         self._fmap = {}
         self._compiled = compiled
         self._t_cache = (None, None)
@@ -69,14 +72,14 @@ class TransientSolution:
                              f"this one is {model.describe()}")
         sol = cls(model, np.asarray(meta["p"], float), meta.get("settings", {}), compiled=meta.get("compiled", False),
                   store=st)
-        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done"):
+        for k in ("status", "message", "wall_time", "cpu_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done"):
             if k in meta:
                 setattr(sol, k, meta[k])
         return sol
 
     def _meta(self):
         return {"settings": self.settings, "p": self.p, "model": self.model.describe(), "status": self.status,
-                "message": self.message, "wall_time": self.wall_time, "n_steps": self.n_steps,
+                "message": self.message, "wall_time": self.wall_time, "cpu_time": self.cpu_time, "n_steps": self.n_steps,
                 "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals, "chunks_done": self.chunks_done,
                 "compiled": self._compiled}
 
@@ -230,7 +233,7 @@ class TransientSolution:
     def summary(self) -> dict:
         m = self.final(0.5)
         d = {"settings": self.settings, "status": self.status, "message": self.message,
-             "wall_time_s": self.wall_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
+             "wall_time_s": self.wall_time, "cpu_time_s": self.cpu_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
              "revolutions": self.revolutions,
              "revs_per_wall_s": self.revolutions / self.wall_time if self.wall_time > 0 else None,
              "output_points": int(self.t.size), "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals,

@@ -162,9 +162,12 @@ def end_to_end(label, argv, out_dir, checkout=None):
     root = pathlib.Path(checkout or pathlib.Path(__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=str(root))
     cmd = [sys.executable, str(root / "scripts" / "run_transient.py"), *argv, "--no-progress", "--out", str(out_dir)]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     res = subprocess.run(cmd, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime
     if res.returncode not in (0, 3):
         raise RuntimeError(f"{label}: run_transient.py exited {res.returncode}:\n{res.stderr[-3000:]}")
     with open(os.path.join(out_dir, "summary.json")) as fh:
@@ -174,7 +177,9 @@ def end_to_end(label, argv, out_dir, checkout=None):
     if post is None:   # an older checkout: the figures and the CSV/summary are what is not integration, build, compile
         post = wall - integ - float(s.get("build_s", 0.0)) - float(s.get("compile_s", 0.0))
     st = s["settings"].get("solver_stats", {})
-    r = {"label": label, "end_to_end_s": wall, "integration_s": integ, "postprocess_s": float(post),
+    r = {"label": label, "end_to_end_s": wall, "end_to_end_cpu_s": cpu, "integration_s": integ,
+         "integration_cpu_s": s.get("cpu_time_s"), "postprocess_cpu_s": s.get("postprocess_cpu_s"),
+         "postprocess_s": float(post),
          "compile_s": float(s.get("compile_s", 0.0)), "build_s": float(s.get("build_s", 0.0)),
          "startup_and_rest_s": wall - integ - float(post) - float(s.get("compile_s", 0.0)) - float(s.get("build_s", 0.0)),
          "revolutions": s["revolutions"], "revs_per_s": s["revolutions"] / integ if integ > 0 else None,
@@ -187,7 +192,8 @@ def end_to_end(label, argv, out_dir, checkout=None):
     print(f"{label}: end to end {wall:.1f} s = integration {integ:.1f} s ({r['revs_per_s'] or 0:.0f} rev/s, "
           f"{r['steps']} steps, {r['jacobians']} Jacobians) + post-processing {post:.2f} s + compile {r['compile_s']:.1f} s "
           f"+ build {r['build_s']:.1f} s + start-up/imports {r['startup_and_rest_s']:.1f} s; status {r['status']}; "
-          f"load {_load()[0]:.1f}", flush=True)
+          f"load {_load()[0]:.1f}; CPU: end to end {cpu:.1f} s, integration {r['integration_cpu_s'] or 0:.1f} s, "
+          f"post-processing {r['postprocess_cpu_s'] or 0:.2f} s", flush=True)
     for line in s.get("compilation_log") or []:
         print(f"    {line}")
     return r
@@ -270,6 +276,8 @@ def _main(argv=None):
     res["short_1s"] = end_to_end("short films, 0 -> 120,000 rpm / 1 s (10x shorter)",
                                  short_argv + ["--runup", f"0:120000:{T / 10:g}"], os.path.join(tmp, "short_1s"))
     ratio_post = res["short"]["postprocess_s"] / res["short_1s"]["postprocess_s"]
+    ratio_post_cpu = (res["short"]["postprocess_cpu_s"] / res["short_1s"]["postprocess_cpu_s"]
+                      if res["short_1s"]["postprocess_cpu_s"] else None)
     print(f"post-processing: {res['short']['postprocess_s']:.2f} s for {res['short']['revolutions']:.0f} revolutions, "
           f"{res['short_1s']['postprocess_s']:.2f} s for {res['short_1s']['revolutions']:.0f} ({ratio_post:.2f}x for a 10x "
           f"longer run)")
@@ -334,10 +342,10 @@ def _main(argv=None):
     peak = _rss_mb()
     print(f"peak RSS: {rss_short:.0f} MB after the short-film runs, {peak:.0f} MB at the end")
     print(f"load average at end: {_load()}")
-    keys = ("end_to_end_s", "integration_s", "postprocess_s", "compile_s", "build_s", "revolutions", "revs_per_s",
-            "steps", "jacobians", "status")
+    keys = ("end_to_end_s", "integration_s", "postprocess_s", "compile_s", "build_s", "end_to_end_cpu_s",
+            "integration_cpu_s", "postprocess_cpu_s", "revolutions", "revs_per_s", "steps", "jacobians", "status")
     out = {name: {k: res[name][k] for k in keys} for name in ("short", "short_1s", "fd", "short_old_checkout") if name in res}
-    out.update({"postprocess_10x_over_1x": ratio_post, "results_change": change,
+    out.update({"postprocess_10x_over_1x": ratio_post, "postprocess_cpu_10x_over_1x": ratio_post_cpu, "results_change": change,
                 "old_path_integration_s": res.get("old_path", {}).get("integration_s"),
                 "old_path_seconds": old_seconds,
                 "compile_cold_s": res.get("compile_cold", {}).get("compile_s"),

@@ -145,7 +145,13 @@ def _main(argv=None):
         else:
             code = cli.EXIT_BREAKDOWN if err.reason == "film_breakdown" else cli.EXIT_SOLVER
         print(f"stopped: {sol.message}", file=sys.stderr)
-    t_post = time.perf_counter()
+    import resource
+
+    def cpu():   # this process and its waited-for children (the figures' forked processes)
+        a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+
+    t_post, c_post = time.perf_counter(), cpu()
     s = sol.summary()
     s["build_s"] = build_s
     s["compile_s"] = compile_s
@@ -172,6 +178,7 @@ def _main(argv=None):
     # the end of the run: summary.json and timeseries.csv written by simulate, then the figures
     s["save_s"] = sol.save_s
     s["postprocess_s"] = sol.save_s + s["figures_and_summary_s"]
+    s["postprocess_cpu_s"] = sol.save_cpu_s + cpu() - c_post
     for folder in folders:
         with open(os.path.join(folder, "summary.json"), "w") as fh:
             json.dump(s, fh, indent=2, default=str)
