@@ -60,7 +60,7 @@ def parse_args(argv=None):
     ap.add_argument("--csv", choices=("auto", "yes", "no"), default="auto",
                     help="write timeseries.csv: auto for runs of at most 10,000 output rows (frbcas.solution."
                          "CSV_MAX_ROWS; a long run-up keeps its record in run.h5 only, read it with "
-                         "TransientSolution.open or h5py), yes always (full precision, ~0.6 us per value), no never")
+                         "TransientSolution.open or h5py), yes always (full precision, ~0.7 us of CPU per value), no never")
     ap.add_argument("--verbose", action="store_true", help="let IDAS print its messages and statistics")
     cli.add_progress(ap)
     return ap.parse_args(argv)
