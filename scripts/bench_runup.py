@@ -19,8 +19,9 @@ In one process:
   append and checkpoint per 16-revolution chunk (``OUTPUT_BATCH_ROWS = 1``), over its first
   ``--old-seconds``: its integration time, and its ring speed ratios, largest eccentricities and
   smallest film thicknesses against the new path's (``results_change``); ``--old-checkout DIR``
-  also runs the end-to-end command with another checkout's frbcas (e.g. the commit before this
-  work, ``git archive``), for its end-to-end and post-processing times;
+  runs the end-to-end command with another checkout's frbcas instead (e.g. the commit before this
+  work, ``git archive``, with a ``--breakdown`` option added to its run_transient.py): its
+  end-to-end, integration and post-processing times, and its results compared;
 * **the compile cost** of the Jeffcott model from an empty cache (``compiled="auto"``: what it
   compiles, gcc side by side on the cores), once (``--skip-cold`` leaves it out);
 * the baseline of the closed-form short films: the quadrature ones (ShortBearingFilm(method=
@@ -219,8 +220,8 @@ def _main(argv=None):
     ap.add_argument("--short-seconds", type=cli.number(0.0, 10.0, False, True, "s"), default=10.0,
                     help="seconds of the 10 s Jeffcott run-up to run end to end, allowed (0, 10]")
     ap.add_argument("--old-seconds", type=cli.number(0.0, 10.0, True, True, "s"), default=None,
-                    help="seconds of the same run-up by the old path in this process (default: --short-seconds; "
-                         "0: not run), allowed [0, 10]")
+                    help="seconds of the same run-up by the old path in this process (default: --short-seconds, "
+                         "or 0 with --old-checkout, whose run is compared instead; 0: not run), allowed [0, 10]")
     ap.add_argument("--old-checkout", default=None, metavar="DIR",
                     help="another checkout (e.g. the commit before, from git archive) whose run_transient.py runs "
                          "the same end-to-end command, for its times (default: none)")
@@ -235,7 +236,9 @@ def _main(argv=None):
     ap.add_argument("--skip-cold", action="store_true", help="do not measure the compilation from an empty cache (default: measured)")
     cli.add_grid(ap, help="FD case: film grid NTHETAxNZ (every film) or INNER/OUTER")
     args = ap.parse_args(argv)
-    old_seconds = args.short_seconds if args.old_seconds is None else args.old_seconds
+    # the old path in this process: by default over the same seconds; with --old-checkout the old code
+    # itself runs the same command (its results are compared), so not again here unless asked
+    old_seconds = (0.0 if args.old_checkout else args.short_seconds) if args.old_seconds is None else args.old_seconds
     if args.old_checkout is not None and not (pathlib.Path(args.old_checkout) / "scripts" / "run_transient.py").is_file():
         raise cli.UsageError("--old-checkout", f"{args.old_checkout!r} holds no scripts/run_transient.py")
 
@@ -281,10 +284,15 @@ def _main(argv=None):
     print(f"post-processing: {res['short']['postprocess_s']:.2f} s for {res['short']['revolutions']:.0f} revolutions, "
           f"{res['short_1s']['postprocess_s']:.2f} s for {res['short_1s']['revolutions']:.0f} ({ratio_post:.2f}x for a 10x "
           f"longer run)")
+    change = None
     if args.old_checkout:
         res["short_old_checkout"] = end_to_end(f"the same with {args.old_checkout}",
                                                short_argv + ["--runup", "0:120000:10", "--duration", str(T)],
                                                os.path.join(tmp, "short_old"), checkout=args.old_checkout)
+        change = _compare(res["short"]["results"], res["short_old_checkout"]["results"])
+        res["results_change"] = change
+        print(f"new path against {args.old_checkout} (relative): "
+              + ", ".join(f"{k} {v:+.2%}" for k, v in change.items() if v is not None))
 
     short = TurbochargerModel(load_preset("jeffcott"), film="short")
     integ.use_compiled("full", short)
@@ -293,7 +301,6 @@ def _main(argv=None):
     res["short"]["breakdown"] = breakdown_report(res["short"], rhs_s, jac_s)
 
     # ---- the old path in this process: Jacobian in the virtual machine, one store append per chunk
-    change = None
     if old_seconds > 0:
         batch = integ.OUTPUT_BATCH_ROWS
         integ.OUTPUT_BATCH_ROWS = 1
