@@ -172,8 +172,15 @@ def _main(argv=None):
         except EquilibriumError as err:
             s["linearised_modes"] = f"no equilibrium: {err}"
     folders = list(dict.fromkeys([f for f in (out, figures) if f]))
-    for folder in folders:
-        transient_figures(sol, str(folder), runup=args.runup is not None, equilibrium=eq_out)
+    # drawn once, in the first folder; the other gets copies (the same files)
+    drawn = time.time()
+    transient_figures(sol, str(folders[0]), runup=args.runup is not None, equilibrium=eq_out)
+    import shutil
+    for folder in folders[1:]:
+        folder.mkdir(parents=True, exist_ok=True)
+        for png in folders[0].glob("*.png"):
+            if png.stat().st_mtime >= drawn - 1.0:
+                shutil.copy2(png, folder / png.name)
     s["figures_and_summary_s"] = time.perf_counter() - t_post
     # the end of the run: summary.json and timeseries.csv written by simulate, then the figures
     s["save_s"] = sol.save_s
