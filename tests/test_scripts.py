@@ -55,6 +55,8 @@ BAD = [
     ("run_transient", ["--out", "{file}/sub"], "--out"),
     ("run_transient", ["--figures", "{file}"], "--figures"),
     ("run_transient", ["--compiled", "maybe"], "--compiled"),
+    ("run_transient", ["--breakdown", "1.5"], "--breakdown"),
+    ("run_transient", ["--csv", "sometimes"], "--csv"),
     ("parameter_study", ["--points", "1"], "--points"),
     ("parameter_study", ["--speed", "0"], "--speed"),
     ("parameter_study", ["--speeds", "2e6"], "--speed"),
