@@ -6,9 +6,11 @@ The cost of a figure does not grow with the run: histories are drawn from their 
 column (:func:`frbcas.decimate.minmax`, the extremes kept exactly), an orbit window longer than
 :data:`ORBIT_MAX_POINTS` output points as its envelope (:func:`frbcas.decimate.polar_envelope`)
 with the last of its points as the orbit, the spectrum over a window sized by the physics
-(:func:`spectrum_window_rows`), and a run-up's spectrogram and waterfall over at most
-:data:`RUNUP_MAX_WINDOWS` windows spread evenly over the run.  Measured on the 10 s Jeffcott run-up
-(160,000 output points): every figure in about 1 s, the same as for its first second.
+(:func:`spectrum_window_revs`), and a run-up's spectrogram and waterfall over at most
+:data:`RUNUP_MAX_WINDOWS` windows spread evenly over the run.  Measured (``scripts/bench_runup.py``,
+``results/runup/bench_runup.json``, a loaded 2-core machine): the post-processing of the 10 s
+Jeffcott run-up (160,513 output rows, nine figures and the summary) 3.84 CPU-s, of the same run-up
+in 1 s (16,000 rows) 3.25 CPU-s.
 """
 
 from __future__ import annotations
