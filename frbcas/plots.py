@@ -1,6 +1,17 @@
 """Figures of transients: orbits (the paper's Figure 4), time histories, spectra, waterfalls.
 
-Units in labels: µm, ms, Hz; one colour per bearing and one line style per film throughout."""
+Units in labels: µm, ms, Hz; one colour per bearing and one line style per film throughout.
+
+The cost of a figure does not grow with the run: histories are drawn from their min/max per pixel
+column (:func:`frbcas.decimate.minmax`, the extremes kept exactly), an orbit window longer than
+:data:`ORBIT_MAX_POINTS` output points as its envelope (:func:`frbcas.decimate.polar_envelope`)
+with the last of its points as the orbit, the spectrum over a window sized by the physics
+(:func:`spectrum_window_revs`), and a run-up's spectrogram and waterfall over at most
+:data:`RUNUP_MAX_WINDOWS` windows spread evenly over the run.  Measured (``scripts/bench_runup.py``,
+``results/runup/bench_runup.json``, a loaded 2-core machine): the post-processing of the 10 s
+Jeffcott run-up (160,513 output rows, nine figures and the summary) 3.84 CPU-s, of the same run-up
+in 1 s (16,000 rows) 3.25 CPU-s.
+"""
 
 from __future__ import annotations
 
@@ -10,13 +21,26 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import LogLocator, NullFormatter  # noqa: E402
 import numpy as np  # noqa: E402
+
+from .decimate import minmax, polar_envelope  # noqa: E402
 
 
 UM = "\u00b5m"   # micrometre sign for axis labels
 #: one colour per bearing, one line style per film, kept in every panel of every figure
 BEARING_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 FILM_STYLES = {"inner": "-", "outer": "--"}
+
+
+def _margins(fig, left=0.85, right=0.25, bottom=0.6, top=0.45, wspace=0.3, hspace=0.45):
+    """Fixed margins in inches (and the gaps between panels as fractions of a panel), instead of
+    ``tight_layout``: that measures every text of the figure in a draw of its own before the
+    draw that saves it, about 40% of a figure's cost here (measured on the spectrum: 3.0 of 7.0 s,
+    profiled), and the figures' texts are known."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        wspace=wspace, hspace=hspace)
 
 
 def _bearing_colour(k):
@@ -29,6 +53,11 @@ def _whirl_sense(x, y):
     xc, yc = x - x.mean(), y - y.mean()
     area = 0.5 * np.sum(xc[:-1] * yc[1:] - xc[1:] * yc[:-1])
     return 1 if area > 0 else -1
+
+
+#: output points of an orbit window drawn as a line; a longer window is drawn as its envelope
+#: (:func:`frbcas.decimate.polar_envelope`) with its last ORBIT_MAX_POINTS points as the orbit
+ORBIT_MAX_POINTS = 4000
 
 
 def orbits(sol, path, fraction=0.3, equilibrium=None):
@@ -47,14 +76,26 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
         ci, co = brg.inner.geometry.clearance_m * 1e6, brg.outer.geometry.clearance_m * 1e6
         for i, part in enumerate(("journal", "ring")):
             ax = axes[i, j]
-            x, y = sol[f"{b}_{part}_x_m"][m] * 1e6, sol[f"{b}_{part}_y_m"][m] * 1e6
+            xf, yf = sol[f"{b}_{part}_x_m"][m] * 1e6, sol[f"{b}_{part}_y_m"][m] * 1e6
             r = co + ci if part == "journal" else co
             circle = "C_o + C_i" if part == "journal" else "C_o"
-            ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label="orbit")
+            if xf.size > ORBIT_MAX_POINTS:
+                # a long window: its envelope (extremes exact) and the orbit over its last points
+                (xo, yo), (xi, yi) = polar_envelope(xf, yf)
+                ax.fill(xo, yo, color=_bearing_colour(j), alpha=0.15, lw=0,
+                        label="envelope of the window (farthest point per degree)")
+                ax.plot(xo, yo, lw=0.5, color=_bearing_colour(j))
+                ax.plot(xi, yi, ":", lw=0.6, color=_bearing_colour(j), label="inner envelope (nearest point per degree)")
+                x, y = xf[-ORBIT_MAX_POINTS:], yf[-ORBIT_MAX_POINTS:]
+                revs = ORBIT_MAX_POINTS / max(int(sol.settings.get("outputs_per_rev", 16)), 1)
+                ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label=f"orbit, last {revs:.0f} revolutions")
+            else:
+                x, y = xf, yf
+                ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label="orbit")
             ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.6, label="clearance circle (centre limit)")
-            if x.size:
-                ax.plot(x[0], y[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[0] * 1e3:.1f} ms)")
-                ax.plot(x[-1], y[-1], "s", color="k", ms=5, label=f"end (t = {t[-1] * 1e3:.1f} ms)")
+            if xf.size:
+                ax.plot(xf[0], yf[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[0] * 1e3:.1f} ms)")
+                ax.plot(xf[-1], yf[-1], "s", color="k", ms=5, label=f"end (t = {t[-1] * 1e3:.1f} ms)")
             if x.size > 8:
                 k = int(np.argmax(x))   # arrow at the rightmost point, along the motion
                 k = min(max(k, 1), x.size - 2)
@@ -68,8 +109,8 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
                 ex, ey = equilibrium[f"{b}_{part}_x_m"] * 1e6, equilibrium[f"{b}_{part}_y_m"] * 1e6
                 ax.plot(ex, ey, "+", color="tab:green", ms=11, mew=2, label="static equilibrium")
             ax.set_aspect("equal")
-            ext = max(np.max(np.abs(np.r_[x - x.mean(), y - y.mean()])) if x.size else 0.0, 1e-9)
-            cx, cy = (x.mean(), y.mean()) if x.size else (0.0, 0.0)
+            ext = max(np.max(np.abs(np.r_[xf - xf.mean(), yf - yf.mean()])) if xf.size else 0.0, 1e-9)
+            cx, cy = (xf.mean(), yf.mean()) if xf.size else (0.0, 0.0)
             if ext < 0.2 * r:
                 h = 1.5 * ext
                 ax.set_xlim(cx - h, cx + h)
@@ -84,30 +125,36 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
             ax.set_ylabel(f"Y ({UM}), gravity along -Y")
             ax.grid(alpha=0.25)
     fig.suptitle(f"Orbits in the housing frame: final {fraction:.0%} of the run "
-                 f"({t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms of {sol.revolutions:.0f} shaft revolutions); "
+                 f"({t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms of {sol.revolutions:.0f} shaft revolutions);\n"
                  "the shaft turns from +X to +Y", fontsize=10)
     h, lab = axes[0, 0].get_legend_handles_labels()
     h.append(plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=12))
     lab.append("whirl direction")
     fig.legend(h, lab, loc="lower center", ncol=3, fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.97))
+    _margins(fig, left=0.8, bottom=1.25, top=1.0, wspace=0.35, hspace=0.45)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
 def histories(sol, path):
     """Eccentricity ratio, ring speed ratio, minimum film thickness and friction power against
-    time; one colour per bearing and one line style per film in every panel, one legend above."""
+    time; one colour per bearing and one line style per film in every panel, one legend above.
+    Each line is drawn through the first, last, smallest and largest sample of each of 1000
+    equal time bins (:func:`frbcas.decimate.minmax`): the same pixels, the extremes exact."""
     names = sol.model.bearing_names
     fig, axes = plt.subplots(4, 1, figsize=(8, 10.5), sharex=True)
     t = sol.t * 1e3
+
+    def line(ax, y, *a, **kw):   # min/max per pixel column: the extremes drawn exactly
+        ax.plot(*minmax(t, y), *a, **kw)
+
     for k, b in enumerate(names):
         c = _bearing_colour(k)
         for f, ls in FILM_STYLES.items():
-            axes[0].plot(t, sol[f"{b}_eps_{f}"], ls, color=c, lw=0.8, label=f"{b} {f} film")
-            axes[2].plot(t, sol[f"{b}_hmin_{f}_m"] * 1e6, ls, color=c, lw=0.8)
-            axes[3].plot(t, sol[f"{b}_power_{f}_W"], ls, color=c, lw=0.8)
-        axes[1].plot(t, sol[f"{b}_ring_speed_ratio"], "-", color=c, lw=1.0)
+            line(axes[0], sol[f"{b}_eps_{f}"], ls, color=c, lw=0.8, label=f"{b} {f} film")
+            line(axes[2], sol[f"{b}_hmin_{f}_m"] * 1e6, ls, color=c, lw=0.8)
+            line(axes[3], sol[f"{b}_power_{f}_W"], ls, color=c, lw=0.8)
+        line(axes[1], sol[f"{b}_ring_speed_ratio"], "-", color=c, lw=1.0)
     for ax, lab in zip(axes, ("eccentricity ratio", "ring speed ratio\n(ring / shaft)",
                               f"minimum film\nthickness ({UM})", "friction power (W)")):
         ax.set_ylabel(lab)
@@ -117,7 +164,7 @@ def histories(sol, path):
     fig.legend(h, lab, loc="upper center", ncol=len(names), fontsize=8, frameon=False,
                title="colour: bearing; solid: inner film, dashed: outer film (ring speed ratio: one line per bearing)",
                title_fontsize=8)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    _margins(fig, left=1.0, bottom=0.55, top=0.85, hspace=0.12)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -131,9 +178,9 @@ def temperatures(sol, path):
     for k, b in enumerate(names):
         c = _bearing_colour(k)
         for f, ls in (("inner", "-"), ("outer", "--"), ("ring", ":")):
-            axes[0].plot(t, sol[f"{b}_T_{f}_C"], ls, color=c, lw=1.0, label=f"{b} {f}")
+            axes[0].plot(*minmax(t, sol[f"{b}_T_{f}_C"]), ls, color=c, lw=1.0, label=f"{b} {f}")
         for q, ls in (("Q_shaft_W", "-"), ("Q_oil_outer_W", "--"), ("Q_ring_in_W", ":"), ("Q_housing_W", "-.")):
-            axes[1].plot(t, sol[f"{b}_{q}"], ls, color=c, lw=1.0, label=f"{b} {q[2:-2].replace('_', ' ')}")
+            axes[1].plot(*minmax(t, sol[f"{b}_{q}"]), ls, color=c, lw=1.0, label=f"{b} {q[2:-2].replace('_', ' ')}")
     axes[0].set_ylabel("temperature (degC)")
     axes[1].set_ylabel("heat flow (W)")
     axes[1].set_xlabel("t (ms)")
@@ -141,32 +188,58 @@ def temperatures(sol, path):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
     axes[0].set_title("films (solid inner, dashed outer) and rings (dotted)", fontsize=9)
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
+#: longest spectrum window (shaft revolutions): a bin width of 1/512 of the running frequency
+SPECTRUM_MAX_REVS = 512
+SPECTRUM_MIN_REVS = 16
+
+
+def spectrum_window_revs(sol, fraction=0.5):
+    """Revolutions of the spectrum window at the end of a run, sized by the physics, or None for
+    the whole final ``fraction``.  At constant speed: the final ``fraction``, at most
+    :data:`SPECTRUM_MAX_REVS`.  In a run-up: the longest window over which the running frequency
+    moves by less than one frequency bin -- N revolutions at speed Omega and acceleration a last
+    T = 2 pi N / Omega, the frequency moves by a T / (2 pi) = a N / Omega and the bin is
+    1 / T = Omega / (2 pi N), equal at N = Omega / sqrt(2 pi a) (141 revolutions at the end of the
+    0 -> 120,000 rpm / 10 s run-up), within [SPECTRUM_MIN_REVS, SPECTRUM_MAX_REVS]."""
+    from .layout import PIDX, speed_schedule
+    t_end = float(sol.t[-1]) if sol.t.size else 0.0
+    omega = speed_schedule(t_end, sol.p)[0]
+    t0, T = sol.p[PIDX["ramp_start"]], sol.p[PIDX["ramp_duration"]]
+    # the ramp's acceleration when the run ends on it (also exactly at its end)
+    alpha = (sol.p[PIDX["speed_end"]] - sol.p[PIDX["speed_start"]]) / T if T > 0 and t0 < t_end <= t0 + T * (1 + 1e-9) else 0.0
+    n = omega / np.sqrt(2 * np.pi * abs(alpha)) if abs(alpha) > 0 and omega > 0 else SPECTRUM_MAX_REVS
+    n = min(max(n, SPECTRUM_MIN_REVS), SPECTRUM_MAX_REVS)
+    return None if n >= sol.revolutions * fraction else float(n)
+
+
 def spectrum(sol, path, fraction=0.5):
     """Amplitude spectra (Hann window, log scale) of the journal centre's X and Y motion at every
-    bearing over the final ``fraction`` of the run: 1x drawn at the exact running frequency, the
-    largest sub-synchronous peaks labelled (interpolated frequency), the bin width stated; the
-    frequency axis reaches 3x running speed (or the Nyquist frequency)."""
+    bearing over the last :func:`spectrum_window_revs` revolutions of the final ``fraction`` of the
+    run: 1x drawn at the exact running frequency, the largest sub-synchronous peaks labelled
+    (interpolated frequency), the bin width stated; the frequency axis reaches 3x running speed (or
+    the Nyquist frequency)."""
     names = sol.model.bearing_names
     fig, axes = plt.subplots(len(names), 1, figsize=(8.5, 3.6 * len(names)), squeeze=False)
-    m = sol.final(fraction)
+    revs = spectrum_window_revs(sol, fraction)
+    m = sol.window(fraction, revs)
     shaft_hz = float(np.mean(sol["speed_rpm"][m]) / 60.0) if m.any() else 0.0
     for k, (ax, b) in enumerate(zip(axes[:, 0], names)):
-        f, Ax = sol.spectrum(f"{b}_journal_x_m", fraction)
-        _, Ay = sol.spectrum(f"{b}_journal_y_m", fraction)
+        f, Ax = sol.spectrum(f"{b}_journal_x_m", fraction, revs)
+        _, Ay = sol.spectrum(f"{b}_journal_y_m", fraction, revs)
         if f.size == 0:
             ax.text(0.5, 0.5, "too few output points for a spectrum", transform=ax.transAxes, ha="center")
             continue
         df = f[1] - f[0]
         c = _bearing_colour(k)
-        ax.semilogy(f, np.maximum(Ax * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
-        ax.semilogy(f, np.maximum(Ay * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
         fmax = min(3.0 * shaft_hz, f[-1]) if shaft_hz > 0 else f[-1]
         shown = f <= fmax
+        ax.semilogy(f[shown], np.maximum(Ax[shown] * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
+        ax.semilogy(f[shown], np.maximum(Ay[shown] * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
         A = np.maximum(Ax, Ay) * 1e6
         top = A[shown].max()
         pos = A[shown][A[shown] > 0]
@@ -181,7 +254,7 @@ def spectrum(sol, path, fraction=0.5):
             ax.axvline(2 * shaft_hz, color="0.6", ls=":", lw=0.6)
             ax.text(2 * shaft_hz, top * 2, " 2x", fontsize=7, color="0.4", va="bottom")
         n = 0
-        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction):
+        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction, last_revs=revs):
             if ratio is not None and ratio < 0.97 and n < 3:
                 ax.annotate(f"{fi:.0f} Hz = {ratio:.3f}x (sub-synchronous)", (fi, a * 1e6), fontsize=7,
                             xytext=(25, -14 * n - 4), textcoords="offset points",
@@ -189,13 +262,18 @@ def spectrum(sol, path, fraction=0.5):
                 n += 1
         ax.set_xlim(0, fmax)
         ax.set_ylim(floor, top * 6)
-        ax.set_title(f"{b} journal centre: amplitude spectrum, final {fraction:.0%} of the run "
+        # at most 8 labelled decades, no minor labels: a log axis over many decades otherwise
+        # labels dozens of ticks in mathtext, which is most of this figure's cost
+        ax.yaxis.set_major_locator(LogLocator(numticks=8))
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        span = f"final {fraction:.0%} of the run" if revs is None else f"last {revs:.0f} revolutions"
+        ax.set_title(f"{b} journal centre: amplitude spectrum over the {span} "
                      f"({1 / df * 1e3:.1f} ms, Hann window, bin width {df:.1f} Hz)", fontsize=9)
         ax.set_xlabel("frequency (Hz)")
         ax.set_ylabel(f"amplitude ({UM})")
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.25)
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -229,23 +307,105 @@ def waterfall(sol, path, name=None, window_revs=16):
     ax.set_ylabel("speed (rpm)")
     ax.set_title(f"waterfall of {name}")
     ax.legend()
-    fig.tight_layout()
+    _margins(fig, right=1.0)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
-def transient_figures(sol, out_dir, runup=False, equilibrium=None):
-    """orbits.png, histories.png, spectrum.png (waterfall.png for a run-up; temperatures.png with
-    the thermal model) in ``out_dir``; ``equilibrium``: model outputs at the static equilibrium,
-    marked in the orbits."""
-    os.makedirs(out_dir, exist_ok=True)
-    orbits(sol, os.path.join(out_dir, "orbits.png"), equilibrium=equilibrium)
-    histories(sol, os.path.join(out_dir, "histories.png"))
-    spectrum(sol, os.path.join(out_dir, "spectrum.png"))
+#: processes that draw a transient's figures side by side (forked, Linux): matplotlib's fixed cost
+#: per figure (text layout, ticks, PNG) is most of the post-processing once the data are decimated
+#: (measured 0.3-0.8 s per figure on this machine, 9 figures for a run-up); None: the machine's
+#: cores, at most 2; 1: in this process
+FIGURE_JOBS = None
+
+
+def _figure_tasks(sol, out_dir, runup, equilibrium):
+    """(estimated seconds, name, callable) of every figure of :func:`transient_figures`."""
+    j = os.path.join
+    tasks = [(0.8, "orbits", lambda: orbits(sol, j(out_dir, "orbits.png"), equilibrium=equilibrium)),
+             (0.4, "histories", lambda: histories(sol, j(out_dir, "histories.png"))),
+             (0.9, "spectrum", lambda: spectrum(sol, j(out_dir, "spectrum.png")))]
     if getattr(sol.model, "thermal", None) is not None:
-        temperatures(sol, os.path.join(out_dir, "temperatures.png"))
+        tasks.append((0.4, "temperatures", lambda: temperatures(sol, j(out_dir, "temperatures.png"))))
     if runup:
-        runup_figures(sol, out_dir)
+        for b in sol.model.bearing_names:
+            def both(b=b):   # one task: the two share the bearing's spectra (computed once)
+                runup_spectrogram(sol, j(out_dir, f"spectrogram_{b}.png"), b)
+                runup_waterfall(sol, j(out_dir, f"waterfall_{b}.png"), b)
+            tasks.append((0.8, f"spectrogram and waterfall, {b}", both))
+        tasks.append((0.3, "ring speed ratio", lambda: ring_speed_ratio_vs_speed(sol, j(out_dir, "ring_speed_ratio_vs_speed.png"))))
+    return tasks
+
+
+def _figure_columns(sol):
+    """The time-series columns the figures read."""
+    names = ["speed_rpm"]
+    for b in sol.model.bearing_names:
+        names += [f"{b}_{part}_{ax}_m" for part in ("journal", "ring") for ax in ("x", "y")]
+        names += [f"{b}_{q}_{f}" for q in ("eps",) for f in FILM_STYLES]
+        names += [f"{b}_hmin_{f}_m" for f in FILM_STYLES] + [f"{b}_power_{f}_W" for f in FILM_STYLES]
+        names.append(f"{b}_ring_speed_ratio")
+    if getattr(sol.model, "thermal", None) is not None:    # temperatures(): the thermal columns
+        names += [n for n in sol.model.series_names if "_T_" in n or "_Q_" in n]
+    return names
+
+
+def _run_tasks(tasks, conn=None):
+    import traceback
+    try:
+        for _, _, fn in tasks:
+            fn()
+    except Exception:   # noqa: BLE001 - reported to the parent, which raises
+        if conn is None:
+            raise
+        conn.send(traceback.format_exc())
+        return
+    if conn is not None:
+        conn.send(None)
+
+
+def transient_figures(sol, out_dir, runup=False, equilibrium=None, jobs=None):
+    """orbits.png, histories.png, spectrum.png (for a run-up also the spectrograms, waterfalls and
+    the ring speed ratio against speed; temperatures.png with the thermal model) in ``out_dir``;
+    ``equilibrium``: model outputs at the static equilibrium, marked in the orbits.
+
+    ``jobs`` processes draw them side by side (default :data:`FIGURE_JOBS`): the columns the
+    figures read are read into memory first (:meth:`TransientSolution.preload`), then the figures
+    are split by their estimated cost between this process and forked ones (Linux; elsewhere, or
+    with ``jobs=1``, all here).  A figure that fails in a forked process raises here with its
+    traceback."""
+    import multiprocessing as mp
+    os.makedirs(out_dir, exist_ok=True)
+    if jobs is None:
+        jobs = FIGURE_JOBS if FIGURE_JOBS is not None else min(2, os.cpu_count() or 1)
+    if jobs > 1 and "fork" in mp.get_all_start_methods() and hasattr(sol, "view"):
+        sol = sol.view(_figure_columns(sol))
+        tasks = _figure_tasks(sol, out_dir, runup, equilibrium)
+        groups = [[] for _ in range(jobs)]
+        load = [0.0] * jobs
+        for task in sorted(tasks, key=lambda t: -t[0]):     # greedy: the costliest first, to the least loaded
+            k = int(np.argmin(load))
+            groups[k].append(task)
+            load[k] += task[0]
+        ctx = mp.get_context("fork")
+        procs = []
+        for g in groups[1:]:
+            if not g:
+                continue
+            recv, send = ctx.Pipe(duplex=False)
+            pr = ctx.Process(target=_run_tasks, args=(g, send), daemon=True)
+            pr.start()
+            procs.append((pr, recv, g))
+        _run_tasks(groups[0])
+        for pr, recv, g in procs:
+            msg = recv.recv() if recv.poll(600) else "no answer within 600 s"
+            pr.join()
+            if msg is not None or pr.exitcode != 0:
+                names = ", ".join(t[1] for t in g)
+                raise RuntimeError(f"drawing the figures ({names}) in a forked process failed (exit code "
+                                   f"{pr.exitcode}): {msg}")
+    else:
+        _run_tasks(_figure_tasks(sol, out_dir, runup, equilibrium))
 
 
 # ---------------------------------------------------------------------------------------- run-ups
@@ -294,17 +454,36 @@ def order_peaks(speeds, freqs, amps, min_rel=0.05, max_order=1.5, min_global=0.0
         k1 = lo + int(np.argmax(A[lo:hi]))
         sync.append((sp, f[k1], orders[k1], A[k1]))
         amax = A[np.abs(orders) <= max_order].max()
-        for i in range(1, len(A) - 1):
-            if (A[i] >= A[i - 1] and A[i] >= A[i + 1] and 0.05 < abs(orders[i]) < 0.95
-                    and A[i] >= min_rel * amax and A[i] >= min_global * gmax and A[i] > 0):
-                sub.append((sp, f[i], orders[i], A[i]))
+        a, o = A[1:-1], orders[1:-1]
+        ok = ((a >= A[:-2]) & (a >= A[2:]) & (np.abs(o) > 0.05) & (np.abs(o) < 0.95)
+              & (a >= min_rel * amax) & (a >= min_global * gmax) & (a > 0))
+        for i in np.flatnonzero(ok) + 1:
+            sub.append((sp, f[i], orders[i], A[i]))
     return np.array(sync).reshape(-1, 4), np.array(sub).reshape(-1, 4)
 
 
+#: at most this many spectral windows in a run-up's spectrogram and waterfall, spread evenly over
+#: the run (a spectrogram has a few hundred pixel rows; the 10 s Jeffcott run-up has 627 windows)
+RUNUP_MAX_WINDOWS = 300
+
+
+def spread(windows, n_max=RUNUP_MAX_WINDOWS):
+    """At most ``n_max`` of ``windows``, evenly spread (first and last kept)."""
+    if len(windows) <= n_max:
+        return list(windows)
+    return [windows[i] for i in np.unique(np.linspace(0, len(windows) - 1, n_max).round().astype(int))]
+
+
 def _bearing_spectra(sol, bearing):
-    t = sol.t
-    return directional_spectra(t, sol[f"{bearing}_journal_x_m"] * 1e6, sol[f"{bearing}_journal_y_m"] * 1e6,
-                               sol["speed_rpm"], runup_windows(sol))
+    """Directional spectra of a bearing's journal whirl in the run-up's windows (at most
+    :data:`RUNUP_MAX_WINDOWS`), computed once per solution and bearing."""
+    cache = sol.__dict__.setdefault("_runup_spectra", {})
+    key = (bearing, sol.n_rows if hasattr(sol, "n_rows") else len(sol.t))
+    if key not in cache:
+        cache[key] = directional_spectra(sol.t, sol[f"{bearing}_journal_x_m"] * 1e6,
+                                         sol[f"{bearing}_journal_y_m"] * 1e6, sol["speed_rpm"],
+                                         spread(runup_windows(sol)))
+    return cache[key]
 
 
 def _label_orders(ax, sub, x_is_order=False, n_labels=6, n_rows=80):
@@ -357,7 +536,7 @@ def runup_spectrogram(sol, path, bearing=None):
     ax.set_ylabel("shaft speed (rpm)")
     ax.set_title(f"{bearing} journal: spectrogram of the run-up")
     ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
+    _margins(fig, right=1.0)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return sync, sub
@@ -388,7 +567,7 @@ def runup_waterfall(sol, path, bearing=None, n_lines=40):
     ax.set_xlabel("order (whirl frequency / shaft frequency; < 0 backward)")
     ax.set_ylabel("shaft speed (rpm); line height: whirl amplitude")
     ax.set_title(f"{bearing} journal: waterfall of the run-up (largest amplitude {top:.3g} um)")
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return sync, sub
@@ -400,10 +579,15 @@ def ring_speed_ratio_vs_speed(sol, path):
     rpm = sol["speed_rpm"]
     fig, ax = plt.subplots(figsize=(8, 4.5))
     out = {}
+    starts = np.array([a for a, _ in wins], dtype=int)
+    counts = np.array([c - a for a, c in wins], dtype=float)
+    stop = wins[-1][1] if wins else 0
+
+    def means(v):   # window means, one pass (windows are consecutive blocks)
+        return np.add.reduceat(v[:stop], starts) / counts if wins else np.zeros(0)
+
     for b in sol.model.bearing_names:
-        r = sol[f"{b}_ring_speed_ratio"]
-        sp = np.array([rpm[a:c].mean() for a, c in wins])
-        rr = np.array([r[a:c].mean() for a, c in wins])
+        sp, rr = means(rpm), means(sol[f"{b}_ring_speed_ratio"])
         ax.plot(sp, rr, "-", lw=1.0, label=b)
         out[b] = (sp, rr)
     ax.set_xlabel("shaft speed (rpm)")
@@ -411,7 +595,7 @@ def ring_speed_ratio_vs_speed(sol, path):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("ring speed ratio through the run-up")
-    fig.tight_layout()
+    _margins(fig)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return out

@@ -20,6 +20,12 @@ from .store import RunStore
 
 __getattr__ = moved(__name__, {"BEARING_COLUMNS": "frbcas.layout"})
 
+#: ``save(csv="auto")`` writes ``timeseries.csv`` up to this many output rows (about 600 shaft
+#: revolutions at 16 points per revolution; 0.17 CPU-s of formatting for the Jeffcott model's 24
+#: columns, :meth:`TransientSolution.write_csv`); longer runs keep their record in
+#: the HDF5 store ``run.h5`` only, so that the end of a run costs the same whatever its length
+CSV_MAX_ROWS = 10_000
+
 
 class TransientSolution:
     """Time history of a transient with named outputs (SI), kept in a :class:`frbcas.store.RunStore`
@@ -39,6 +45,9 @@ class TransientSolution:
         self.status = "running"
         self.message = ""
         self.wall_time = 0.0
+        #: CPU seconds of this process in the integration (beside the wall time, which the
+        #: machine's other jobs stretch)
+        self.cpu_time = 0.0
         self.n_steps = 0
         self.solver_steps = 0
         self.rhs_evals = 0
@@ -46,6 +55,10 @@ class TransientSolution:
         #: the state where a run stopped early, when it is not a row (film breakdown: the first row
         #: below the breakdown fraction): {"t_s", "reason", "x", "series"}
         self.stop_state = None
+        #: what :meth:`save` did with timeseries.csv ("written" or why not), and the seconds the
+        #: end of the run spent in it (set by :func:`frbcas.integrate.simulate`)
+        self.csv_note = None
+        self.save_s = self.save_cpu_s = 0.0
         self._fmap = {}
         self._compiled = compiled
         self._t_cache = (None, None)
@@ -63,7 +76,7 @@ class TransientSolution:
                              f"this one is {model.describe()}")
         sol = cls(model, np.asarray(meta["p"], float), meta.get("settings", {}), compiled=meta.get("compiled", False),
                   store=st)
-        for k in ("status", "message", "wall_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done",
+        for k in ("status", "message", "wall_time", "cpu_time", "n_steps", "solver_steps", "rhs_evals", "chunks_done",
                   "stop_state"):
             if k in meta:
                 setattr(sol, k, meta[k])
@@ -71,7 +84,7 @@ class TransientSolution:
 
     def _meta(self):
         return {"settings": self.settings, "p": self.p, "model": self.model.describe(), "status": self.status,
-                "message": self.message, "wall_time": self.wall_time, "n_steps": self.n_steps,
+                "message": self.message, "wall_time": self.wall_time, "cpu_time": self.cpu_time, "n_steps": self.n_steps,
                 "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals, "chunks_done": self.chunks_done,
                 "compiled": self._compiled, "stop_state": self.stop_state}
 
@@ -91,7 +104,7 @@ class TransientSolution:
         f = self._fmap.get((which, n))
         tau = np.asarray(t) * self.model.scales.omega
         P = np.tile(self.p[:, None], (1, n))
-        if self._compiled and self.model.n_z == 0:
+        if self._compiled and self.model.n_z == 0 and not (which == "series" and self.model.functions.outputs_vm):
             if f is None:
                 f = self._fmap[(which, n)] = self.model.functions.compiled_outputs(which).map(n)
             return np.asarray(f(X.T, tau, P)).T
@@ -145,6 +158,10 @@ class TransientSolution:
         return self.store.block("outputs", 0, self.store.n)
 
     # ------------------------------------------------------------------ access
+    def view(self, names) -> "SolutionView":
+        """An in-memory, read-only :class:`SolutionView` of the time-series columns ``names``."""
+        return SolutionView(self, names)
+
     def __getitem__(self, name):
         if name in self.model.series_names:
             return self.store.column("series", self.model.series_names.index(name))
@@ -168,11 +185,21 @@ class TransientSolution:
         """Index mask of the final ``fraction`` of the run (the 'final cycles')."""
         return self.t >= self.t[0] + (1 - fraction) * (self.t[-1] - self.t[0])
 
-    def spectrum(self, name, fraction=0.5):
-        """Amplitude spectrum (Hann window) of an output over the final ``fraction``.
+    def window(self, fraction=0.5, last_revs=None):
+        """Row mask of the final ``fraction`` of the run, further limited to its last ``last_revs``
+        shaft revolutions (``last_revs`` x ``outputs_per_rev`` rows) when given."""
+        m = self.final(fraction)
+        if last_revs is not None:
+            n = int(round(last_revs * int(self.settings.get("outputs_per_rev", 16))))
+            m[:max(m.size - n, 0)] = False
+        return m
+
+    def spectrum(self, name, fraction=0.5, last_revs=None):
+        """Amplitude spectrum (Hann window) of an output over the final ``fraction`` (and at most
+        its last ``last_revs`` revolutions, :meth:`window`).
 
         Returns (frequency Hz, amplitude in the output's unit)."""
-        m = self.final(fraction)
+        m = self.window(fraction, last_revs)
         if m.sum() < 8:
             return np.zeros(0), np.zeros(0)
         s = self[name][m]
@@ -184,9 +211,10 @@ class TransientSolution:
         f = np.fft.rfftfreq(s.size, dt)
         return f, A
 
-    def dominant_frequencies(self, name, n=3, fraction=0.5, min_rel=0.05):
-        """Largest spectral peaks as (frequency Hz, multiple of shaft speed, amplitude)."""
-        f, A = self.spectrum(name, fraction)
+    def dominant_frequencies(self, name, n=3, fraction=0.5, min_rel=0.05, last_revs=None):
+        """Largest spectral peaks as (frequency Hz, multiple of shaft speed, amplitude) over
+        :meth:`window` (``fraction``, ``last_revs``)."""
+        f, A = self.spectrum(name, fraction, last_revs)
         if f.size < 3:
             return []
         pk = [i for i in range(1, len(A) - 1) if A[i] >= A[i - 1] and A[i] >= A[i + 1]]
@@ -195,7 +223,7 @@ class TransientSolution:
         if not pk or A[pk[0]] < 1e-12:
             return []
         amax = A[pk[0]]
-        shaft_hz = np.mean(self["speed_rpm"][self.final(fraction)]) / 60.0
+        shaft_hz = np.mean(self["speed_rpm"][self.window(fraction, last_revs)]) / 60.0
         out = []
         for i in pk:
             if A[i] < min_rel * amax or len(out) >= n:
@@ -216,11 +244,11 @@ class TransientSolution:
         from .system import RING_SPEED_RATIO_MIN_RPM
         m = self.final(0.5)
         d = {"settings": self.settings, "status": self.status, "message": self.message,
-             "wall_time_s": self.wall_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
+             "wall_time_s": self.wall_time, "cpu_time_s": self.cpu_time, "simulated_time_s": float(self.t[-1]) if self.t.size else 0.0,
              "revolutions": self.revolutions,
              "revs_per_wall_s": self.revolutions / self.wall_time if self.wall_time > 0 else None,
              "output_points": int(self.t.size), "solver_steps": self.solver_steps, "rhs_evals": self.rhs_evals,
-             "bearings": {}}
+             "timeseries_csv": self.csv_note, "bearings": {}}
         if self.stop_state is not None:
             d["state_at_stop"] = {k: v for k, v in self.stop_state.items() if k != "x"}
         if not m.any():
@@ -267,27 +295,74 @@ class TransientSolution:
         cols += [n for g in self.model.layout.groups[1:] for n in g.series]    # e.g. the thermal model's
         return cols
 
-    def write_csv(self, path, block=16384):
+    def write_csv(self, path, block=4096):
         """Write ``timeseries.csv`` (columns :meth:`timeseries_columns`) from the store, block by
-        block (linear in the run length, bounded memory)."""
+        block: linear in the run length, bounded memory, every value to full precision (``%.17g``:
+        read back it is the stored float64 exactly).  One block is formatted by one C-level string
+        formatting of all its values: 0.7 us of CPU per value here (the 160,000 rows x 24 columns of
+        the 10 s Jeffcott run-up: 2.7 CPU-s, measured), about what ``numpy.savetxt`` took at 9
+        digits."""
         cols = self.timeseries_columns()
         names = self.model.series_names
         idx = [names.index(c) for c in cols[1:]]
         n = self.store.n
         tmp = path + ".part"
+        row = ",".join(["%.17g"] * len(cols)) + "\n"
         with open(tmp, "w", newline="") as fh:
             fh.write(",".join(cols) + "\n")
             for a in range(0, n, block):
                 b = min(a + block, n)
                 S = self.store.block("series", a, b)[:, idx]
-                np.savetxt(fh, np.column_stack([self.store.f["t"][a:b], S]), fmt="%.9g", delimiter=",")
+                M = np.column_stack([self.store.f["t"][a:b], S])
+                fh.write((row * (b - a)) % tuple(M.ravel().tolist()))
         os.replace(tmp, path)
 
-    def save(self, out_dir):
-        """Write ``timeseries.csv`` and ``summary.json`` into ``out_dir`` (from the store; the
-        store itself, ``run.h5``, is written as the run goes when the run has an output folder)."""
+    def save(self, out_dir, csv="auto"):
+        """Write ``summary.json`` and, by ``csv``, ``timeseries.csv`` into ``out_dir`` (from the
+        store; the store itself, ``run.h5``, is written as the run goes when the run has an output
+        folder, and is the run's complete record).  ``csv``: ``"auto"`` writes the CSV for runs of
+        at most :data:`CSV_MAX_ROWS` output rows (a long run-up's CSV would cost time in proportion
+        to its length: 2.7 CPU-s for the 160,000 rows of the 10 s Jeffcott run-up), True always,
+        False never; the summary says which (``timeseries_csv``)."""
+        if csv not in ("auto", True, False):
+            raise ValueError(f"csv must be 'auto', True or False, got {csv!r}")
         os.makedirs(out_dir, exist_ok=True)
-        self.write_csv(os.path.join(out_dir, "timeseries.csv"))
+        path = os.path.join(out_dir, "timeseries.csv")
+        if csv is True or (csv == "auto" and self.n_rows <= CSV_MAX_ROWS):
+            self.write_csv(path)
+            self.csv_note = "written"
+        else:
+            if os.path.exists(path):   # a CSV of an earlier run in this folder would not be this run's
+                os.remove(path)
+            self.csv_note = (f"not written: {self.n_rows} rows > CSV_MAX_ROWS = {CSV_MAX_ROWS} (csv='auto'); the "
+                             "record is run.h5 (TransientSolution.open(model, path), h5py); write it with "
+                             "sol.write_csv(path) or run_transient.py --csv yes")
         with open(os.path.join(out_dir, "summary.json"), "w") as fh:
             json.dump(self.summary(), fh, indent=2, default=str)
         self.checkpoint()
+
+
+class SolutionView:
+    """Some time-series columns of a :class:`TransientSolution` read into memory, with the
+    solution's read API (``t``, ``n_rows``, ``revolutions``, ``sol[name]``, ``final``, ``window``,
+    ``spectrum``, ``dominant_frequencies``, ``model``, ``p``, ``settings``): what figures drawn in
+    forked processes read (:func:`frbcas.plots.transient_figures`), which must not touch the HDF5
+    file the parent holds open.  Memory: 8 bytes per row and column."""
+
+    def __init__(self, sol, names):
+        self.model, self.p, self.settings = sol.model, sol.p, sol.settings
+        self.t = np.asarray(sol.t)
+        self.n_rows = int(self.t.size)
+        self._columns = {n: np.asarray(sol[n]) for n in dict.fromkeys(names)}
+
+    def __getitem__(self, name):
+        try:
+            return self._columns[name]
+        except KeyError:
+            raise KeyError(f"column {name!r} is not in this view; it holds {', '.join(self._columns)}") from None
+
+    revolutions = TransientSolution.revolutions
+    final = TransientSolution.final
+    window = TransientSolution.window
+    spectrum = TransientSolution.spectrum
+    dominant_frequencies = TransientSolution.dominant_frequencies
