@@ -8,7 +8,7 @@ the whole model).  A film map replaces the solve by the evaluation of a tensor-p
 B-spline of a few dozen operations per film.
 
 What the map stores (non-dimensional, :mod:`frbcas.scaling`)
------------------------------------------------------------
+------------------------------------------------------------
 In the film's grid frame (:func:`frbcas.reynolds.grid_frame_kinematics`) write the eccentricity
 vector as eps c (cos phi, sin phi), phi its attitude angle, and the source of the discrete
 Reynolds equation (paper eqs. (6)-(7) with the film thickness and squeeze terms of eqs. (10)-(13))

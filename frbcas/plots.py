@@ -531,7 +531,8 @@ def runup_spectrogram(sol, path, bearing=None):
     _label_orders(ax, sub)
     fmax = 1.3 * speeds.max() / 60
     ax.set_xlim(-fmax, fmax)
-    ax.set_ylim(speeds.min(), speeds.max())
+    if speeds.max() > speeds.min():          # (one window: nothing to span)
+        ax.set_ylim(speeds.min(), speeds.max())
     ax.set_xlabel("whirl frequency (Hz; > 0 forward, < 0 backward)")
     ax.set_ylabel("shaft speed (rpm)")
     ax.set_title(f"{bearing} journal: spectrogram of the run-up")

@@ -67,6 +67,7 @@ def test_example_is_documented(name):
 
 
 # -------------------------------------------------------------------------------- the examples
+@pytest.mark.slow   # the docs build of .ci/run runs it too (a failing example fails the build)
 def test_default_transient(tmp_path):
     key, out, _ = run_example("default_transient", tmp_path)
     assert_figures(out, "orbits.png", "spectrum.png", "histories.png")
@@ -80,6 +81,7 @@ def test_default_transient(tmp_path):
         assert 100 < key[f"{b}_power_W"] < 2000
 
 
+@pytest.mark.slow   # the docs build of .ci/run runs it too (a failing example fails the build)
 def test_runup_waterfall(tmp_path):
     key, out, _ = run_example("runup_waterfall", tmp_path)
     assert_figures(out, "waterfall_compressor.png", "waterfall_turbine.png", "spectrogram_compressor.png",
@@ -137,6 +139,7 @@ def test_clearance_optimisation(tmp_path):
     assert 100 < key["objective_W"] < 3000
 
 
+@pytest.mark.slow   # the docs build of .ci/run runs it too (a failing example fails the build)
 def test_jfo_cavitation(tmp_path):
     key, out, _ = run_example("jfo_cavitation", tmp_path)
     assert_figures(out, "films.png")
@@ -155,6 +158,7 @@ def test_jfo_cavitation(tmp_path):
     assert key["jfo_compressor_inner_cavitated"] == 0.0
 
 
+@pytest.mark.slow   # the docs build of .ci/run runs it too (a failing example fails the build)
 def test_limit_cycles(tmp_path):
     key, out, _ = run_example("limit_cycles", tmp_path)
     assert_figures(out, "bifurcation.png", "orbits.png")
@@ -167,6 +171,7 @@ def test_limit_cycles(tmp_path):
     assert all(0 < w < 0.5 for w in key["whirl_ratios"])
 
 
+@pytest.mark.slow   # the docs build of .ci/run runs it too (a failing example fails the build)
 def test_c_export(tmp_path):
     key, out, stdout = run_example("c_export", tmp_path)
     assert_figures(out, "sparsity.png")

@@ -288,7 +288,7 @@ def reference_csv(tmp_path_factory):
     return (out / "study_transient.csv").read_bytes()
 
 
-@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("workers", [pytest.param(1, marks=pytest.mark.slow), 2])
 def test_interrupted_study_resumes_to_the_same_csv(workers, reference_csv, tmp_path):
     """SIGINT once the first point is in the CSV: exit 130, 'interrupted' said, no failure row,
     then the same command completes it; the CSV equals the uninterrupted run's byte for byte."""
@@ -773,6 +773,7 @@ def _bench_design(capsys, args, n_points):
     return res
 
 
+@pytest.mark.slow   # 45 s loaded; the design NLP itself runs by default in test_optimise_limit_cycle_job
 def test_bench_design_reduced_job(capsys):
     # one design speed and the corners of the design box (8 sweep points): the script's whole path
     # in about a third of the default job's time

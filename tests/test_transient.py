@@ -363,7 +363,13 @@ KILLS = [("begin:4", "after chunk 2 was integrated, before it was appended (= du
                       "about 2 s)")]
 
 
-@pytest.mark.parametrize("kill", [k for k, _ in KILLS], ids=[k for k, _ in KILLS])
+#: the kill points run by default (the others with --runslow): one in the journal, one half-way through
+#: the file's pages, one from outside at an arbitrary instant
+DEFAULT_KILLS = ("journal:3", "apply:5", "external")
+
+
+@pytest.mark.parametrize("kill", [k if k in DEFAULT_KILLS else pytest.param(k, marks=pytest.mark.slow) for k, _ in KILLS],
+                         ids=[k for k, _ in KILLS])
 def test_sigkilled_run_reads_back_and_resumes_bit_for_bit(kill, uninterrupted, tmp_path):
     """A real run_transient.py job killed by SIGKILL at a precise point of a store transaction (or
     from outside, at an arbitrary instant of the integration) leaves a store that reads back to
