@@ -526,8 +526,82 @@ def _exclude_example_outputs(app, config):
     config.exclude_patterns = [*config.exclude_patterns, "_generated/examples"]
 
 
+# ------------------------------------------------------------------ numbers in the prose
+_RESULT = re.compile(r"^(?P<file>[\w/.-]+\.(?:json|csv)):(?P<expr>[^:]+?)(?::(?P<fmt>[^:]*))?$")
+_CSV_EXPR = re.compile(r"^(?P<reduce>max|min|maxabs|mean|count|first)\((?P<col>\w+)\)"
+                       r"(?:\[(?P<where>[^\]]*)\])?(?:\*(?P<factor>[-+.eE\d]+))?$")
+
+
+def result_value(ref: str) -> str:
+    """The text of ``{result}`FILE:EXPR[:FORMAT]``` (FILE relative to ``results/``).
+
+    JSON: EXPR is a dotted key path (``runs.fd.revs_per_s``), optionally ``*factor``.  CSV: EXPR is
+    ``REDUCE(COLUMN)[col=value,...]*factor`` with REDUCE one of max, min, maxabs, mean, count,
+    first.  FORMAT is a Python format spec (default ``.4g``).  A missing file, key or column, or a
+    filter that selects no row, raises (the build fails with ``-W``), so a number in the prose
+    cannot outlive the result it quotes."""
+    m = _RESULT.match(ref.strip())
+    if not m:
+        raise ValueError(f"result reference {ref!r}: expected FILE.json:key.path[:format] or "
+                         "FILE.csv:reduce(column)[col=value,...][*factor][:format]")
+    path = ROOT / "results" / m["file"]
+    if not path.exists():
+        raise FileNotFoundError(f"result reference {ref!r}: no file {path.relative_to(ROOT)}")
+    fmt = m["fmt"] if m["fmt"] is not None else ".4g"
+    expr = m["expr"]
+    if path.suffix == ".json":
+        key, _, factor = expr.partition("*")
+        v = json.loads(path.read_text())
+        for part in key.split("."):
+            if isinstance(v, list):
+                v = v[int(part)]
+            elif isinstance(v, dict) and part in v:
+                v = v[part]
+            else:
+                raise KeyError(f"result reference {ref!r}: no key {part!r} in {m['file']}")
+        if factor:
+            v = float(v) * float(factor)
+    else:
+        import csv
+        e = _CSV_EXPR.match(expr)
+        if not e:
+            raise ValueError(f"result reference {ref!r}: CSV expression must be reduce(column)[filters][*factor]")
+        with path.open() as fh:
+            rows = list(csv.DictReader(fh))
+        where = [w.split("=", 1) for w in (e["where"] or "").split(",") if w]
+        for k, _ in where:
+            if rows and k not in rows[0]:
+                raise KeyError(f"result reference {ref!r}: no column {k!r} in {m['file']}")
+        sel = [r for r in rows if all(r[k] == val for k, val in where)]
+        col = e["col"]
+        if rows and col not in rows[0]:
+            raise KeyError(f"result reference {ref!r}: no column {col!r} in {m['file']}")
+        if not sel:
+            raise ValueError(f"result reference {ref!r}: the filter selects no row of {m['file']}")
+        vals = [float(r[col]) for r in sel if r[col] != ""]
+        red = e["reduce"]
+        v = {"max": lambda: max(vals), "min": lambda: min(vals), "maxabs": lambda: max(abs(x) for x in vals),
+             "mean": lambda: sum(vals) / len(vals), "count": lambda: len(sel), "first": lambda: vals[0]}[red]()
+        if e["factor"]:
+            v = v * float(e["factor"])
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return format(v, fmt)
+    return str(v)
+
+
+def _result_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    from docutils import nodes
+    try:
+        value = result_value(text)
+    except (ValueError, KeyError, FileNotFoundError, IndexError) as exc:
+        msg = inliner.reporter.error(str(exc), line=lineno)
+        return [inliner.problematic(rawtext, rawtext, msg)], [msg]
+    return [nodes.Text(value)], []
+
+
 def setup(app):
     app.connect("config-inited", _exclude_example_outputs)
     app.connect("builder-inited", _generate)
     app.connect("autodoc-process-docstring", _escape_bars)
+    app.add_role("result", _result_role)
     return {"version": "1", "parallel_read_safe": True}
