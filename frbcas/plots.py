@@ -21,7 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import LogLocator, NullFormatter  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .decimate import minmax, polar_envelope  # noqa: E402
@@ -60,41 +60,141 @@ def _whirl_sense(x, y):
 ORBIT_MAX_POINTS = 4000
 
 
+def _label_rows(ax, items, y0=0.97, step=-1, max_rows=3, fontsize=7, pad_px=3.0):
+    """Place text labels at data abscissae ``x`` in rows at axes-fraction heights from ``y0``
+    (``step`` -1: rows downward, inside the axes; +1: upward, above the axes), each in the first
+    row where it overlaps no label already placed (their boxes measured by the renderer, ``pad_px``
+    apart) and stays within the axes' width.  ``items``: (x, text, colour, target) in order of
+    importance; ``target`` (x, y in data) draws a thin leader from the label to that point, or
+    None.  Labels that find no row are left out.  Returns the placed Text objects."""
+    import matplotlib.transforms as mtransforms
+    fig = ax.figure
+    r = fig.canvas.get_renderer()
+    tr = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
+    box = ax.get_window_extent(r)
+    placed, boxes = [], []
+    row_h = None
+    for x, text, colour, target in items:
+        done = None
+        for row in range(max_rows):
+            y = y0 + step * row * (row_h or 0.0)
+            va = "top" if step < 0 else "bottom"
+            t = ax.text(x, y, text, transform=tr, ha="center", va=va, fontsize=fontsize, color=colour,
+                        clip_on=False, zorder=6)
+            bb = t.get_window_extent(r)
+            if row_h is None:
+                row_h = (bb.height + pad_px) / box.height
+                y = y0
+            # keep inside the axes' width: shift by the overhang
+            shift = max(box.x0 - bb.x0, 0.0) - max(bb.x1 - box.x1, 0.0)
+            if shift:
+                t.set_x(ax.transData.inverted().transform((bb.x0 + bb.width / 2 + shift, 0))[0])
+                bb = t.get_window_extent(r)
+            if not any(bb.x0 < o.x1 + pad_px and o.x0 < bb.x1 + pad_px and bb.y0 < o.y1 + pad_px
+                       and o.y0 < bb.y1 + pad_px for o in boxes):
+                done = (t, bb)
+                break
+            t.remove()
+        if done is None:
+            continue
+        t, bb = done
+        placed.append(t)
+        boxes.append(bb)
+        if target is not None:
+            xy_text = ax.transData.inverted().transform((bb.x0 + bb.width / 2, bb.y0 if step < 0 else bb.y1))
+            ax.annotate("", xy=target, xytext=xy_text, xycoords="data", textcoords="data",
+                        arrowprops=dict(arrowstyle="-", lw=0.5, color=colour, shrinkA=1, shrinkB=2), zorder=5)
+    return placed
+
+
+def _thinnest(sol, b, film):
+    """(row, thickness m, time s) of the thinnest ``film`` over the whole run, or None."""
+    try:
+        h = sol[f"{b}_hmin_{film}_m"]
+    except KeyError:
+        return None
+    if not h.size or not np.isfinite(h).any():
+        return None
+    k = int(np.nanargmin(h))
+    return k, float(h[k]), float(sol.t[k])
+
+
+def _orbit_series(sol, b, view):
+    """x, y (µm) of an orbit view over the whole run: the journal or the ring centre in the housing
+    frame, or the journal relative to the ring (the inner film's eccentricity)."""
+    if view == "inner":
+        return ((sol[f"{b}_journal_x_m"] - sol[f"{b}_ring_x_m"]) * 1e6,
+                (sol[f"{b}_journal_y_m"] - sol[f"{b}_ring_y_m"]) * 1e6)
+    return sol[f"{b}_{view}_x_m"] * 1e6, sol[f"{b}_{view}_y_m"] * 1e6
+
+
 def orbits(sol, path, fraction=0.3, equilibrium=None):
-    """Journal and ring centre orbits at every bearing over the final ``fraction`` of the run (µm,
-    housing frame, +X towards +Y is the shaft's sense of rotation; gravity along -Y): the start and
-    end of the plotted window, the whirl direction (arrow; forward = with the shaft), the static
-    equilibrium (``equilibrium``: the model outputs there, e.g. ``Equilibrium.outputs``) and the
-    clearance circle that bounds the centre.  When the orbit is much smaller than the clearance
-    circle (a run-up's final part, a stable rotor) the axes zoom onto the orbit and say so."""
+    """Orbits at every bearing (columns) in three views (rows, µm; +X towards +Y is the shaft's
+    sense of rotation, gravity along -Y): the journal centre in the housing frame (bounded by the
+    circle C_o + C_i), the ring centre in the housing frame (the outer film's eccentricity,
+    clearance circle C_o) and the journal relative to the ring (the inner film's eccentricity,
+    clearance circle C_i).  The whole run is drawn: its final ``fraction`` in the bearing's colour
+    (start and end marked, whirl direction arrow), the time before it in grey.  The film views
+    carry the breakdown circle, the eccentricity C (1 - f) at which the film's minimum thickness
+    C - e falls to the run's breakdown fraction f of its clearance (the rigid, aligned film's
+    h_min = C - e, eqs. (2)-(3)), and the run's thinnest film (x, with its thickness and time in
+    the panel title); ``equilibrium``: the model outputs at the static equilibrium (e.g.
+    ``Equilibrium.outputs``), marked +.  An orbit much smaller than its circle (a stable rotor)
+    is zoomed onto and the panel says so.  A window longer than :data:`ORBIT_MAX_POINTS` output
+    points is drawn as its envelope (:func:`frbcas.decimate.polar_envelope`) with its last
+    points as the orbit."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(2, len(names), figsize=(4.6 * len(names), 8.6), squeeze=False)
+    views = (("journal", "journal centre in the housing", "C_o + C_i"),
+             ("ring", "ring centre in the housing: outer film", "C_o"),
+             ("inner", "journal relative to the ring: inner film", "C_i"))
+    fig, axes = plt.subplots(len(views), len(names), figsize=(4.6 * len(names), 4.15 * len(views) + 1.6),
+                             squeeze=False)
     m = sol.final(fraction)
-    t = sol.t[m]
+    t = sol.t
+    w0 = int(np.argmax(m)) if m.any() else t.size
+    f_break = sol.settings.get("breakdown_fraction")
     th = np.linspace(0, 2 * np.pi, 300)
+    ppr = max(int(sol.settings.get("outputs_per_rev", 16)), 1)
     for j, (b, brg) in enumerate(zip(names, sol.model.bearings)):
         ci, co = brg.inner.geometry.clearance_m * 1e6, brg.outer.geometry.clearance_m * 1e6
-        for i, part in enumerate(("journal", "ring")):
+        c = _bearing_colour(j)
+        for i, (view, what, circle) in enumerate(views):
             ax = axes[i, j]
-            xf, yf = sol[f"{b}_{part}_x_m"][m] * 1e6, sol[f"{b}_{part}_y_m"][m] * 1e6
-            r = co + ci if part == "journal" else co
-            circle = "C_o + C_i" if part == "journal" else "C_o"
+            xa, ya = _orbit_series(sol, b, view)
+            xf, yf = xa[m], ya[m]
+            r = {"journal": co + ci, "ring": co, "inner": ci}[view]
+            # the run before the window, grey (its envelope when long)
+            xb, yb = xa[:w0 + 1], ya[:w0 + 1]
+            if xb.size > 2 * ORBIT_MAX_POINTS:
+                (xo, yo), _ = polar_envelope(xb, yb)
+                ax.fill(xo, yo, color="0.6", alpha=0.2, lw=0, label="before the window (its envelope)")
+            elif xb.size > 1:
+                ax.plot(xb, yb, "-", color="0.6", lw=0.5, label="before the window")
             if xf.size > ORBIT_MAX_POINTS:
-                # a long window: its envelope (extremes exact) and the orbit over its last points
                 (xo, yo), (xi, yi) = polar_envelope(xf, yf)
-                ax.fill(xo, yo, color=_bearing_colour(j), alpha=0.15, lw=0,
-                        label="envelope of the window (farthest point per degree)")
-                ax.plot(xo, yo, lw=0.5, color=_bearing_colour(j))
-                ax.plot(xi, yi, ":", lw=0.6, color=_bearing_colour(j), label="inner envelope (nearest point per degree)")
+                ax.fill(xo, yo, color=c, alpha=0.15, lw=0, label="envelope of the window (farthest point per degree)")
+                ax.plot(xo, yo, lw=0.5, color=c)
+                ax.plot(xi, yi, ":", lw=0.6, color=c, label="inner envelope (nearest point per degree)")
                 x, y = xf[-ORBIT_MAX_POINTS:], yf[-ORBIT_MAX_POINTS:]
-                revs = ORBIT_MAX_POINTS / max(int(sol.settings.get("outputs_per_rev", 16)), 1)
-                ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label=f"orbit, last {revs:.0f} revolutions")
+                ax.plot(x, y, lw=0.7, color=c, label=f"orbit, last {ORBIT_MAX_POINTS / ppr:.0f} revolutions")
             else:
                 x, y = xf, yf
-                ax.plot(x, y, lw=0.7, color=_bearing_colour(j), label="orbit")
+                ax.plot(x, y, lw=0.7, color=c, label=f"final {fraction:.0%} of the run")
             ax.plot(r * np.cos(th), r * np.sin(th), "k--", lw=0.6, label="clearance circle (centre limit)")
+            thin = None
+            if view != "journal":
+                film = "outer" if view == "ring" else "inner"
+                if f_break:
+                    rb = r * (1 - f_break)
+                    ax.plot(rb * np.cos(th), rb * np.sin(th), "-.", color="darkorange", lw=1.1,
+                            label="breakdown circle: h_min = f C")
+                thin = _thinnest(sol, b, film)
+                if thin is not None:
+                    k, hk, tk = thin
+                    ax.plot(xa[k], ya[k], "x", color="k", ms=9, mew=2, zorder=5,
+                            label="thinnest film of the run")
             if xf.size:
-                ax.plot(xf[0], yf[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[0] * 1e3:.1f} ms)")
+                ax.plot(xf[0], yf[0], "o", color="k", mfc="white", ms=6, label=f"window start (t = {t[w0] * 1e3:.1f} ms)")
                 ax.plot(xf[-1], yf[-1], "s", color="k", ms=5, label=f"end (t = {t[-1] * 1e3:.1f} ms)")
             if x.size > 8:
                 k = int(np.argmax(x))   # arrow at the rightmost point, along the motion
@@ -105,34 +205,46 @@ def orbits(sol, path, fraction=0.3, equilibrium=None):
                 whirl = "forward (with the shaft)" if sense > 0 else "backward (against the shaft)"
             else:
                 whirl = "-"
-            if equilibrium is not None and f"{b}_{part}_x_m" in equilibrium:
-                ex, ey = equilibrium[f"{b}_{part}_x_m"] * 1e6, equilibrium[f"{b}_{part}_y_m"] * 1e6
+            if equilibrium is not None and f"{b}_journal_x_m" in equilibrium:
+                if view == "inner":
+                    ex = (equilibrium[f"{b}_journal_x_m"] - equilibrium[f"{b}_ring_x_m"]) * 1e6
+                    ey = (equilibrium[f"{b}_journal_y_m"] - equilibrium[f"{b}_ring_y_m"]) * 1e6
+                else:
+                    ex, ey = equilibrium[f"{b}_{view}_x_m"] * 1e6, equilibrium[f"{b}_{view}_y_m"] * 1e6
                 ax.plot(ex, ey, "+", color="tab:green", ms=11, mew=2, label="static equilibrium")
             ax.set_aspect("equal")
-            ext = max(np.max(np.abs(np.r_[xf - xf.mean(), yf - yf.mean()])) if xf.size else 0.0, 1e-9)
-            cx, cy = (xf.mean(), yf.mean()) if xf.size else (0.0, 0.0)
+            ext = max(np.max(np.abs(np.r_[xa - xa.mean(), ya - ya.mean()])) if xa.size else 0.0, 1e-9)
+            cx, cy = (xa.mean(), ya.mean()) if xa.size else (0.0, 0.0)
+            title = f"{b}: {what}\nwhirl {whirl}; circle {circle} = {r:.1f} {UM}"
+            if thin is not None:
+                title += f"\nthinnest film {thin[1] * 1e6:.2f} {UM} at {thin[2] * 1e3:.1f} ms (x)"
             if ext < 0.2 * r:
                 h = 1.5 * ext
                 ax.set_xlim(cx - h, cx + h)
                 ax.set_ylim(cy - h, cy + h)
-                ax.text(0.02, 0.02, f"zoomed: orbit \u00b1{ext:.2g} {UM};\nclearance circle r = {r:.1f} {UM} off scale",
-                        transform=ax.transAxes, fontsize=7, va="bottom")
+                title += f"\nzoomed: orbit \u00b1{ext:.2g} {UM}, circles off scale"
             else:
                 ax.set_xlim(-1.1 * r, 1.1 * r)
                 ax.set_ylim(-1.1 * r, 1.1 * r)
-            ax.set_title(f"{b} bearing: {part} centre\nwhirl {whirl}; circle {circle} = {r:.1f} {UM}", fontsize=9)
-            ax.set_xlabel(f"X ({UM})")
-            ax.set_ylabel(f"Y ({UM}), gravity along -Y")
+            ax.set_title(title, fontsize=8)
+            rel = " of journal - ring" if view == "inner" else ""
+            ax.set_xlabel(f"X{rel} ({UM})")
+            ax.set_ylabel(f"Y{rel} ({UM})" + ("" if rel else ", gravity along -Y"))
             ax.grid(alpha=0.25)
-    fig.suptitle(f"Orbits in the housing frame: final {fraction:.0%} of the run "
-                 f"({t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms of {sol.revolutions:.0f} shaft revolutions);\n"
-                 "the shaft turns from +X to +Y", fontsize=10)
-    h, lab = axes[0, 0].get_legend_handles_labels()
-    h.append(plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=12))
-    lab.append("whirl direction")
+    brk = f"; film breakdown at h_min = {f_break:g} C" if f_break else ""
+    fig.suptitle(f"Orbits over the whole run, {t[0] * 1e3:.1f}-{t[-1] * 1e3:.1f} ms ({sol.revolutions:.0f} shaft "
+                 f"revolutions):\nfinal {fraction:.0%} in colour, the time before it grey{brk}; "
+                 "the shaft turns from +X to +Y", fontsize=9)
+    seen = {}
+    for ax in axes.ravel():
+        for hh, ll in zip(*ax.get_legend_handles_labels()):
+            key = ll.split(" (t = ")[0]
+            seen.setdefault(key, (hh, ll))
+    h = [v[0] for v in seen.values()] + [plt.Line2D([], [], color="k", marker=r"$\rightarrow$", ls="none", ms=12)]
+    lab = [v[1] for v in seen.values()] + ["whirl direction"]
     fig.legend(h, lab, loc="lower center", ncol=3, fontsize=8, frameon=False)
-    _margins(fig, left=0.8, bottom=1.25, top=1.0, wspace=0.35, hspace=0.45)
-    fig.savefig(path, dpi=90)
+    _margins(fig, left=0.8, bottom=1.45, top=1.25, wspace=0.35, hspace=0.62)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
 
@@ -155,13 +267,21 @@ def histories(sol, path):
             line(axes[2], sol[f"{b}_hmin_{f}_m"] * 1e6, ls, color=c, lw=0.8)
             line(axes[3], sol[f"{b}_power_{f}_W"], ls, color=c, lw=0.8)
         line(axes[1], sol[f"{b}_ring_speed_ratio"], "-", color=c, lw=1.0)
-    for ax, lab in zip(axes, ("eccentricity ratio", "ring speed ratio\n(ring / shaft)",
+    f_break = sol.settings.get("breakdown_fraction")
+    if f_break:   # the thickness at which the run stops: f C of each film (one clearance per film kind)
+        for f, ls in FILM_STYLES.items():
+            cs = sorted({getattr(brg, f).geometry.clearance_m for brg in sol.model.bearings})
+            for cf in cs:
+                axes[2].axhline(f_break * cf * 1e6, color="darkorange", ls=ls, lw=0.9)
+        axes[2].plot([], [], color="darkorange", lw=0.9, label=f"breakdown: h_min = {f_break:g} C")
+    for ax, lab in zip(axes, ("eccentricity ratio (-)", "ring speed ratio (-)\nring / shaft speed",
                               f"minimum film\nthickness ({UM})", "friction power (W)")):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t (ms)")
     h, lab = axes[0].get_legend_handles_labels()
-    fig.legend(h, lab, loc="upper center", ncol=len(names), fontsize=8, frameon=False,
+    h2, lab2 = axes[2].get_legend_handles_labels()
+    fig.legend(h + h2, lab + lab2, loc="upper center", ncol=len(names) + (1 if h2 else 0), fontsize=8, frameon=False,
                title="colour: bearing; solid: inner film, dashed: outer film (ring speed ratio: one line per bearing)",
                title_fontsize=8)
     _margins(fig, left=1.0, bottom=0.55, top=0.85, hspace=0.12)
@@ -171,24 +291,29 @@ def histories(sol, path):
 
 def temperatures(sol, path):
     """Film and ring temperatures and the heat flows of every bearing against time (thermal
-    model, :mod:`frbcas.thermal`); one colour per bearing."""
+    model, :mod:`frbcas.thermal`); one colour per bearing, one line style per quantity; the
+    legends sit right of the axes, off the data."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     t = sol.t * 1e3
     for k, b in enumerate(names):
         c = _bearing_colour(k)
         for f, ls in (("inner", "-"), ("outer", "--"), ("ring", ":")):
-            axes[0].plot(*minmax(t, sol[f"{b}_T_{f}_C"]), ls, color=c, lw=1.0, label=f"{b} {f}")
-        for q, ls in (("Q_shaft_W", "-"), ("Q_oil_outer_W", "--"), ("Q_ring_in_W", ":"), ("Q_housing_W", "-.")):
-            axes[1].plot(*minmax(t, sol[f"{b}_{q}"]), ls, color=c, lw=1.0, label=f"{b} {q[2:-2].replace('_', ' ')}")
-    axes[0].set_ylabel("temperature (degC)")
+            axes[0].plot(*minmax(t, sol[f"{b}_T_{f}_C"]), ls, color=c, lw=1.0,
+                         label=f"{b} {f} film" if f != "ring" else f"{b} ring")
+        for q, ls, lab in (("Q_shaft_W", "-", "into the shaft"), ("Q_oil_outer_W", "--", "out with the outer film's oil"),
+                           ("Q_ring_in_W", ":", "into the ring through its bore"),
+                           ("Q_housing_W", "-.", "into the housing")):
+            axes[1].plot(*minmax(t, sol[f"{b}_{q}"]), ls, color=c, lw=1.0, label=f"{b}: {lab}")
+    axes[0].set_ylabel("temperature (\u00b0C)")
     axes[1].set_ylabel("heat flow (W)")
     axes[1].set_xlabel("t (ms)")
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     axes[0].set_title("films (solid inner, dashed outer) and rings (dotted)", fontsize=9)
-    _margins(fig)
+    axes[1].set_title("heat flows of the lumped thermal network", fontsize=9)
+    _margins(fig, right=3.0)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -217,63 +342,83 @@ def spectrum_window_revs(sol, fraction=0.5):
     return None if n >= sol.revolutions * fraction else float(n)
 
 
+#: the spectrum's frequency axis ends at this multiple of the highest frequency of interest (the
+#: running frequency or a labelled sub-synchronous peak above it)
+SPECTRUM_FMAX_FACTOR = 1.5
+
+
 def spectrum(sol, path, fraction=0.5):
     """Amplitude spectra (Hann window, log scale) of the journal centre's X and Y motion at every
     bearing over the last :func:`spectrum_window_revs` revolutions of the final ``fraction`` of the
-    run: 1x drawn at the exact running frequency, the largest sub-synchronous peaks labelled
-    (interpolated frequency), the bin width stated; the frequency axis reaches 3x running speed (or
-    the Nyquist frequency)."""
+    run: 1x drawn at the running frequency (in a run-up its mean over the window and its range
+    stated), the largest sub-synchronous peaks labelled (interpolated frequency), the bin width
+    stated.  The frequency axis is logarithmic from the first bin to
+    :data:`SPECTRUM_FMAX_FACTOR` x the highest frequency of interest (1x or a labelled peak), not
+    to the Nyquist frequency: the sub-synchronous whirls at 0.05-0.5x get most of the width.  The
+    labels sit in rows above the curves (the amplitude axis leaves the top third free for them),
+    each with a leader to its peak; the legend sits below the panels."""
     names = sol.model.bearing_names
-    fig, axes = plt.subplots(len(names), 1, figsize=(8.5, 3.6 * len(names)), squeeze=False)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8.5, 3.9 * len(names)), squeeze=False)
+    _margins(fig, bottom=0.95, top=0.45, hspace=0.55)
     revs = spectrum_window_revs(sol, fraction)
     m = sol.window(fraction, revs)
-    shaft_hz = float(np.mean(sol["speed_rpm"][m]) / 60.0) if m.any() else 0.0
+    rpm = sol["speed_rpm"][m] if m.any() else np.zeros(0)
+    shaft_hz = float(np.mean(rpm) / 60.0) if rpm.size else 0.0
+    moves = rpm.size and np.ptp(rpm) > 1e-6 * max(abs(shaft_hz * 60), 1.0)
     for k, (ax, b) in enumerate(zip(axes[:, 0], names)):
         f, Ax = sol.spectrum(f"{b}_journal_x_m", fraction, revs)
         _, Ay = sol.spectrum(f"{b}_journal_y_m", fraction, revs)
-        if f.size == 0:
+        ax.set_xlabel("frequency (Hz, log scale)")
+        ax.set_ylabel(f"amplitude ({UM})")
+        if f.size < 3:
             ax.text(0.5, 0.5, "too few output points for a spectrum", transform=ax.transAxes, ha="center")
             continue
         df = f[1] - f[0]
         c = _bearing_colour(k)
-        fmax = min(3.0 * shaft_hz, f[-1]) if shaft_hz > 0 else f[-1]
-        shown = f <= fmax
-        ax.semilogy(f[shown], np.maximum(Ax[shown] * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
-        ax.semilogy(f[shown], np.maximum(Ay[shown] * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
+        subs = [(fi, ratio, a) for fi, ratio, a in
+                sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction, last_revs=revs)
+                if ratio is not None and ratio < 0.97][:3]
+        interest = max([shaft_hz] + [fi for fi, _, _ in subs]) if shaft_hz > 0 or subs else f[-1]
+        fmax = min(SPECTRUM_FMAX_FACTOR * interest, f[-1])
+        shown = (f > 0) & (f <= fmax)
+        ax.loglog(f[shown], np.maximum(Ax[shown] * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
+        ax.loglog(f[shown], np.maximum(Ay[shown] * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")
         A = np.maximum(Ax, Ay) * 1e6
         top = A[shown].max()
         pos = A[shown][A[shown] > 0]
         floor = max(np.percentile(pos, 2) * 0.5 if pos.size else top * 1e-8, top * 1e-8)
+        # the top 38% of the (log) amplitude axis is left to the labels
+        ax.set_ylim(floor, top * (top / floor) ** (0.38 / 0.62))
+        ax.set_xlim(0.8 * f[1], fmax)
+        items = []
         if shaft_hz > 0:
-            ax.axvline(shaft_hz, color="k", ls=":", lw=0.8)
+            ax.axvline(shaft_hz, ymax=0.6, color="k", ls=":", lw=0.8)   # below the labels' rows
             k1 = int(np.argmin(np.abs(f - shaft_hz)))
             a1 = A[max(k1 - 1, 0):k1 + 2].max()
-            ax.annotate(f"1x = {shaft_hz:.0f} Hz (running speed; unbalance)\npeak {a1:.2g} {UM}",
-                        (shaft_hz, a1), xytext=(12, 8), textcoords="offset points", fontsize=7,
-                        arrowprops=dict(arrowstyle="-", lw=0.5))
-            ax.axvline(2 * shaft_hz, color="0.6", ls=":", lw=0.6)
-            ax.text(2 * shaft_hz, top * 2, " 2x", fontsize=7, color="0.4", va="bottom")
-        n = 0
-        for fi, ratio, a in sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction, last_revs=revs):
-            if ratio is not None and ratio < 0.97 and n < 3:
-                ax.annotate(f"{fi:.0f} Hz = {ratio:.3f}x (sub-synchronous)", (fi, a * 1e6), fontsize=7,
-                            xytext=(25, -14 * n - 4), textcoords="offset points",
-                            arrowprops=dict(arrowstyle="-", lw=0.5))
-                n += 1
-        ax.set_xlim(0, fmax)
-        ax.set_ylim(floor, top * 6)
+            if moves:
+                lab = (f"1x = {shaft_hz:.0f} Hz (mean; {rpm.min() / 60:.0f}-{rpm.max() / 60:.0f} Hz\n"
+                       f"over the window); peak {a1:.2g} {UM}")
+            else:
+                lab = f"1x = {shaft_hz:.0f} Hz (running speed)\npeak {a1:.2g} {UM}"
+            items.append((shaft_hz, lab, "k", (shaft_hz, a1)))
+        for fi, ratio, a in subs:
+            items.append((fi, f"{fi:.0f} Hz = {ratio:.3f}x\n{a * 1e6:.2g} {UM}", c, (fi, a * 1e6 * 1.15)))
         # at most 8 labelled decades, no minor labels: a log axis over many decades otherwise
         # labels dozens of ticks in mathtext, which is most of this figure's cost
         ax.yaxis.set_major_locator(LogLocator(numticks=8))
         ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(NullFormatter())
         span = f"final {fraction:.0%} of the run" if revs is None else f"last {revs:.0f} revolutions"
         ax.set_title(f"{b} journal centre: amplitude spectrum over the {span} "
                      f"({1 / df * 1e3:.1f} ms, Hann window, bin width {df:.1f} Hz)", fontsize=9)
-        ax.set_xlabel("frequency (Hz)")
-        ax.set_ylabel(f"amplitude ({UM})")
-        ax.legend(fontsize=7, loc="upper right")
-        ax.grid(alpha=0.25)
-    _margins(fig)
+        ax.grid(alpha=0.25, which="both", lw=0.4)
+        _label_rows(ax, items)
+    h = [plt.Line2D([], [], color=_bearing_colour(0), lw=0.9), plt.Line2D([], [], color="0.45", lw=0.7),
+         plt.Line2D([], [], color="k", ls=":", lw=0.8)]
+    fig.legend(h, ["X motion (colour of the bearing)", "Y motion", "1x: running frequency"], loc="lower center",
+               ncol=3, fontsize=8, frameon=False)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -486,32 +631,41 @@ def _bearing_spectra(sol, bearing):
     return cache[key]
 
 
-def _label_orders(ax, sub, x_is_order=False, n_labels=6, n_rows=80):
-    """Mark sub-synchronous peaks (at most ``n_rows`` speed steps) and label the ``n_labels``
-    strongest order tracks (peaks grouped by order to 0.05, summed amplitude) once each, at the
-    track's 80th-percentile speed, with the track's mean order and its whirl direction."""
+def _order_tracks(sub, n_labels=6):
+    """The ``n_labels`` strongest sub-synchronous order tracks (peaks grouped by order to 0.05,
+    scored by their summed amplitude): (mean order, the track's highest-speed peak row)."""
+    if not sub.size:
+        return []
+    keys = np.round(sub[:, 2] / 0.05).astype(int)
+    score = {k: sub[keys == k, 3].sum() for k in np.unique(keys)}
+    out = []
+    for k in sorted(score, key=lambda k: -score[k])[:n_labels]:
+        g = sub[keys == k]
+        out.append((float(np.mean(g[:, 2])), g[np.argmax(g[:, 0])]))
+    return out
+
+
+def _mark_orders(ax, sub, x_is_order=False, n_rows=80):
+    """Mark the sub-synchronous peaks (at most ``n_rows`` speed steps) with small red circles."""
     if not sub.size:
         return
     speeds = np.unique(sub[:, 0])
     keep = set(speeds[np.unique(np.linspace(0, len(speeds) - 1, min(n_rows, len(speeds))).astype(int))])
     rows = np.array([r for r in sub if r[0] in keep])
-    ax.plot(rows[:, 2] if x_is_order else rows[:, 1], rows[:, 0], "o", ms=2.5, mfc="none", mec="r", mew=0.6)
-    keys = np.round(sub[:, 2] / 0.05).astype(int)
-    score = {k: sub[keys == k, 3].sum() for k in np.unique(keys)}
-    for k in sorted(score, key=lambda k: -score[k])[:n_labels]:
-        g = sub[keys == k]
-        r = g[np.argsort(g[:, 0])[int(0.8 * (len(g) - 1))]]   # inside the plot, high on the track
-        o = float(np.mean(g[:, 2]))
-        direction = "forward" if o > 0 else "backward"
-        ax.annotate(f"{o:+.2f}x {direction}", (r[2] if x_is_order else r[1], r[0]), fontsize=7, color="r",
-                    xytext=(4, 4), textcoords="offset points",
-                    bbox=dict(boxstyle="round,pad=0.15", fc="w", ec="none", alpha=0.7))
+    ax.plot(rows[:, 2] if x_is_order else rows[:, 1], rows[:, 0], "o", ms=2.5, mfc="none", mec="r", mew=0.6,
+            zorder=4)
+
+
+def _order_label(o):
+    return f"{o:+.2f}x {'forward' if o > 0 else 'backward'}"
 
 
 def runup_spectrogram(sol, path, bearing=None):
     """Spectrogram of a run-up: directional spectrum of the journal whirl (frequency Hz, negative =
     backward whirl) against shaft speed, log colour scale, with the +1x / -1x / +0.5x order lines
-    and the sub-synchronous peaks labelled by order and direction."""
+    and the sub-synchronous peaks marked; the strongest order tracks are labelled by order and
+    direction in rows above the axes, each with a leader to the track's highest-speed peak."""
+    from matplotlib.colors import LogNorm
     bearing = bearing or sol.model.bearing_names[-1]
     speeds, freqs, amps = _bearing_spectra(sol, bearing)
     if not len(speeds):
@@ -519,84 +673,123 @@ def runup_spectrogram(sol, path, bearing=None):
     f = freqs[-1]
     # windows differ in spacing: put all on the last window's frequency axis (orders are kept)
     M = np.array([np.interp(f, fi, A, left=0, right=0) for fi, A in zip(freqs, amps)])
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, ax = plt.subplots(figsize=(9, 6.8))
+    _margins(fig, right=1.6, top=1.1, bottom=1.0)
     top = M.max() if M.max() > 0 else 1.0
-    mesh = ax.pcolormesh(f, speeds, np.log10(np.maximum(M, 1e-4 * top)), shading="nearest", cmap="magma")
-    fig.colorbar(mesh, ax=ax, label="log10 whirl amplitude (um)")
+    mesh = ax.pcolormesh(f, speeds, np.maximum(M, 1e-4 * top), shading="nearest", cmap="magma",
+                         norm=LogNorm(vmin=1e-4 * top, vmax=top))
+    fig.colorbar(mesh, ax=ax, label=f"whirl amplitude ({UM})", pad=0.02)
     sp = np.linspace(0, speeds.max(), 50)
     for order, style, lab in ((1.0, "c-", "+1x (synchronous, forward)"), (-1.0, "c--", "-1x (backward)"),
-                              (0.5, "w:", "+0.5x")):
-        ax.plot(order * sp / 60, sp, style, lw=0.8, label=lab)
+                              (0.5, ":", "+0.5x")):
+        ax.plot(order * sp / 60, sp, style, lw=0.9, label=lab, **({"color": "lime"} if order == 0.5 else {}))
     sync, sub = order_peaks(speeds, freqs, amps)
-    _label_orders(ax, sub)
+    _mark_orders(ax, sub)
     fmax = 1.3 * speeds.max() / 60
     ax.set_xlim(-fmax, fmax)
     if speeds.max() > speeds.min():          # (one window: nothing to span)
         ax.set_ylim(speeds.min(), speeds.max())
     ax.set_xlabel("whirl frequency (Hz; > 0 forward, < 0 backward)")
     ax.set_ylabel("shaft speed (rpm)")
-    ax.set_title(f"{bearing} journal: spectrogram of the run-up")
-    ax.legend(fontsize=7, loc="lower left")
-    _margins(fig, right=1.0)
+    fig.suptitle(f"{bearing} journal: spectrogram of the run-up (red circles: sub-synchronous peaks)", fontsize=11)
+    _label_rows(ax, [(r[1], _order_label(o), "r", (r[1], r[0])) for o, r in _order_tracks(sub)],
+                y0=1.01, step=1, max_rows=3)
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=8, loc="lower center", ncol=3, frameon=False)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return sync, sub
 
 
+def _round_scale(v):
+    """The largest 1-2-5 number not above ``v`` (> 0)."""
+    e = 10.0 ** np.floor(np.log10(v))
+    return max(m * e for m in (1.0, 2.0, 5.0) if m * e <= v * (1 + 1e-12))
+
+
 def runup_waterfall(sol, path, bearing=None, n_lines=40):
     """Waterfall of a run-up: directional amplitude spectra (against order = frequency / shaft
-    frequency, negative = backward whirl) as lines offset by shaft speed, with the 1x and the
-    sub-synchronous orders labelled."""
+    frequency, negative = backward whirl) as lines offset by shaft speed, drawn with hidden lines
+    (a lower speed's spectrum in front), with an amplitude scale bar right of the axes, the +-1x
+    and 0.5x order lines, and the sub-synchronous orders marked and labelled in rows above the
+    axes."""
     bearing = bearing or sol.model.bearing_names[-1]
     speeds, freqs, amps = _bearing_spectra(sol, bearing)
     if not len(speeds):
         return None
     sel = np.unique(np.linspace(0, len(speeds) - 1, min(n_lines, len(speeds))).astype(int))
     top = max(A.max() for A in amps) or 1.0
-    dsp = (speeds.max() - speeds.min()) / max(len(sel), 1)
-    fig, ax = plt.subplots(figsize=(9, 7))
-    for i in sel:
+    dsp = (speeds.max() - speeds.min()) / max(len(sel), 1) or max(speeds.max(), 1.0) * 0.05
+    gain = 3.0 * dsp / top                   # rpm of line height per µm of amplitude
+    fig, ax = plt.subplots(figsize=(9, 7.2))
+    _margins(fig, right=1.1, top=1.1)
+    for z, i in enumerate(sel[::-1]):        # the highest speed first: lower speeds are in front
         o = freqs[i] / (speeds[i] / 60.0) if speeds[i] > 0 else freqs[i] * np.nan
         m = np.abs(o) <= 1.6
-        ax.plot(o[m], speeds[i] + 3.0 * dsp * amps[i][m] / top, "k-", lw=0.5)
-    for order, lab in ((1.0, "1x"), (-1.0, "-1x"), (0.5, "0.5x")):
-        ax.axvline(order, color="b", ls=":", lw=0.7)
-        ax.text(order, speeds.max(), lab, color="b", fontsize=7, ha="center", va="bottom")
+        ax.fill_between(o[m], speeds[i], speeds[i] + gain * amps[i][m], color="w", lw=0, zorder=2 + 2 * z)
+        ax.plot(o[m], speeds[i] + gain * amps[i][m], "k-", lw=0.5, zorder=3 + 2 * z)
+    zt = 4 + 2 * len(sel)
+    for order in (1.0, -1.0, 0.5):
+        ax.axvline(order, color="b", ls=":", lw=0.7, zorder=zt)
     sync, sub = order_peaks(speeds, freqs, amps)
-    _label_orders(ax, sub, x_is_order=True)
+    _mark_orders(ax, sub, x_is_order=True)
+    for ln in ax.lines[-1:]:
+        ln.set_zorder(zt + 1)
     ax.set_xlim(-1.6, 1.6)
-    ax.set_xlabel("order (whirl frequency / shaft frequency; < 0 backward)")
-    ax.set_ylabel("shaft speed (rpm); line height: whirl amplitude")
-    ax.set_title(f"{bearing} journal: waterfall of the run-up (largest amplitude {top:.3g} um)")
-    _margins(fig)
+    lo = speeds.min()
+    ax.set_ylim(lo - 0.5 * dsp, max(speeds.max() + gain * top, lo + dsp) + 0.3 * dsp)
+    # amplitude scale: a bar right of the axes, a round amplitude of about a third of the largest
+    import matplotlib.transforms as mtransforms
+    a_s = _round_scale(top / 3.0)
+    tr = mtransforms.blended_transform_factory(ax.transAxes, ax.transData)
+    ax.plot([1.02, 1.02], [lo, lo + gain * a_s], "k-", lw=2.5, transform=tr, clip_on=False)
+    ax.text(1.035, lo + 0.5 * gain * a_s, f"{a_s:g} {UM}", transform=tr, fontsize=8, va="center", rotation=90)
+    ax.set_xlabel("order (whirl frequency / shaft frequency, -; < 0 backward)")
+    ax.set_ylabel("shaft speed (rpm); line height: whirl amplitude (scale bar)")
+    fig.suptitle(f"{bearing} journal: waterfall of the run-up (largest amplitude {top:.3g} {UM}; "
+                 "red circles: sub-synchronous peaks)", fontsize=10)
+    items = [(o, lab, "b", None) for o, lab in ((1.0, "+1x"), (-1.0, "-1x"), (0.5, "+0.5x"))]
+    items += [(o, _order_label(o), "r", None) for o, r in _order_tracks(sub)]   # x is the order: no leader
+    _label_rows(ax, items, y0=1.01, step=1, max_rows=3)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return sync, sub
 
 
+#: points of the ring-speed-ratio curve of a run-up (row blocks of equal length, at least one
+#: shaft revolution each)
+RING_RATIO_POINTS = 400
+
+
 def ring_speed_ratio_vs_speed(sol, path):
-    """Ring speed ratio (ring / shaft speed) against shaft speed, the mean over each window."""
-    wins = runup_windows(sol)
+    """Ring speed ratio (ring / shaft speed) against shaft speed through a run-up: the mean over
+    consecutive blocks of output rows (at most :data:`RING_RATIO_POINTS`, each at least one shaft
+    revolution long: the output points follow the angle, ``outputs_per_rev`` per revolution), so
+    the curve starts at the first block's speed however the run is chunked.  Blocks where the ratio
+    is undefined (the shaft below :data:`frbcas.system.RING_SPEED_RATIO_MIN_RPM`) are left out."""
     rpm = sol["speed_rpm"]
+    n = rpm.size
+    per = max(int(sol.settings.get("outputs_per_rev", 16)), 1, -(-n // RING_RATIO_POINTS))
+    starts = np.arange(0, n - per + 1, per, dtype=int)
+    stop = int(starts[-1] + per) if starts.size else 0
     fig, ax = plt.subplots(figsize=(8, 4.5))
     out = {}
-    starts = np.array([a for a, _ in wins], dtype=int)
-    counts = np.array([c - a for a, c in wins], dtype=float)
-    stop = wins[-1][1] if wins else 0
 
-    def means(v):   # window means, one pass (windows are consecutive blocks)
-        return np.add.reduceat(v[:stop], starts) / counts if wins else np.zeros(0)
+    def means(v):   # block means, one pass (consecutive blocks of ``per`` rows)
+        return np.add.reduceat(v[:stop], starts) / per if starts.size else np.zeros(0)
 
-    for b in sol.model.bearing_names:
+    for k, b in enumerate(sol.model.bearing_names):
         sp, rr = means(rpm), means(sol[f"{b}_ring_speed_ratio"])
-        ax.plot(sp, rr, "-", lw=1.0, label=b)
+        ok = np.isfinite(rr)
+        sp, rr = sp[ok], rr[ok]
+        ax.plot(sp, rr, "-", lw=1.0, color=_bearing_colour(k), label=f"{b} bearing")
         out[b] = (sp, rr)
     ax.set_xlabel("shaft speed (rpm)")
-    ax.set_ylabel("ring speed ratio")
+    ax.set_ylabel("ring speed ratio (-)\nring / shaft speed")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("ring speed ratio through the run-up")
-    _margins(fig)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    ax.set_title(f"ring speed ratio through the run-up (means over {per / max(int(sol.settings.get('outputs_per_rev', 16)), 1):.0f}"
+                 "-revolution blocks)", fontsize=10)
+    _margins(fig, left=1.0, right=1.6)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return out

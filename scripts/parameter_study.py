@@ -104,6 +104,9 @@ def figures_and_comparison(out: Path, tc, mode, speeds, comparison: Path | None)
     base = study.design_ratios(tc)
     rows = study.read_csv(out / f"study_{mode}.csv")
     written = [study.plot_speed_curves(rows, base, out / f"figure5_{mode}.png", mode=mode)]
+    if written[0] is None:
+        print(f"no figure5_{mode}.png: the study has no speed curve of the configured design (fewer than two "
+              "speeds; --curve-speeds none)", file=sys.stderr)
     speed = study.WORKING_SPEED_RPM if study.WORKING_SPEED_RPM in speeds or not speeds else speeds[0]
     if any(r["speed_rpm"] == speed for r in rows):
         written.append(study.plot_ratio_curves(rows, base, out / f"figure6_{mode}.png", speed_rpm=speed, mode=mode))

@@ -60,93 +60,123 @@ def _flat_axis(a, y, unit, rel=1e-3):
                transform=a.transAxes, ha="center", fontsize=8, color="0.3")
 
 
-def _mark_failed(a, x, rows, label=True):
-    """Failed points (no value) as red crosses on the bottom of the axis, by status."""
-    bad = [(xi, r["status"]) for xi, r in zip(x, rows) if r["status"] != "ok"]
+def _failed_bearing(row, bearings):
+    """The bearing a failed row's reason names (e.g. 'turbine outer film minimum thickness ...'),
+    or None."""
+    reason = str(row.get("reason", ""))
+    named = [b for b in bearings if f"{b} inner film" in reason or f"{b} outer film" in reason]
+    return named[0] if len(named) == 1 else None
+
+
+def _mark_failed(a, x, rows, label=True, bearings=()):
+    """Failed points (no value) as crosses on the bottom of the axis, by status; in the colour of
+    the bearing the failure names (e.g. the film that broke down), else crimson."""
+    bad = [(xi, r["status"], _failed_bearing(r, bearings)) for xi, r in zip(x, rows) if r["status"] != "ok"]
     if not bad:
         return
     import matplotlib.transforms as mtransforms
     tr = mtransforms.blended_transform_factory(a.transData, a.transAxes)
-    for st in sorted({s_ for _, s_ in bad}):
-        xs = [xi for xi, s_ in bad if s_ == st]
-        a.plot(xs, [0.04] * len(xs), "x", color="crimson", ms=8, mew=2, transform=tr, clip_on=False,
-               label=f"no result: {st.replace('_', ' ')}" if label else None)
+    for st, b in sorted({(s_, b_ or "") for _, s_, b_ in bad}):
+        xs = [xi for xi, s_, b_ in bad if s_ == st and (b_ or "") == b]
+        what = st.replace("_", " ") + (f" ({b} bearing)" if b else "")
+        a.plot(xs, [0.04] * len(xs), "x", color=_bcolour(b) if b else "crimson", ms=8, mew=2, transform=tr,
+               clip_on=False, label=f"no result: {what}" if label else None)
 
 
-def plot_speed_curves(rows, base, path, bearing="compressor", mode="steady"):
-    """The paper's Figure 5 for ``bearing``: flow out of the bearing, friction loss, minimum film
-    thickness, mean outer and inner film pressure against speed (plus the linear stability:
-    the largest real part of the eigenvalues, > 0 = unstable).  Failed points are marked; a
-    quantity that does not change is drawn flat and labelled constant."""
+#: line style and marker of the heat flows in Figure 5's panel (i) (colour: the bearing)
+_HEAT = (("Q_oil_inner_W", "oil, inner film", dict(ls=":", marker="v")),
+         ("Q_oil_outer_W", "oil, outer film", dict(ls="--", marker="s")),
+         ("Q_shaft_W", "shaft", dict(ls="-", marker="o")),
+         ("Q_housing_W", "housing", dict(ls="-.", marker="D")))
+
+
+def plot_speed_curves(rows, base, path, bearings=("compressor", "turbine"), mode="steady"):
+    """The paper's Figure 5 for every bearing of ``bearings`` (colour: bearing; line style and
+    marker: the film or quantity): flow out of the bearing, friction loss, minimum film
+    thickness, mean outer and inner film pressure against speed, plus the linear stability (the
+    largest real part of the eigenvalues, > 0 = unstable) and, with the thermal model, the ring
+    speed ratio, the film and ring temperatures and where the friction heat goes.  Failed points
+    are crosses at the bottom of each panel, in the colour of the bearing whose film failed; a
+    quantity that does not change is drawn flat and labelled constant; one legend below the
+    panels.  Returns None (nothing drawn) when the study has no speed curve: fewer than two
+    speeds of the configured design (``--curve-speeds none``)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
     cur = speed_curve(rows, base, mode)
-    if not cur:
+    if len({float(r["speed_rpm"]) for r in cur}) < 2:
         return None
+    bearings = tuple(bearings) if isinstance(bearings, (tuple, list)) else (bearings,)
     n = np.array([r["speed_rpm"] for r in cur]) / 1e3
-    b = bearing
-    thermal = f"{b}_T_inner_C" in cur[0]      # thermal model: a third row (ring speed, temperatures, heat)
-    fig, ax = plt.subplots(3 if thermal else 2, 3, figsize=(12.5, 10.5 if thermal else 7.2))
+    thermal = any(f"{b}_T_inner_C" in cur[0] for b in bearings)   # thermal model: a third row
+    fig, ax = plt.subplots(3 if thermal else 2, 3, figsize=(12.5, 11.2 if thermal else 7.8))
     ax = ax.ravel()
-    c = _bcolour(b)
-    ax[0].plot(n, _col(cur, f"{b}_flow_m3s", 6e4), color="k", ms=4, label="bearing total (both films)", **_QSTYLE["total"])
-    ax[0].plot(n, _col(cur, f"{b}_outer_flow_m3s", 6e4), color=c, ms=4, label="outer film", **_QSTYLE["outer"])
-    ax[0].plot(n, _col(cur, f"{b}_inner_flow_m3s", 6e4), color=c, ms=4, label="inner film", **_QSTYLE["inner"])
+    key = "hmin_min_m" if mode == "transient" else "hmin_m"
+    for k, b in enumerate(bearings):
+        c = _bcolour(b, k)
+        kw = dict(color=c, ms=4)
+        ax[0].plot(n, _col(cur, f"{b}_flow_m3s", 6e4), **kw, **_QSTYLE["total"])
+        ax[0].plot(n, _col(cur, f"{b}_outer_flow_m3s", 6e4), **kw, **_QSTYLE["outer"])
+        ax[0].plot(n, _col(cur, f"{b}_inner_flow_m3s", 6e4), **kw, **_QSTYLE["inner"])
+        ax[1].plot(n, _col(cur, f"{b}_power_W"), **kw, **_QSTYLE["total"])
+        ax[1].plot(n, _col(cur, f"{b}_outer_power_W"), **kw, **_QSTYLE["outer"])
+        ax[1].plot(n, _col(cur, f"{b}_inner_power_W"), **kw, **_QSTYLE["inner"])
+        for f in ("outer", "inner"):
+            ax[2].plot(n, _col(cur, f"{b}_{f}_{key}", 1e6), **kw, **_QSTYLE[f])
+        ax[3].plot(n, _col(cur, f"{b}_outer_pmean_Pa", 1e-3), **kw, **_QSTYLE["outer"])
+        ax[4].plot(n, _col(cur, f"{b}_inner_pmean_Pa", 1e-3), **kw, **_QSTYLE["inner"])
+        if thermal:
+            ax[6].plot(n, _col(cur, f"{b}_ring_speed_ratio"), "-o", **kw)
+            ax[7].plot(n, _col(cur, f"{b}_T_inner_C"), **kw, **_QSTYLE["inner"])
+            ax[7].plot(n, _col(cur, f"{b}_T_outer_C"), **kw, **_QSTYLE["outer"])
+            ax[7].plot(n, _col(cur, f"{b}_T_ring_C"), ls=":", marker="D", **kw)
+            for q, _, st in _HEAT:
+                ax[8].plot(n, _col(cur, f"{b}_{q}"), color=c, ms=3, **st)
+    for i, unit in ((3, "kPa"), (4, "kPa")):   # a flat quantity: labelled constant (all bearings)
+        ys = np.concatenate([ln.get_ydata() for ln in ax[i].lines])
+        _flat_axis(ax[i], ys, unit)
     ax[0].set_ylabel("oil flow (L/min)")
     ax[0].set_title("(a) oil flow out of the bearing")
-    ax[1].plot(n, _col(cur, f"{b}_power_W"), color="k", ms=4, **_QSTYLE["total"])
-    ax[1].plot(n, _col(cur, f"{b}_outer_power_W"), color=c, ms=4, **_QSTYLE["outer"])
-    ax[1].plot(n, _col(cur, f"{b}_inner_power_W"), color=c, ms=4, **_QSTYLE["inner"])
     ax[1].set_ylabel("friction loss (W)")
     ax[1].set_title("(b) friction loss")
-    key = "hmin_min_m" if mode == "transient" else "hmin_m"
-    for f in ("outer", "inner"):
-        ax[2].plot(n, _col(cur, f"{b}_{f}_{key}", 1e6), color=c, ms=4, **_QSTYLE[f])
-    ax[2].set_ylabel(f"minimum film thickness ({_UM})")
-    ax[2].set_title("(c) minimum film thickness" + (" (minimum over the orbit)" if mode == "transient" else ""))
-    y = _col(cur, f"{b}_outer_pmean_Pa", 1e-3)
-    ax[3].plot(n, y, color=c, ms=4, **_QSTYLE["outer"])
-    _flat_axis(ax[3], y, "kPa")
+    ax[2].set_ylabel(f"minimum film thickness ({_UM})" + ("\nminimum over the orbit" if mode == "transient" else ""))
+    ax[2].set_title("(c) minimum film thickness")
     ax[3].set_ylabel("mean pressure (kPa)")
-    ax[3].set_title("(d) total average pressure, outer film")
-    y = _col(cur, f"{b}_inner_pmean_Pa", 1e-3)
-    ax[4].plot(n, y, color=c, ms=4, **_QSTYLE["inner"])
-    _flat_axis(ax[4], y, "kPa")
+    ax[3].set_title("(d) mean pressure, outer film")
     ax[4].set_ylabel("mean pressure (kPa)")
-    ax[4].set_title("(e) total average pressure, inner film")
+    ax[4].set_title("(e) mean pressure, inner film")
     ax[5].plot(n, _col(cur, "max_real_1s"), "-o", color="k", ms=4)
     ax[5].axhline(0, color="k", lw=0.6)
-    ax[5].set_ylabel("largest real part of the eigenvalues (1/s)")
-    ax[5].set_title("(f) linear stability: > 0 unstable (whirl grows)", fontsize=10)
+    ax[5].set_ylabel("largest real part of the\neigenvalues (1/s)")
+    ax[5].set_title("(f) linear stability: > 0 unstable")
     if thermal:
-        ax[6].plot(n, _col(cur, f"{b}_ring_speed_ratio"), "-o", color=c, ms=4)
-        ax[6].set_ylabel("ring speed ratio")
-        ax[6].set_title("(g) ring speed ratio (thermal model)")
-        ax[7].plot(n, _col(cur, f"{b}_T_inner_C"), color=c, ms=4, **_QSTYLE["inner"])
-        ax[7].plot(n, _col(cur, f"{b}_T_outer_C"), color=c, ms=4, **_QSTYLE["outer"])
-        ax[7].plot(n, _col(cur, f"{b}_T_ring_C"), "-s", color="0.4", ms=4, label="ring")
-        ax[7].set_ylabel("temperature (degC)")
+        ax[6].set_ylabel("ring speed ratio (-)")
+        ax[6].set_title("(g) ring speed ratio")
+        ax[7].set_ylabel("temperature (\u00b0C)")
         ax[7].set_title("(h) film and ring temperatures")
-        ax[7].legend(["inner film", "outer film", "ring"], fontsize=7)
-        for key, lab, st in (("Q_oil_inner_W", "oil, inner film", ":"), ("Q_oil_outer_W", "oil, outer film", "--"),
-                             ("Q_shaft_W", "shaft", "-"), ("Q_housing_W", "housing", "-.")):
-            ax[8].plot(n, _col(cur, f"{b}_{key}"), st, marker="o", ms=3, label=lab)
         ax[8].axhline(0, color="k", lw=0.6)
         ax[8].set_ylabel("heat flow (W)")
         ax[8].set_title("(i) where the friction heat goes")
-        ax[8].legend(fontsize=7)
     for a in ax:
         a.ticklabel_format(axis="y", useOffset=False)
         a.set_xlabel("shaft speed (krpm)")
         a.grid(alpha=0.3)
-        _mark_failed(a, n, cur, label=a is ax[0])
-    h, lab = ax[0].get_legend_handles_labels()
-    fig.legend(h, lab, loc="lower center", ncol=len(h), fontsize=8, frameon=False)
+        _mark_failed(a, n, cur, label=a is ax[0], bearings=bearings)
+    # one legend for the figure: colours (bearings), styles (films, quantities), failures
+    h = [Line2D([], [], color=_bcolour(b, k), lw=2, label=f"{b} bearing") for k, b in enumerate(bearings)]
+    h += [Line2D([], [], color="0.3", ms=5, label=lab, **_QSTYLE[q]) for q, lab in
+          (("total", "bearing total (both films)"), ("outer", "outer film"), ("inner", "inner film"))]
+    h += [Line2D([], [], color="k", marker="o", ms=4, label="(f) the rotor (all bearings)")]
+    if thermal:
+        h += [Line2D([], [], color="0.3", ls=":", marker="D", ms=4, label="(h) ring")]
+        h += [Line2D([], [], color="0.3", ms=4, label=f"(i) {lab}", **st) for _, lab, st in _HEAT]
+    h += [hh for hh, ll in zip(*ax[0].get_legend_handles_labels()) if ll.startswith("no result")]
+    fig.legend(handles=h, loc="lower center", ncol=4, fontsize=8, frameon=False)
     r = base
-    fig.suptitle(f"{b} FRB, {mode}: D_o/D_i = {r['diameter_ratio']:.3g}, L_o/L_i = {r['length_ratio']:.3g}, "
-                 f"C_o/C_i = {r['clearance_ratio']:.3g}", fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.suptitle(f"{' and '.join(bearings)} FRBs, {mode}: D_o/D_i = {r['diameter_ratio']:.3g}, "
+                 f"L_o/L_i = {r['length_ratio']:.3g}, C_o/C_i = {r['clearance_ratio']:.3g}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.1 if thermal else 0.09, 1, 1))
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
@@ -187,7 +217,7 @@ def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="stead
                 ax[i, j].axvspan(*PAPER_CLEARANCE_BAND, color="0.9", zorder=0)
             if ratio == "length":
                 ax[i, j].axvspan(*PAPER_LENGTH_BAND, color="0.9", zorder=0)
-            _mark_failed(ax[i, j], x, cur)
+            _mark_failed(ax[i, j], x, cur, bearings=bearings)
             if not swept:
                 ax[i, j].text(0.5, 0.5, f"{RATIO_LABEL[ratio]} not swept\nin this study", transform=ax[i, j].transAxes,
                               ha="center", va="center", fontsize=9, color="0.4")
