@@ -743,7 +743,7 @@ def runup_waterfall(sol, path, bearing=None, n_lines=40):
     tr = mtransforms.blended_transform_factory(ax.transAxes, ax.transData)
     ax.plot([1.02, 1.02], [lo, lo + gain * a_s], "k-", lw=2.5, transform=tr, clip_on=False)
     ax.text(1.035, lo + 0.5 * gain * a_s, f"{a_s:g} {UM}", transform=tr, fontsize=8, va="center", rotation=90)
-    ax.set_xlabel("order (whirl frequency / shaft frequency, -; < 0 backward)")
+    ax.set_xlabel("order (-; whirl frequency / shaft frequency, < 0 backward)")
     ax.set_ylabel("shaft speed (rpm); line height: whirl amplitude (scale bar)")
     fig.suptitle(f"{bearing} journal: waterfall of the run-up (largest amplitude {top:.3g} {UM}; "
                  "red circles: sub-synchronous peaks)", fontsize=10)
@@ -789,7 +789,7 @@ def ring_speed_ratio_vs_speed(sol, path):
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_title(f"ring speed ratio through the run-up (means over {per / max(int(sol.settings.get('outputs_per_rev', 16)), 1):.0f}"
                  "-revolution blocks)", fontsize=10)
-    _margins(fig, left=1.0, right=1.6)
+    _margins(fig, left=1.0, right=2.0)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return out

@@ -221,7 +221,7 @@ def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="stead
             if not swept:
                 ax[i, j].text(0.5, 0.5, f"{RATIO_LABEL[ratio]} not swept\nin this study", transform=ax[i, j].transAxes,
                               ha="center", va="center", fontsize=9, color="0.4")
-        ax[3, j].set_xlabel(RATIO_LABEL[ratio])
+        ax[3, j].set_xlabel(f"{RATIO_LABEL[ratio]} (-)")
     ax[0, 0].set_ylabel("(a) oil flow (L/min)")
     ax[1, 0].set_ylabel("(b) friction loss (W)")
     ax[2, 0].set_ylabel(f"(c) minimum film thickness ({_UM})" + ("\n(minimum over the orbit)" if mode == "transient" else ""))
