@@ -9,6 +9,7 @@ figures and summary.json into results/transient (the copy the repository keeps).
     python scripts/run_transient.py --speed 80000 --duration 0.05 --out output/t80
     python scripts/run_transient.py --runup 20000:110000:0.2
     python scripts/run_transient.py --resume output/transient     # continue a stored run
+    python scripts/run_transient.py --replot output/transient --results   # redraw its figures only
 """
 
 from __future__ import annotations
@@ -60,6 +61,9 @@ def build_parser():
     ap.add_argument("--resume", metavar="DIR", default=None,
                     help="continue the stored run in DIR (run.h5, after Ctrl-C, a crash or a solver failure) to its "
                          "requested end, with its own settings; results go to DIR (default: a new run)")
+    ap.add_argument("--replot", metavar="DIR", default=None,
+                    help="redraw the figures of the stored run in DIR (run.h5) with its own settings, into DIR "
+                         "and the --results or --figures folder, computing nothing else (summary.json is kept)")
     ap.add_argument("--breakdown", type=cli.number(0.0, 1.0, False, False), default=0.05,
                     help="stop at film breakdown: a film's minimum thickness below this fraction of its clearance, "
                          "allowed (0, 1) (a run-up from rest: 0.01, the journals sink before the films lift them)")
@@ -76,11 +80,15 @@ def build_parser():
 
 
 #: options that may be given with --resume (they do not change what is computed)
-RESUME_FREE = ("no_progress", "verbose", "resume", "results", "figures")
+RESUME_FREE = ("no_progress", "verbose", "resume", "results", "figures", "replot")
 
 
 def _main(argv=None):
     args = parse_args(argv)
+    if args.replot is not None:
+        if args.resume is not None:
+            raise cli.UsageError("--replot", "give either --replot DIR or --resume DIR, not both")
+        return _replot(args, argv)
     resume = args.resume
     if resume is not None:
         # the stored run's own options (saved when it started); only progress/verbosity/figures are taken from now
@@ -245,6 +253,65 @@ def _main(argv=None):
               f"eps_outer max {e['eps_outer_max_final_half']:.3f}, journal peaks {doms}; whole run: thinnest outer "
               f"film {e['hmin_outer_min_run_m'] * 1e6:.2f} um at {e['hmin_outer_min_run_t_s'] * 1e3:.1f} ms")
     return code
+
+
+def _replot(args, argv):
+    """--replot DIR: the stored run's figures drawn again from run.h5 (the model rebuilt from its
+    config.toml and options; at constant speed the static equilibrium solved again for its mark),
+    into DIR and the --results / --figures folder; nothing else is computed or written."""
+    folder = Path(args.replot)
+    for name in ("run_args.json", "config.toml", "run.h5"):
+        if not (folder / name).is_file():
+            raise cli.UsageError("--replot", f"{str(folder / name)!r} is missing: not a stored run")
+    try:
+        with open(folder / "run_args.json") as fh:
+            stored = json.load(fh)
+    except (OSError, ValueError) as err:
+        raise cli.UsageError("--replot", f"{str(folder / 'run_args.json')!r} is not readable ({err})") from None
+    given = cli.explicit_options(build_parser(), argv)
+    extra = sorted(k for k in given if k not in RESUME_FREE)
+    if extra:
+        raise cli.UsageError("--replot", "redraws the stored run with its own options; not allowed with it: "
+                             + ", ".join(f"--{k.replace('_', '-')}" for k in extra))
+    figures = None
+    if args.results:
+        figures = cli.check_out_dir(Path(RESULTS), "--results")
+    if args.figures is not None:
+        if args.results:
+            raise cli.UsageError("--figures", "give either --figures DIR or --results, not both")
+        figures = cli.check_out_dir(Path(args.figures), "--figures")
+    for k, v in stored.items():
+        if k not in RESUME_FREE:
+            setattr(args, k, _from_json(v))
+    tc = cli.load_config(str(folder / "config.toml"), thermal=args.thermal)
+    from frbcas.plots import transient_figures
+    from frbcas.solution import TransientSolution
+    from frbcas.store import StoreError
+    from frbcas.system import TurbochargerModel
+    try:
+        model = TurbochargerModel(tc, film=args.film, grid=args.grid if args.film == "fd" else None)
+        sol = TransientSolution.open(model, str(folder / "run.h5"))
+    except (StoreError, ValueError) as err:
+        raise cli.UsageError("--replot", str(err)) from None
+    eq_out = None
+    if args.runup is None:
+        from frbcas.steady import EquilibriumError, equilibrium
+        try:
+            eq_out = equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0)).outputs
+        except EquilibriumError:
+            eq_out = None
+    drawn = time.time()
+    transient_figures(sol, str(folder), runup=args.runup is not None, equilibrium=eq_out)
+    sol.store.close()
+    import shutil
+    pngs = sorted(p for p in folder.glob("*.png") if p.stat().st_mtime >= drawn - 1.0)
+    if figures is not None:
+        figures.mkdir(parents=True, exist_ok=True)
+        for png in pngs:
+            shutil.copy2(png, figures / png.name)
+    print(f"redrew {len(pngs)} figures of {folder / 'run.h5'} ({sol.n_rows} rows) in {time.time() - drawn:.1f} s "
+          f"into {folder}/" + (f" and {figures}/" if figures else ""))
+    return cli.EXIT_OK
 
 
 def _norm(v):

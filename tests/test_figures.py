@@ -416,3 +416,34 @@ def test_campbell_figures_and_numbering(tmp_path, saved, capsys):
         assert m, s
         row = [r for r in by[int(m.group(1))] if float(r["speed_rpm"]) == lowest][0]
         assert float(m.group(3)) == pytest.approx(float(row["frequency_Hz"]), abs=0.051)
+
+
+# ------------------------------------------------------------------ redrawing a stored run
+def test_run_transient_replot_redraws_the_stored_run(tmp_path, capsys):
+    """run_transient.py --replot DIR draws the stored run's figures again from run.h5 (the model
+    rebuilt from its config.toml and options): the same PNG files, byte for byte, as the run drew
+    (the same data, the same code: Agg is deterministic), copied to --figures; summary.json is
+    left alone.  Options that would change the run, a folder that is no stored run and --resume
+    with it are refused (exit 2, naming --replot)."""
+    rt = _load_script("run_transient")
+    run = tmp_path / "run"
+    argv = ["--config", "jeffcott", "--film", "short", "--speed", "60000", "--duration", "0.01", "--compiled", "yes",
+            "--no-progress", "--out", str(run)]
+    assert rt.main(argv) == 0
+    first = {p.name: p.read_bytes() for p in run.glob("*.png")}
+    assert set(first) == {"orbits.png", "histories.png", "spectrum.png"}
+    summary = (run / "summary.json").read_bytes()
+    for p in run.glob("*.png"):
+        p.unlink()
+    capsys.readouterr()
+    assert rt.main(["--replot", str(run), "--figures", str(tmp_path / "figs")]) == 0
+    assert "redrew 3 figures" in capsys.readouterr().out
+    for name, data in first.items():
+        assert (run / name).read_bytes() == data, name
+        assert (tmp_path / "figs" / name).read_bytes() == data, name
+    assert (run / "summary.json").read_bytes() == summary and not (tmp_path / "figs" / "summary.json").exists()
+    for bad in (["--replot", str(run), "--speed", "50000"], ["--replot", str(tmp_path / "figs")],
+                ["--replot", str(run), "--resume", str(run)]):
+        assert rt.main(bad) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "--replot" in err[0], err
