@@ -423,40 +423,6 @@ def spectrum(sol, path, fraction=0.5):
     plt.close(fig)
 
 
-def waterfall(sol, path, name=None, window_revs=16):
-    """Spectra of the journal motion in windows along a run-up (frequency vs speed)."""
-    name = name or f"{sol.model.bearing_names[0]}_journal_x_m"
-    t, s, rpm = sol.t, sol[name], sol["speed_rpm"]
-    dt = np.mean(np.diff(t))
-    omega = sol.model.scales.omega
-    n = max(16, int(window_revs * 2 * np.pi / omega / dt))
-    rows, speeds = [], []
-    for k in range(0, len(t) - n, n // 2):
-        seg = s[k:k + n] - s[k:k + n].mean()
-        w = np.hanning(n)
-        rows.append(np.abs(np.fft.rfft(seg * w)) * 2 / w.sum())
-        speeds.append(rpm[k:k + n].mean())
-    if not rows:
-        return
-    f = np.fft.rfftfreq(n, dt)
-    fig, ax = plt.subplots(figsize=(8, 5))
-    R = np.array(rows) * 1e6
-    R = np.log10(np.maximum(R, 1e-4 * R.max()))
-    mesh = ax.pcolormesh(f, np.array(speeds), R, shading="auto", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label="log10 amplitude (um)")
-    sp = np.array(speeds)
-    ax.plot(sp / 60, sp, "w--", lw=0.8, label="1x")
-    ax.plot(0.5 * sp / 60, sp, "w:", lw=0.8, label="0.5x")
-    ax.set_xlim(0, 1.3 * sp.max() / 60)
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("speed (rpm)")
-    ax.set_title(f"waterfall of {name}")
-    ax.legend()
-    _margins(fig, right=1.0)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-
-
 #: processes that draw a transient's figures side by side (forked, Linux): matplotlib's fixed cost
 #: per figure (text layout, ticks, PNG) is most of the post-processing once the data are decimated
 #: (measured 0.3-0.8 s per figure on this machine, 9 figures for a run-up); None: the machine's

@@ -63,7 +63,8 @@ def build_parser():
                          "requested end, with its own settings; results go to DIR (default: a new run)")
     ap.add_argument("--replot", metavar="DIR", default=None,
                     help="redraw the figures of the stored run in DIR (run.h5) with its own settings, into DIR "
-                         "and the --results or --figures folder, computing nothing else (summary.json is kept)")
+                         "and the --results or --figures folder, computing nothing else (summary.json is kept; default: none, a "
+                         "new run)")
     ap.add_argument("--breakdown", type=cli.number(0.0, 1.0, False, False), default=0.05,
                     help="stop at film breakdown: a film's minimum thickness below this fraction of its clearance, "
                          "allowed (0, 1) (a run-up from rest: 0.01, the journals sink before the films lift them)")
