@@ -233,7 +233,8 @@ def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="stead
     h += [Line2D([], [], color="0.3", ms=5, label=lab, **_QSTYLE[q]) for q, lab in
           (("outer", "outer film"), ("inner", "inner film"), ("total", "bearing total (flow: both films)"))]
     h += [Line2D([], [], color="g", ls=":", label="Table 1 design"), Patch(color="0.9", label="paper's recommended band"),
-          Line2D([], [], color="crimson", marker="x", ls="none", mew=2, label="no result (status named in the CSV)")]
+          Line2D([], [], color="0.3", marker="x", ls="none", mew=2,
+                 label="no result (status in the CSV); colour: the bearing whose film failed")]
     fig.legend(handles=h, loc="lower center", ncol=4, fontsize=8, frameon=False)
     fails = sorted({r["status"] for r in rows if r["mode"] == mode and same_value(r["speed_rpm"], speed_rpm) and r["status"] != "ok"})
     fig.suptitle(f"{mode} working characteristics at {speed_rpm / 1e3:.0f} krpm, one ratio at a time around Table 1"
