@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -164,8 +165,42 @@ class CompiledFunction:
         return [o.copy() for o in self._out]
 
 
+#: C sources of external Functions (:func:`casadi.external`) by function name, appended to the
+#: generated C of every Function that calls them (:func:`register_external_source`).
+_EXTERNAL_SOURCES: dict[str, str] = {}
+
+#: CasADi's declaration of an external Function that a generated source calls.
+_EXTERN_DECL = re.compile(r"^int ([A-Za-z_][A-Za-z0-9_]*)\(const casadi_real\*\* arg, casadi_real\*\* res, "
+                          r"casadi_int\* iw, casadi_real\* w, int mem\);$", re.M)
+
+
+def register_external_source(names, source: str) -> None:
+    """Register the C ``source`` that defines the external Functions ``names`` (the kernels of
+    :mod:`frbcas.bspline`): a Function whose graph calls one of them is compiled with the source
+    appended to its generated C (the library then carries the kernel; the hash of the C covers
+    it).  A name registered again must come with the same source."""
+    for name in names:
+        old = _EXTERNAL_SOURCES.get(name)
+        if old is not None and old != source:
+            raise ValueError(f"external function {name!r} is registered with another C source (two tables of one "
+                             "name in a process)")
+        _EXTERNAL_SOURCES[name] = source
+
+
+def _append_externals(src: str) -> str:
+    """``src`` with the registered sources of the external Functions it declares appended (each
+    source once); an external without a registered source is left to the linker."""
+    seen = []
+    for name in _EXTERN_DECL.findall(src):
+        s = _EXTERNAL_SOURCES.get(name)
+        if s is not None and s not in seen:
+            seen.append(s)
+    return src + "".join("\n/* external source appended by frbcas.compile */\n" + s for s in seen)
+
+
 def _generate(f: ca.Function, tmp: str) -> str:
-    """C source of ``f`` (CasADi's code generator, written in ``tmp``)."""
+    """C source of ``f`` (CasADi's code generator, written in ``tmp``), with the registered C of
+    the external Functions it calls appended (:func:`register_external_source`)."""
     cname = f"{f.name()}.c"
     cg = ca.CodeGenerator(cname, {"with_header": False, "casadi_int": "long long int"})
     cg.add(f)
@@ -175,7 +210,36 @@ def _generate(f: ca.Function, tmp: str) -> str:
         cg.generate()
     finally:
         os.chdir(cwd)
-    return Path(tmp, cname).read_text()
+    path = Path(tmp, cname)
+    src = _append_externals(path.read_text())
+    path.write_text(src)
+    return src
+
+
+def compile_source(name: str, source: str, *, directory: str | os.PathLike | None = None,
+                   flags: tuple[str, ...] | None = None) -> Path:
+    """Path of the shared library built from the C ``source`` (hash of the source, the compiler
+    and the flags; from the cache folder when built before): the kernels of :mod:`frbcas.bspline`,
+    loaded with :func:`casadi.external`.  A failing compiler raises :class:`CompileError`."""
+    cc = _compiler()
+    d = Path(directory) if directory is not None else cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    cflags = CFLAGS if flags is None else tuple(flags)
+    key = hashlib.sha256("\n".join([source, cc, " ".join(cflags)]).encode()).hexdigest()[:24]
+    lib = d / f"{name}_{key}.so"
+    if lib.exists():
+        return lib
+    with tempfile.TemporaryDirectory(dir=d) as tmp:
+        c_path = Path(tmp, f"{name}.c")
+        c_path.write_text(source)
+        out = Path(tmp, lib.name)
+        proc = subprocess.run([cc, *cflags, str(c_path), "-o", str(out), "-lm"], capture_output=True, text=True)
+        if proc.returncode != 0:
+            said = (proc.stderr or proc.stdout or "").strip()
+            raise CompileError(f"compiling {name} failed: the C compiler {cc!r} exited with status {proc.returncode}"
+                               + (f":\n{said[-2000:]}" if said else " and printed nothing"))
+        os.replace(out, lib)
+    return lib
 
 
 def _library(f: ca.Function, flags, cc: str, d: Path, tmp: str) -> Path:

@@ -1,0 +1,301 @@
+"""Tensor-product cubic B-splines as a C kernel: the value and its exact gradient from one table.
+
+Why
+---
+:func:`casadi.Function.bspline` evaluates a tensor B-spline fast, but its derivative is a new
+B-spline per direction with a coefficient table of its own (the differenced coefficients, as large
+as the table), so the Jacobian of a model that calls film maps (:mod:`frbcas.filmmap`) evaluates
+d extra tables per call in CasADi's virtual machine, and compiled it writes all of them as C
+literals (680 MB for the four films of the default turbocharger, measured).  This module writes
+one small C kernel per table that returns, from the same coefficients, the value and the exact
+gradient of the spline:
+
+* per axis the knot span k (binary search over the knots, so any non-decreasing knot vector of
+  degree 3 works: the not-a-knot ends of :func:`scipy.interpolate.make_interp_spline` as well as
+  the uniform periodic axes of the maps) and the four non-zero cubic basis values with their
+  derivatives (Cox--de Boor, Piegl & Tiller's *The NURBS Book* A2.2; the derivative from the
+  degree-2 basis, dN_{i,3} = 3 (N_{i,2} / (t_{i+3} - t_i) - N_{i+1,2} / (t_{i+4} - t_{i+1})));
+* the 4^d coefficients of the span gathered by their offset in the table, weighted by the
+  products of the basis values (value) and of one basis derivative with the other axes' values
+  (gradient).
+
+Outside the knots the end spans' polynomials continue (CasADi's B-spline returns zero there):
+the callers keep their arguments inside (the maps clip eps and wrap the periodic angles).
+
+The kernel is exposed as a CasADi external Function ``name`` (value, m x 1) with its Jacobian
+``jac_name`` (m x d; CasADi's convention for an external's Jacobian: inputs the argument and
+the nominal output), so that AD through a call node of an SX graph calls the kernel's gradient.
+The table itself is embedded into the library as binary data (an assembler ``.incbin`` of a
+file in the cache folder: no C literals, a compile of well under a second for the 12 MB force
+table of an inner film), and the source is registered with :mod:`frbcas.compile`, so that a
+model's compiled right-hand side or Jacobian that calls the table carries the kernel in its own
+library (:func:`frbcas.compile.register_external_source`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import sys
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .compile import compile_source, register_external_source
+
+#: Degree of the splines (cubic).
+DEGREE = 3
+#: Largest number of axes the kernel takes.
+MAX_AXES = 6
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+#: The C of the kernel shared by every table (one copy per translation unit).
+_KERNEL = r"""
+#ifndef FRBCAS_BSPLINE_KERNEL
+#define FRBCAS_BSPLINE_KERNEL
+#define FRBCAS_BS_DMAX %(dmax)d
+/* knot span k in [3, n-1] with t[k] <= x < t[k+1]; the end spans beyond the ends (and for NaN) */
+static long long frbcas_bs_span(const double* t, long long n, double x) {
+  long long lo = 3, hi = n, mid;
+  if (!(x >= t[3])) return 3;
+  if (x >= t[n]) return n - 1;
+  while (hi - lo > 1) {
+    mid = (lo + hi) / 2;
+    if (x < t[mid]) hi = mid; else lo = mid;
+  }
+  return lo;
+}
+/* the four non-zero cubic basis values N[r] = N_{k-3+r,3}(x) and their derivatives dN[r] */
+static void frbcas_bs_basis(const double* t, long long k, double x, double* N, double* dN) {
+  double left[4], right[4], N2[3], saved, temp, a, b;
+  int j, r;
+  N[0] = 1.0;
+  for (j = 1; j <= 3; ++j) {
+    left[j] = x - t[k + 1 - j];
+    right[j] = t[k + j] - x;
+    saved = 0.0;
+    for (r = 0; r < j; ++r) {
+      temp = N[r] / (right[r + 1] + left[j - r]);
+      N[r] = saved + right[r + 1] * temp;
+      saved = left[j - r] * temp;
+    }
+    N[j] = saved;
+    if (j == 2) { N2[0] = N[0]; N2[1] = N[1]; N2[2] = N[2]; }
+  }
+  for (r = 0; r < 4; ++r) {
+    a = r > 0 ? N2[r - 1] / (t[k + r] - t[k - 3 + r]) : 0.0;
+    b = r < 3 ? N2[r] / (t[k + 1 + r] - t[k - 2 + r]) : 0.0;
+    dN[r] = 3.0 * (a - b);
+  }
+}
+/* value (m) and, if jac is not NULL, the Jacobian (m x d, column-major) of a tensor cubic
+   B-spline: coefficients c in C order (n[0], ..., n[d-1], m), knots t[a] (n[a] + 4 each) */
+static void frbcas_bs_eval(int d, long long m, const long long* n, const double* const* t,
+                           const double* c, const double* x, double* val, double* jac) {
+  double B[FRBCAS_BS_DMAX][4], dB[FRBCAS_BS_DMAX][4], pre[FRBCAS_BS_DMAX + 1], suf[FRBCAS_BS_DMAX + 1];
+  double g[FRBCAS_BS_DMAX], w, cv;
+  long long stride[FRBCAS_BS_DMAX], base = 0, off, ch, s = m;
+  int a, i[FRBCAS_BS_DMAX], combo, n_combo = 1, q;
+  for (a = d - 1; a >= 0; --a) { stride[a] = s; s *= n[a]; }
+  for (a = 0; a < d; ++a) {
+    long long k = frbcas_bs_span(t[a], n[a], x[a]);
+    frbcas_bs_basis(t[a], k, x[a], B[a], dB[a]);
+    base += (k - 3) * stride[a];
+    n_combo *= 4;
+  }
+  for (ch = 0; ch < m; ++ch) val[ch] = 0.0;
+  if (jac) for (ch = 0; ch < m * d; ++ch) jac[ch] = 0.0;
+  for (combo = 0; combo < n_combo; ++combo) {
+    q = combo;
+    off = base;
+    for (a = d - 1; a >= 0; --a) { i[a] = q & 3; q >>= 2; off += i[a] * stride[a]; }
+    pre[0] = 1.0;
+    for (a = 0; a < d; ++a) pre[a + 1] = pre[a] * B[a][i[a]];
+    w = pre[d];
+    if (jac) {
+      suf[d] = 1.0;
+      for (a = d - 1; a >= 0; --a) suf[a] = suf[a + 1] * B[a][i[a]];
+      for (a = 0; a < d; ++a) g[a] = pre[a] * dB[a][i[a]] * suf[a + 1];
+    }
+    for (ch = 0; ch < m; ++ch) {
+      cv = c[off + ch];
+      val[ch] += w * cv;
+      if (jac) for (a = 0; a < d; ++a) jac[ch + m * a] += g[a] * cv;
+    }
+  }
+}
+#endif
+"""
+
+_TABLE = r"""
+/* frbcas.bspline table %(name)s: %(d)d axes %(shape)s, %(m)d channels, data %(sha)s */
+#ifndef casadi_real
+#define casadi_real double
+#endif
+#ifndef casadi_int
+#define casadi_int long long int
+#endif
+__asm__(%(asm)s);
+extern const double %(name)s_data[];
+static const long long %(name)s_n[%(d)d] = {%(n)s};
+static const casadi_int %(name)s_sp_x[] = {%(d)d, 1, 0, %(d)d, %(rows_d)s};
+static const casadi_int %(name)s_sp_y[] = {%(m)d, 1, 0, %(m)d, %(rows_m)s};
+static const casadi_int %(name)s_sp_j[] = {%(m)d, %(d)d, %(colind_j)s, %(rows_j)s};
+static void %(name)s_eval(const double* x, double* val, double* jac) {
+  const double* t[%(d)d] = {%(toff)s};
+  frbcas_bs_eval(%(d)d, %(m)d, %(name)s_n, t, %(name)s_data + %(coff)d, x, val, jac);
+}
+int %(name)s(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  double x[%(d)d], v[%(m)d];
+  int a;
+  for (a = 0; a < %(d)d; ++a) x[a] = arg[0] ? arg[0][a] : 0.0;
+  %(name)s_eval(x, v, 0);
+  if (res[0]) for (a = 0; a < %(m)d; ++a) res[0][a] = v[a];
+  return 0;
+}
+casadi_int %(name)s_n_in(void) { return 1; }
+casadi_int %(name)s_n_out(void) { return 1; }
+const casadi_int* %(name)s_sparsity_in(casadi_int i) { return i == 0 ? %(name)s_sp_x : 0; }
+const casadi_int* %(name)s_sparsity_out(casadi_int i) { return i == 0 ? %(name)s_sp_y : 0; }
+int jac_%(name)s(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  double x[%(d)d], v[%(m)d], j[%(mj)d];
+  int a;
+  for (a = 0; a < %(d)d; ++a) x[a] = arg[0] ? arg[0][a] : 0.0;
+  %(name)s_eval(x, v, j);
+  if (res[0]) for (a = 0; a < %(mj)d; ++a) res[0][a] = j[a];
+  return 0;
+}
+casadi_int jac_%(name)s_n_in(void) { return 2; }
+casadi_int jac_%(name)s_n_out(void) { return 1; }
+const casadi_int* jac_%(name)s_sparsity_in(casadi_int i) {
+  return i == 0 ? %(name)s_sp_x : (i == 1 ? %(name)s_sp_y : 0);
+}
+const casadi_int* jac_%(name)s_sparsity_out(casadi_int i) { return i == 0 ? %(name)s_sp_j : 0; }
+"""
+
+
+def _asm(symbol: str, path: Path) -> str:
+    """The assembler lines (as one C string literal) that embed ``path`` as the read-only,
+    8-byte-aligned array ``symbol`` (ELF on Linux and the BSDs, Mach-O on macOS)."""
+    p = str(path).replace("\\", "\\\\").replace('"', '\\"')
+    if sys.platform == "darwin":
+        sym = "_" + symbol
+        lines = [".const_data", ".p2align 3", f".private_extern {sym}", f"{sym}:", f'.incbin "{p}"', ".text"]
+    else:
+        lines = [".section .rodata", ".balign 8", f".globl {symbol}", f".hidden {symbol}",
+                 f".type {symbol}, @object", f"{symbol}:", f'.incbin "{p}"', ".previous"]
+    return " ".join('"' + ln.replace("\\", "\\\\").replace('"', '\\"') + '\\n"' for ln in lines)
+
+
+class TensorBSpline:
+    """A tensor-product cubic B-spline with ``m`` channels as a compiled C kernel.
+
+    Parameters
+    ----------
+    name:
+        C identifier of the table (the CasADi Functions are ``name`` and ``jac_name``); unique per
+        table in a process.
+    knots:
+        One non-decreasing knot vector per axis, ``n_a + 4`` knots for ``n_a`` coefficients
+        (degree 3), at least one span of positive length.
+    coeffs:
+        Coefficients of shape ``(n_0, ..., n_{d-1}, m)`` (channels last).
+    directory:
+        Folder of the data file and the library (default: ``$FRBCAS_CACHE/bspline``).
+    """
+
+    def __init__(self, name: str, knots, coeffs, *, directory=None):
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise ValueError(f"name must be a C identifier, got {name!r}")
+        c = np.ascontiguousarray(np.asarray(coeffs, dtype=float))
+        if c.ndim < 2:
+            raise ValueError(f"coeffs must have the shape (n_0, ..., n_(d-1), m), got shape {c.shape}")
+        d = c.ndim - 1
+        if not 1 <= d <= MAX_AXES:
+            raise ValueError(f"a tensor B-spline takes 1 to {MAX_AXES} axes, got {d}")
+        if len(knots) != d:
+            raise ValueError(f"knots: one vector per axis, {d} expected (the coefficients' shape {c.shape}), "
+                             f"got {len(knots)}")
+        ts = []
+        for a, t in enumerate(knots):
+            t = np.asarray(t, dtype=float).ravel()
+            if t.size != c.shape[a] + DEGREE + 1:
+                raise ValueError(f"knots[{a}]: {c.shape[a]} coefficients need {c.shape[a] + DEGREE + 1} knots "
+                                 f"(degree {DEGREE}), got {t.size}")
+            if c.shape[a] < DEGREE + 1:
+                raise ValueError(f"axis {a}: at least {DEGREE + 1} coefficients, got {c.shape[a]}")
+            if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
+                raise ValueError(f"knots[{a}] must be finite and non-decreasing")
+            if not t[c.shape[a]] > t[DEGREE]:
+                raise ValueError(f"knots[{a}] has no span of positive length")
+            ts.append(t)
+        if not np.all(np.isfinite(c)):
+            raise ValueError("coeffs must be finite")
+        self.name, self.knots, self.coeffs = name, ts, c
+        self.n_axes, self.n_channels = d, int(c.shape[-1])
+        self.shape = tuple(int(v) for v in c.shape[:-1])
+        blob = b"".join(t.tobytes() for t in ts) + c.tobytes()
+        self.sha = hashlib.sha256(blob).hexdigest()[:24]
+        self._blob = blob
+        self._directory = directory
+        self._function = None
+
+    # ------------------------------------------------------------------ C
+    def data_path(self) -> Path:
+        from .compile import cache_dir
+        d = Path(self._directory) if self._directory is not None else cache_dir() / "bspline"
+        d.mkdir(parents=True, exist_ok=True)
+        p = d / f"{self.sha}.bin"
+        if not p.exists() or p.stat().st_size != len(self._blob):
+            tmp = p.with_suffix(f".tmp{np.random.randint(1 << 30)}")
+            tmp.write_bytes(self._blob)
+            tmp.replace(p)
+        return p
+
+    def c_source(self) -> str:
+        """The C of the table's two external functions (kernel, table layout, embedded data)."""
+        d, m, name = self.n_axes, self.n_channels, self.name
+        offs, o = [], 0
+        for t in self.knots:
+            offs.append(o)
+            o += t.size
+        mj = m * d
+        fields = {
+            "name": name, "d": d, "m": m, "mj": mj, "sha": self.sha, "shape": "x".join(map(str, self.shape)),
+            "asm": _asm(f"{name}_data", self.data_path()),
+            "n": ", ".join(str(v) for v in self.shape),
+            "rows_d": ", ".join(str(v) for v in range(d)), "rows_m": ", ".join(str(v) for v in range(m)),
+            "colind_j": ", ".join(str(m * a) for a in range(d + 1)),
+            "rows_j": ", ".join(str(v) for a in range(d) for v in range(m)),
+            "toff": ", ".join(f"{name}_data + {v}" for v in offs), "coff": o,
+        }
+        return _KERNEL % {"dmax": MAX_AXES} + _TABLE % fields
+
+    # ------------------------------------------------------------------ CasADi
+    @property
+    def function(self) -> ca.Function:
+        """The CasADi external Function ``name``: x (d) -> value (m), with its exact Jacobian
+        ``jac_name`` (m x d) from the same kernel (compiled once, cached on disk)."""
+        if self._function is None:
+            src = self.c_source()
+            register_external_source((self.name, f"jac_{self.name}"), src)
+            lib = compile_source(self.name, src, directory=self._directory)
+            self._function = ca.external(self.name, str(lib))
+        return self._function
+
+    @property
+    def jacobian_function(self) -> ca.Function:
+        """``jac_name``: (x, nominal value) -> d value / d x (m x d)."""
+        return self.function.jacobian()
+
+    def __call__(self, x):
+        """Value at one point ``x`` (d) as a numpy array (m)."""
+        return np.asarray(self.function(np.asarray(x, float))).ravel()
+
+    def value_and_gradient(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(value (m), Jacobian (m x d)) at one point ``x`` by the kernel."""
+        x = np.asarray(x, float)
+        v = self.function(x)
+        return np.asarray(v).ravel(), np.asarray(self.function.jacobian()(x, v))
