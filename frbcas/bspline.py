@@ -47,7 +47,10 @@ from .compile import compile_source, register_external_source
 #: Degree of the splines (cubic).
 DEGREE = 3
 #: Largest number of axes the kernel takes.
-MAX_AXES = 6
+MAX_AXES = 4
+
+#: content hash of every table by name in this process (a name stands for one table)
+_TABLES: dict[str, str] = {}
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -55,6 +58,10 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _KERNEL = r"""
 #ifndef FRBCAS_BSPLINE_KERNEL
 #define FRBCAS_BSPLINE_KERNEL
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize ("O3")
+#endif
 #define FRBCAS_BS_DMAX %(dmax)d
 /* knot span k in [3, n-1] with t[k] <= x < t[k+1]; the end spans beyond the ends (and for NaN) */
 static long long frbcas_bs_span(const double* t, long long n, double x) {
@@ -91,41 +98,69 @@ static void frbcas_bs_basis(const double* t, long long k, double x, double* N, d
   }
 }
 /* value (m) and, if jac is not NULL, the Jacobian (m x d, column-major) of a tensor cubic
-   B-spline: coefficients c in C order (n[0], ..., n[d-1], m), knots t[a] (n[a] + 4 each) */
-static void frbcas_bs_eval(int d, long long m, const long long* n, const double* const* t,
-                           const double* c, const double* x, double* val, double* jac) {
-  double B[FRBCAS_BS_DMAX][4], dB[FRBCAS_BS_DMAX][4], pre[FRBCAS_BS_DMAX + 1], suf[FRBCAS_BS_DMAX + 1];
-  double g[FRBCAS_BS_DMAX], w, cv;
-  long long stride[FRBCAS_BS_DMAX], base = 0, off, ch, s = m;
-  int a, i[FRBCAS_BS_DMAX], combo, n_combo = 1, q;
+   B-spline: coefficients c in C order (n[0], ..., n[d-1], m), knots t[a] (n[a] + 4 each); the
+   4^d coefficients of the span contracted one axis at a time, the last first (value: B, the
+   derivative along the axis being contracted: dB, derivatives along axes already contracted: B);
+   wk holds (d + 1) 4^(d-1) m doubles.  Inlined with constant d and m. */
+static inline __attribute__((always_inline))
+void frbcas_bs_eval(const int d, const int m, const long long* n, const double* const* t,
+                    const double* c, const double* x, double* val, double* jac, double* wk) {
+  double B[FRBCAS_BS_DMAX][4], dB[FRBCAS_BS_DMAX][4], v, g, e, cv;
+  double *A0 = wk, *Ad[FRBCAS_BS_DMAX];
+  long long stride[FRBCAS_BS_DMAX], base = 0, s = m, off, k;
+  int a, b, i, p, q, ch, P = 1;
+  const int l = d - 1;
   for (a = d - 1; a >= 0; --a) { stride[a] = s; s *= n[a]; }
   for (a = 0; a < d; ++a) {
-    long long k = frbcas_bs_span(t[a], n[a], x[a]);
+    k = frbcas_bs_span(t[a], n[a], x[a]);
     frbcas_bs_basis(t[a], k, x[a], B[a], dB[a]);
     base += (k - 3) * stride[a];
-    n_combo *= 4;
   }
-  for (ch = 0; ch < m; ++ch) val[ch] = 0.0;
-  if (jac) for (ch = 0; ch < m * d; ++ch) jac[ch] = 0.0;
-  for (combo = 0; combo < n_combo; ++combo) {
-    q = combo;
+  for (a = 0; a < l; ++a) P *= 4;
+  for (b = 0; b < d; ++b) Ad[b] = wk + (b + 1) * P * m;
+  for (p = 0; p < P; ++p) {
     off = base;
-    for (a = d - 1; a >= 0; --a) { i[a] = q & 3; q >>= 2; off += i[a] * stride[a]; }
-    pre[0] = 1.0;
-    for (a = 0; a < d; ++a) pre[a + 1] = pre[a] * B[a][i[a]];
-    w = pre[d];
-    if (jac) {
-      suf[d] = 1.0;
-      for (a = d - 1; a >= 0; --a) suf[a] = suf[a + 1] * B[a][i[a]];
-      for (a = 0; a < d; ++a) g[a] = pre[a] * dB[a][i[a]] * suf[a + 1];
-    }
+    q = p;
+    for (a = l - 1; a >= 0; --a) { off += (q & 3) * stride[a]; q >>= 2; }
     for (ch = 0; ch < m; ++ch) {
-      cv = c[off + ch];
-      val[ch] += w * cv;
-      if (jac) for (a = 0; a < d; ++a) jac[ch + m * a] += g[a] * cv;
+      v = 0.0; g = 0.0;
+      for (i = 0; i < 4; ++i) {
+        cv = c[off + i * stride[l] + ch];
+        v += B[l][i] * cv;
+        if (jac) g += dB[l][i] * cv;
+      }
+      A0[p * m + ch] = v;
+      if (jac) Ad[l][p * m + ch] = g;
     }
   }
+  for (a = l - 1; a >= 0; --a) {
+    P /= 4;
+    for (p = 0; p < P; ++p) {
+      for (ch = 0; ch < m; ++ch) {
+        v = 0.0; g = 0.0;
+        for (i = 0; i < 4; ++i) {
+          cv = A0[(4 * p + i) * m + ch];
+          v += B[a][i] * cv;
+          if (jac) g += dB[a][i] * cv;
+        }
+        if (jac) {
+          for (b = a + 1; b < d; ++b) {
+            e = 0.0;
+            for (i = 0; i < 4; ++i) e += B[a][i] * Ad[b][(4 * p + i) * m + ch];
+            Ad[b][p * m + ch] = e;
+          }
+          Ad[a][p * m + ch] = g;
+        }
+        A0[p * m + ch] = v;
+      }
+    }
+  }
+  for (ch = 0; ch < m; ++ch) val[ch] = A0[ch];
+  if (jac) for (b = 0; b < d; ++b) for (ch = 0; ch < m; ++ch) jac[ch + m * b] = Ad[b][ch];
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
 #endif
 """
 
@@ -143,15 +178,28 @@ static const long long %(name)s_n[%(d)d] = {%(n)s};
 static const casadi_int %(name)s_sp_x[] = {%(d)d, 1, 0, %(d)d, %(rows_d)s};
 static const casadi_int %(name)s_sp_y[] = {%(m)d, 1, 0, %(m)d, %(rows_m)s};
 static const casadi_int %(name)s_sp_j[] = {%(m)d, %(d)d, %(colind_j)s, %(rows_j)s};
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize ("O3")
+#endif
+static void %(name)s_value(const double* x, double* val) {
+  const double* t[%(d)d] = {%(toff)s};
+  double wk[%(wk)d];
+  frbcas_bs_eval(%(d)d, %(m)d, %(name)s_n, t, %(name)s_data + %(coff)d, x, val, 0, wk);
+}
 static void %(name)s_eval(const double* x, double* val, double* jac) {
   const double* t[%(d)d] = {%(toff)s};
-  frbcas_bs_eval(%(d)d, %(m)d, %(name)s_n, t, %(name)s_data + %(coff)d, x, val, jac);
+  double wk[%(wk)d];
+  frbcas_bs_eval(%(d)d, %(m)d, %(name)s_n, t, %(name)s_data + %(coff)d, x, val, jac, wk);
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
 int %(name)s(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   double x[%(d)d], v[%(m)d];
   int a;
   for (a = 0; a < %(d)d; ++a) x[a] = arg[0] ? arg[0][a] : 0.0;
-  %(name)s_eval(x, v, 0);
+  %(name)s_value(x, v);
   if (res[0]) for (a = 0; a < %(m)d; ++a) res[0][a] = v[a];
   return 0;
 }
@@ -237,7 +285,10 @@ class TensorBSpline:
         self.n_axes, self.n_channels = d, int(c.shape[-1])
         self.shape = tuple(int(v) for v in c.shape[:-1])
         blob = b"".join(t.tobytes() for t in ts) + c.tobytes()
-        self.sha = hashlib.sha256(blob).hexdigest()[:24]
+        self.sha = hashlib.sha256(blob + repr((self.shape, self.n_channels)).encode()).hexdigest()[:24]
+        if _TABLES.setdefault(name, self.sha) != self.sha:
+            raise ValueError(f"a B-spline table named {name!r} with other knots or coefficients exists in this "
+                             "process (compiled code calls a table by its name: give each table its own name)")
         self._blob = blob
         self._directory = directory
         self._function = None
@@ -269,6 +320,7 @@ class TensorBSpline:
             "rows_d": ", ".join(str(v) for v in range(d)), "rows_m": ", ".join(str(v) for v in range(m)),
             "colind_j": ", ".join(str(m * a) for a in range(d + 1)),
             "rows_j": ", ".join(str(v) for a in range(d) for v in range(m)),
+            "wk": (d + 1) * 4 ** (d - 1) * m,
             "toff": ", ".join(f"{name}_data + {v}" for v in offs), "coff": o,
         }
         return _KERNEL % {"dmax": MAX_AXES} + _TABLE % fields

@@ -35,8 +35,16 @@ def code_size(f: ca.Function) -> int:
     code gcc compiles, whatever the form."""
     n = int(f.n_instructions())
     if f.is_a("MXFunction"):
-        n += sum(int(g.n_instructions()) for g in f.find_functions() if g.name() != f.name())
+        n += sum(EXTERNAL_INSTRUCTIONS if g.is_a("External") else int(g.n_instructions())
+                 for g in f.find_functions() if g.name() != f.name())
     return n
+
+
+#: The price of one external kernel in :func:`code_size` (instructions): a kernel of
+#: :mod:`frbcas.bspline` is about 150 lines of C with its table embedded as binary data, which gcc
+#: compiles in well under a second, as about 1,000 instructions of CasADi's code (the fit below).
+#: An SX Function counts the call node of an external as one of its instructions.
+EXTERNAL_INSTRUCTIONS = 1000
 
 
 #: gcc's wall time (s) to compile CasADi's C of a Function against its size n (:func:`code_size`,
@@ -178,12 +186,9 @@ def register_external_source(names, source: str) -> None:
     """Register the C ``source`` that defines the external Functions ``names`` (the kernels of
     :mod:`frbcas.bspline`): a Function whose graph calls one of them is compiled with the source
     appended to its generated C (the library then carries the kernel; the hash of the C covers
-    it).  A name registered again must come with the same source."""
+    it).  A name registered again replaces its source (the caller keeps names unique per
+    content: :class:`frbcas.bspline.TensorBSpline` refuses a second table of one name)."""
     for name in names:
-        old = _EXTERNAL_SOURCES.get(name)
-        if old is not None and old != source:
-            raise ValueError(f"external function {name!r} is registered with another C source (two tables of one "
-                             "name in a process)")
         _EXTERNAL_SOURCES[name] = source
 
 

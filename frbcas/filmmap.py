@@ -490,8 +490,18 @@ def _fit(axes: list[tuple[np.ndarray, bool]], data: np.ndarray):
 
 
 def _casadi_spline(name: str, knots, coeffs) -> ca.Function:
-    """The spline as a CasADi Function of one vector of the arguments, callable from SX graphs
-    (a call node: ``never_inline``) with CasADi's exact derivatives of the B-spline."""
+    """The spline as a CasADi Function of one vector of the arguments, callable from SX graphs (an
+    external call node): the C kernel of :class:`frbcas.bspline.TensorBSpline`, which returns the
+    value and its exact gradient from the same coefficients (``jac_<name>``), so that a model's
+    Jacobian through the maps compiles to small C (CasADi's own B-spline differentiates by a new
+    coefficient table per direction)."""
+    from .bspline import TensorBSpline
+    return TensorBSpline(name, knots, coeffs).function
+
+
+def _casadi_bspline_reference(name: str, knots, coeffs) -> ca.Function:
+    """The same spline as :func:`casadi.Function.bspline` (CasADi's B-spline and its derivative
+    splines): the independent reference of the kernel in the tests."""
     d = len(knots)
     m = coeffs.shape[-1]
     flat = np.transpose(coeffs, tuple(range(d - 1, -1, -1)) + (d,)).ravel()   # first axis fastest, channel fastest of all
@@ -628,9 +638,8 @@ class MapFilm:
         """Function u -> (force, d force / d (x, y)) (built on first use)."""
         if "_f_force_jac" not in self.__dict__:
             u = self._u_sym
-            out = self.f_outputs(u)
-            self._f_force_jac = ca.Function("map_force_jac", [u], [out[0:2], ca.jacobian(out[0:2], u[0:2])],
-                                            ["u"], ["F", "J"])
+            F, J = self._value_jacobian(u, rows=[0, 1])
+            self._f_force_jac = ca.Function("map_force_jac", [u], [F, J[:, 0:2]], ["u"], ["F", "J"])
         return self._f_force_jac
 
     # ---------------------------------------------------------------- tables
@@ -673,8 +682,15 @@ class MapFilm:
         return float(self.samples["build_s"])
 
     # ---------------------------------------------------------------- symbolic outputs
-    def _outputs(self, u):
-        """SX outputs (:data:`OUTPUTS`) of the map for SX inputs ``u`` (p_cav = 0)."""
+    def _call_tables(self, a, fa):
+        """The tables' values at their arguments: force (2), aux (5) and flow (6) channels."""
+        return self.f_force_table(a), self.f_aux_table(a), self.f_flow_table(fa)
+
+    def _outputs(self, u, tables=None):
+        """SX outputs (:data:`OUTPUTS`) of the map for SX inputs ``u`` (p_cav = 0).  ``tables``:
+        (a, fa) -> (force, aux, flow values) at the tables' arguments (default: the tables
+        themselves, :meth:`_call_tables`); :meth:`_value_jacobian` passes symbols."""
+        tables = self._call_tables if tables is None else tables
         w_ref = self.omega_ref
         xg, yg, xgd, ygd, om_m, cph, sph = grid_frame_kinematics(u)
         mu, p_feed, p_cav = u[IDX["mu"]], u[IDX["p_feed"]], u[IDX["p_cav"]]
@@ -704,7 +720,8 @@ class MapFilm:
             offset, pitch = self.pattern
             args.append(_wrap(att - offset, 0.0, pitch))
         a = ca.vertcat(*args)
-        S = self.f_force_table(a)
+        fa = ca.vertcat(*([xi] + ([args[3]] if self.pattern is not None else [])))
+        S, X, Q = tables(a, fa)
         scale = p_ref * R * R * D * inv
         Fr, Ft = scale * S[0], scale * S[1]
         Fxg = Fr * cf - Ft * sf
@@ -724,15 +741,12 @@ class MapFilm:
         T_b = -0.5 * M - couette
         power = -(T_a * om_a + T_b * om_b)
         # flows: linear in the drives
-        fa = [xi] + ([args[3]] if self.pattern is not None else [])
-        Q = self.f_flow_table(ca.vertcat(*fa))
         q_ref = scaling.flow_scale(w_ref, R, c)
         q0 = q_ref * (Q[0] * va + Q[1] * vb + Q[2] * pf)
         q1 = q_ref * (Q[3] * va + Q[4] * vb + Q[5] * pf)
         ecc2 = u[0] ** 2 + u[1] ** 2 + (1e-12 * c) ** 2
         hmin = c - ca.sqrt(ecc2)
         ecc = ca.sqrt(ecc2) / c
-        X = self.f_aux_table(a)
         pscale = p_ref * D * inv
         pmax = pscale * X[0]
         pmean = pscale * X[1]
@@ -740,6 +754,43 @@ class MapFilm:
         th = _wrap(th, 0.0, 2 * np.pi)
         cav = ca.fmin(ca.fmax(X[4], 0.0), 1.0)
         return ca.vertcat(Fx, Fy, T_a, T_b, power, q0 + q1, q0, q1, ca.SX(0.0), hmin, ecc, pmax, th, pmean, cav)
+
+    def _value_jacobian(self, u, rows=None):
+        """SX (outputs, d outputs / d u) for the symbols ``u`` (p_cav taken as 0, as in
+        :attr:`f_outputs`: its column is zero) by the chain rule
+        through the tables, each table called once for its value and once for its Jacobian (the
+        kernel's exact gradient, :mod:`frbcas.bspline`):
+
+            dy/du = dh/du + sum_tables dh/dS J_S(a) da/du,
+
+        h the closed-form part of the outputs with the table values S as symbols and a(u) the
+        tables' arguments.  (CasADi's AD through the call nodes would call each table's derivative
+        once per AD sweep, 15-35 times per Jacobian.)  ``rows``: the output rows (default all)."""
+        rec = {}
+
+        def symbols(a, fa):
+            rec.update(a=a, fa=fa, S=ca.SX.sym("S", 2), X=ca.SX.sym("X", len(AUX_CHANNELS)),
+                       Q=ca.SX.sym("Q", len(FLOW_CHANNELS)))
+            return rec["S"], rec["X"], rec["Q"]
+
+        u0 = ca.vertcat(u[:IDX["p_cav"]], ca.SX(0.0), u[IDX["p_cav"] + 1:])
+        y = self._outputs(u0, symbols)
+        if rows is not None:
+            y = y[rows]
+        a, fa = rec["a"], rec["fa"]
+        S, X, Q = self._call_tables(a, fa)
+        J = ca.jacobian(y, u)
+        for sym, val, f, arg in ((rec["S"], S, self.f_force_table, a), (rec["X"], X, self.f_aux_table, a),
+                                 (rec["Q"], Q, self.f_flow_table, fa)):
+            dh = ca.jacobian(y, sym)
+            if dh.nnz() == 0:
+                continue
+            Jt = f.jacobian()(arg, val)
+            J = J + ca.mtimes(ca.mtimes(dh, Jt), ca.jacobian(arg, u))
+        syms = ca.vertcat(rec["S"], rec["X"], rec["Q"])
+        vals = ca.vertcat(S, X, Q)
+        y, J = ca.substitute([y, J], [syms], [vals])
+        return y, J
 
     def symbolic_outputs(self, u):
         """SX outputs (:data:`OUTPUTS`) for SX inputs ``u``: the map needs the gauge cavitation
@@ -806,8 +857,8 @@ class MapFilm:
         """Function u -> (outputs, d outputs / d u) (SX with the spline's exact derivatives)."""
         if "_f_vj" not in self.__dict__:
             u = self._u_sym
-            y = self.f_outputs(u)
-            self._f_vj = ca.Function("map_value_jacobian", [u], [y, ca.jacobian(y, u)], ["u"], ["y", "jac_y_u"])
+            y, J = self._value_jacobian(u)
+            self._f_vj = ca.Function("map_value_jacobian", [u], [y, J], ["u"], ["y", "jac_y_u"])
         return self._f_vj
 
     def describe(self) -> str:

@@ -248,6 +248,37 @@ class ModelFunctions:
         return ca.Function("frb_ode_jac_x_implicit", [tM, xM, pM], [J])
 
     @cached_property
+    def film_chain_jacobian_sx(self) -> ca.SX:
+        """d rhs / d x as an SX expression of (x, t, p) by the chain rule through the films,
+        J = dG/dx + dG/dY blockdiag(dY_k/du_k) dU/dx (as :attr:`_film_implicit_jacobian`, in one
+        SX graph with each film's ``f_value_and_jacobian`` inlined): for films whose Jacobian is
+        closed form around call nodes (the map films' tables), so that each call is made once."""
+        model = self.model
+        xs, ts, ps = model.x_sym, model.t_sym, model.p_sym
+        U = model.f_film_inputs(xs, ts, ps)
+        dU = ca.jacobian(ca.vec(U), xs)
+        n_u = U.size1()
+        ys, blocks = [], []
+        for k, film in enumerate(model.films):
+            uk = U[:, k]
+            var = model.hole_variants(k // 2, uk) if k % 2 == 0 else [(uk, 1.0)]
+            if len(var) == 1 and var[0][0] is uk:
+                y, Jk = film.f_value_and_jacobian(uk)
+            else:
+                y, Jk = 0, 0
+                for uj, wj in var:
+                    yj, Jj = film.f_value_and_jacobian(uj)
+                    y, Jk = y + wj * yj, Jk + wj * Jj
+                Jk = ca.mtimes(Jk, ca.DM(_hole_angle_fixed(n_u)))
+            ys.append(y)
+            blocks.append(ca.mtimes(Jk, dU[k * n_u:(k + 1) * n_u, :]))
+        Ys = ca.SX.sym("Y", len(OUTPUTS) * len(model.films))
+        G = model.f_rhs_given_films(xs, ts, ps, Ys)
+        Yv = ca.vertcat(*ys)
+        Gx, GY = ca.substitute([ca.jacobian(G, xs), ca.jacobian(G, Ys)], [Ys], [Yv])
+        return Gx + ca.mtimes(GY, ca.vertcat(*blocks))
+
+    @cached_property
     def state_jacobian(self) -> ca.Function:
         """Exact d rhs / d x as a Function (x, t, p) of the model's own variables:
         :attr:`implicit_jacobian` for eliminated models, :attr:`content_jacobian` for JFO models,
@@ -356,6 +387,7 @@ class ModelFunctions:
         ``"implicit"``, the chain rule through the films with their implicit-function Jacobians
         (:attr:`implicit_jacobian`, densified; AD through the pressure elimination took over
         10 min to compile).  The sparsity of the AD Jacobian is :attr:`jacobian_sparsity`."""
+        from .filmmap import MapFilm
         from .short import ShortBearingFilm
         model = self.model
         if all(isinstance(f, ShortBearingFilm) for f in model.films) and not self.loop_form:
@@ -364,6 +396,15 @@ class ModelFunctions:
             self._jacobian_sparsity = Jx.sparsity()
             f = ca.Function("frb_ode_jac_x_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
             return "ad", f, MODEL_CFLAGS
+        if all(isinstance(f, MapFilm) for f in model.films) and not self.loop_form:
+            # map films: the chain rule through the films (:attr:`film_chain_jacobian_sx`), each
+            # table's value and exact gradient called once (CasADi's AD of the SX right-hand side
+            # would call the tables' derivatives once per AD sweep); its structural nonzeros
+            tau, pe, _ = self._ode_sx[2]
+            Jx = ca.substitute(self.film_chain_jacobian_sx, model.t_sym, tau + pe[-1])
+            self._jacobian_sparsity = Jx.sparsity()
+            f = ca.Function("frb_ode_jac_x_chain_nz", [tau, model.x_sym, pe], [ca.vertcat(*Jx.nonzeros())])
+            return "ad", f, model_cflags(f)
         tM, xM, pM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", model.n_p + 1)
         f = ca.Function("frb_ode_jac_x_implicit_dense", [tM, xM, pM], [ca.densify(self.implicit_jacobian(tM, xM, pM))])
         return "implicit", f, MODEL_CFLAGS
