@@ -27,7 +27,8 @@ In one process:
 * the baseline of the closed-form short films: the quadrature ones (ShortBearingFilm(method=
   "quadrature")) over the first ``--baseline-seconds``, against the closed form over the same.
 * the Table 1 run-up on map films (:mod:`frbcas.filmmap`, ``--film map``), end to end like the FD
-  case, its first ``--map-seconds`` (JSON key ``map_runup_revs_per_s``; ``--skip-map`` leaves it out).
+  case, its first ``--map-seconds`` (JSON key ``map_runup_revs_per_s``; ``--skip-map`` leaves it out;
+  ``--map-only`` runs only the FD and the map run-ups of Table 1).
 
 Where the integration's time goes uses IDAS's own timers of the right-hand side and Jacobian calls
 (CasADi's ``t_wall_daeF`` / ``t_wall_jacF``); the batched C cost of one evaluation is printed for
@@ -250,6 +251,9 @@ def _main(argv=None):
     ap.add_argument("--map-seconds", type=cli.number(0.0, 5.0, False, True, "s"), default=0.2,
                     help="seconds of the 5 s run-up on map films to run end to end, allowed (0, 5]")
     ap.add_argument("--skip-map", action="store_true", help="skip the run-up on map films")
+    ap.add_argument("--map-only", action="store_true",
+                    help="only the Table 1 run-ups: FD films (first --fd-seconds; not with --skip-fd) and map films "
+                         "(first --map-seconds), their rates per wall and per CPU second side by side")
     cli.add_grid(ap, help="FD case: film grid NTHETAxNZ (every film) or INNER/OUTER")
     args = ap.parse_args(argv)
     # the old path in this process: by default over the same seconds; with --old-checkout the old code
@@ -266,6 +270,8 @@ def _main(argv=None):
     print(f"load average at start: {_load()}")
     tmp = tempfile.mkdtemp(prefix="bench_runup_")
     res = {}
+    if args.map_only:
+        return _map_only(args, tmp)
     # ---- the compile cost from an empty cache
     if not args.skip_cold:
         cold = os.path.join(tmp, "cache")
@@ -382,6 +388,45 @@ def _main(argv=None):
                 "map_runup_revs_per_s": res["map"]["revs_per_s"] if "map" in res else None,
                 "map_runup_revs_per_cpu_s": (res["map"]["revolutions"] / res["map"]["integration_cpu_s"]
                                              if "map" in res and res["map"].get("integration_cpu_s") else None)})
+    print(json.dumps(out))
+    return cli.EXIT_OK
+
+
+def _map_only(args, tmp) -> int:
+    """``--map-only``: the Table 1 run-up on FD films (its first ``--fd-seconds``) and on map films
+    (its first ``--map-seconds``), end to end, one after the other in this process; the JSON line
+    has the map keys of the full benchmark, the FD rate and the ratio (per wall and per CPU second
+    of integration: the CPU figure is the one a shared machine's load moves least)."""
+    load0 = _load()
+    res = {}
+    if not args.skip_fd:
+        fd_argv = ["--config", "table1", "--runup", "20000:160000:5", "--duration", str(args.fd_seconds),
+                   "--breakdown", str(args.breakdown)]
+        res["fd"] = end_to_end(f"FD films, 20,000 -> 160,000 rpm / 5 s, first {args.fd_seconds:g} s", fd_argv,
+                               os.path.join(tmp, "fd"))
+    res["map"] = map_runup(args.map_seconds, args.breakdown, os.path.join(tmp, "map"))
+
+    def per_cpu(r):
+        return r["revolutions"] / r["integration_cpu_s"] if r.get("integration_cpu_s") else None
+
+    for name, r in res.items():
+        print(f"{r['label']}: {r['revolutions']:.0f} rev, integration {r['integration_s']:.1f} s wall = "
+              f"{r['revs_per_s']:.1f} rev/s, {r['integration_cpu_s'] or float('nan'):.1f} CPU s = "
+              f"{per_cpu(r) or float('nan'):.1f} rev/CPU-s; {r['steps']} IDAS steps "
+              f"({r['steps'] / max(r['revolutions'], 1e-9):.1f}/rev), {r['jacobians']} Jacobians; status {r['status']}")
+    load1 = _load()
+    out = {name: {k: r[k] for k in ("end_to_end_s", "integration_s", "integration_cpu_s", "compile_s", "build_s",
+                                    "revolutions", "revs_per_s", "steps", "jacobians", "status")}
+           for name, r in res.items()}
+    m = res["map"]
+    out.update({"map_runup_revs_per_s": m["revs_per_s"], "map_runup_revs_per_cpu_s": per_cpu(m),
+                "map_seconds": args.map_seconds, "fd_seconds": None if args.skip_fd else args.fd_seconds,
+                "load_start": load0[0], "load_end": load1[0], "cores": os.cpu_count()})
+    if "fd" in res:
+        f = res["fd"]
+        out.update({"fd_revs_per_s": f["revs_per_s"], "fd_revs_per_cpu_s": per_cpu(f),
+                    "map_over_fd": m["revs_per_s"] / f["revs_per_s"],
+                    "map_over_fd_cpu": (per_cpu(m) / per_cpu(f)) if per_cpu(m) and per_cpu(f) else None})
     print(json.dumps(out))
     return cli.EXIT_OK
 

@@ -17,7 +17,9 @@ over the run, in units of the smallest clearance).  Then the IDAS cost per revol
 48x10 and 96x16 nodes and its growth exponent in the number of film nodes.  Ends with one JSON
 line: revs_per_s, reference_revs_per_s, newmark_revs_per_s, speedup, orbit_error and, for the map
 films (:mod:`frbcas.filmmap`, the same transient with the four films tabulated), map_revs_per_s,
-fd_revs_per_s (= revs_per_s), map_speedup,
+fd_revs_per_s (= revs_per_s), map_speedup, map_revs_per_cpu_s, fd_revs_per_cpu_s and
+map_speedup_cpu (revolutions per CPU second of this process: the figure a loaded machine moves
+least), load_average (the 1-min load at the FD and the map runs) and cores,
 map_orbit_error (against the same FD reference as orbit_error: the map films' source grids differ
 from the FD run's, see README "Film maps") and map_build_s (the largest map build, as recorded).
 """
@@ -25,6 +27,7 @@ from the FD run's, see README "Film maps") and map_build_s (the largest map buil
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import numpy as np
@@ -74,9 +77,9 @@ def reference_run(model, x0, p, revs, outputs_per_rev, rtol):
 
 def map_runs(tc, fd_model, p, err, revs, rtol, opr):
     """The same transient on map films (:mod:`frbcas.filmmap`, ``film="map"``): rev/s with the
-    right-hand side compiled (``compiled="auto"``; the Jacobian, the chain rule through the maps'
-    exact spline derivatives, in CasADi's virtual machine: compiling it too, ``"full"``, writes the
-    derivative splines' coefficient tables as 680 MB of C, measured), the orbit error against the
+    right-hand side and the exact Jacobian compiled (``compiled="auto"``: the maps' B-spline kernel,
+    :mod:`frbcas.bspline`, value and gradient from one table, carried into the compiled code), the
+    orbit error against the
     same tight-tolerance FD reference as the FD runs, and the recorded build time of the maps."""
     from frbcas.integrate import simulate
     from frbcas.steady import equilibrium
@@ -93,9 +96,13 @@ def map_runs(tc, fd_model, p, err, revs, rtol, opr):
     out = {}
     for kind in ("auto",):
         for _ in range(2):
+            c0 = time.process_time()
             s = simulate(model, revolutions=revs, x0=x0, rtol=rtol, atol=rtol, outputs_per_rev=opr, compiled=kind,
                          progress=False)
-        out[kind] = (revs / s.wall_time, err(s), s.solver_steps)
+            cpu = time.process_time() - c0
+        out[kind] = (revs / s.wall_time, err(s), s.solver_steps, revs / cpu)
+    from frbcas.integrate import describe_compilation
+    print("map films, compiled='auto':", "; ".join(describe_compilation(model)))
     return out, map_build
 
 
@@ -138,10 +145,13 @@ def main(argv=None):
         return float(np.max(np.abs(tr[:n] - ref_track[:n])) / c)
 
     res = {}
+    load = [os.getloadavg()[0]]
     for _ in range(2):
+        c0 = time.process_time()
         s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
                      compiled=True)
-    res["idas"] = (args.revs / s.wall_time, err(s), s.solver_steps)
+        cpu = time.process_time() - c0
+    res["idas"] = (args.revs / s.wall_time, err(s), s.solver_steps, args.revs / cpu)
     for _ in range(2):
         s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
                      compiled=False)
@@ -155,6 +165,7 @@ def main(argv=None):
     if not args.skip_map:
         mres, map_build = map_runs(tc, model, p, err, args.revs, args.rtol, opr)
         res["map"] = mres["auto"]
+        load.append(os.getloadavg()[0])
     simulate(model, revolutions=1, x0=x0, integrator="newmark", outputs_per_rev=opr,
              newmark_steps_per_rev=args.newmark_steps)
     s = simulate(model, revolutions=args.revs, x0=x0, integrator="newmark", outputs_per_rev=opr,
@@ -168,7 +179,7 @@ def main(argv=None):
                    ("newmark", f"Newmark {args.newmark_steps} steps/rev"),
                    ("reference", f"solve_ivp LSODA rtol {args.reference_rtol:g} + splu"),
                    ("short", "IDAS, short films (rhs + Jacobian in C)"),
-                   ("map", "IDAS, map films (rhs in C)")):
+                   ("map", "IDAS, map films (rhs + Jacobian in C)")):
         if k not in res:
             continue
         r = res[k]
@@ -203,8 +214,14 @@ def main(argv=None):
         fd_rate = res["idas"][0]
         print(f"map films / FD films: {res['map'][0] / fd_rate:.1f}x; orbit error against the FD reference {res['map'][1]:.2e} c "
               f"(the FD run at rtol {args.rtol:g}: {res['idas'][1]:.2e} c)")
+        print(f"per CPU second of this process: map films {res['map'][3]:.1f} rev, FD films {res['idas'][3]:.1f} rev "
+              f"({res['map'][3] / res['idas'][3]:.1f}x); load average {min(load):.2f}-{max(load):.2f} on "
+              f"{os.cpu_count()} cores")
         summary.update({"map_revs_per_s": res["map"][0], "fd_revs_per_s": fd_rate, "map_speedup": res["map"][0] / fd_rate,
-                        "map_orbit_error": res["map"][1], "map_build_s": map_build})
+                        "map_orbit_error": res["map"][1], "map_build_s": map_build,
+                        "map_revs_per_cpu_s": res["map"][3], "fd_revs_per_cpu_s": res["idas"][3],
+                        "map_speedup_cpu": res["map"][3] / res["idas"][3], "map_steps": res["map"][2],
+                        "load_average": [min(load), max(load)], "cores": os.cpu_count()})
     print(json.dumps(summary))
 
 

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Regenerates the tracked results/ from the scripts, in the order used for the published files.
 # Usage: scripts/make_results.sh [part ...]   (parts: transient runup compile study optimisation isothermal
-#        thermal cycles plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo; default: all).  Each part writes only its
+#        thermal cycles plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo filmmap_speed; default: all).  Each part writes only its
 #        own folder of results/; long time series stay in output/ (git-ignored).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 parts=("$@")
-[ ${#parts[@]} -eq 0 ] && parts=(transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)
+[ ${#parts[@]} -eq 0 ] && parts=(transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo filmmap_speed)
 py() { echo "+ python $*" >&2; python "$@"; }
 for part in "${parts[@]}"; do
   case "$part" in
@@ -63,6 +63,13 @@ for part in "${parts[@]}"; do
                          # inner-film Hopf point (results/bifurcation/table1; a few minutes)
       py scripts/bifurcation.py --config table1 --results --no-progress --grid 32x9 --speed 42000:52000:1000 \
          --intervals 12 --max-points 10 --whirl-speed 47000 ;;
-    *) echo "unknown part $part (transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)" >&2; exit 2 ;;
+    filmmap_speed) # map films against FD films in one process: the default transient and the Table 1 run-up
+                   # (results/filmmap; ~10 min, the maps built once into $FRBCAS_CACHE)
+      mkdir -p results/filmmap
+      py scripts/bench_transient.py --skip-scaling | tee results/filmmap/bench_transient.txt | tail -n 1 \
+         | python -m json.tool > results/filmmap/bench_transient.json
+      py scripts/bench_runup.py --map-only --map-seconds 5 --fd-seconds 0.2 | tee results/filmmap/bench_runup_maps.txt \
+         | tail -n 1 | python -m json.tool > results/filmmap/bench_runup_maps.json ;;
+    *) echo "unknown part $part (transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo filmmap_speed)" >&2; exit 2 ;;
   esac
 done

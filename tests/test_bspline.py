@@ -1,0 +1,212 @@
+"""The tensor B-spline kernel (frbcas.bspline) against independent references: CasADi's own
+B-spline (values and derivative splines), polynomials that cubic interpolation reproduces exactly,
+central differences of the kernel itself, and, through the map films, CasADi's AD of the same
+outputs; and the compiled code that carries the kernel (frbcas.compile)."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from frbcas.bspline import TensorBSpline
+from frbcas.compile import compile_function
+from frbcas.filmmap import _casadi_bspline_reference, _fit
+
+#: the map tables' axis kinds: not-a-knot (non-uniform end knots, as xi and eta) and periodic
+#: (uniform knots, as psi and the hole phase)
+NODES = [(np.linspace(0.0, 2.0, 9), False), (np.linspace(-np.pi, np.pi, 13), True),
+         (np.linspace(-0.2, 1.7, 8), False), (np.linspace(0.0, 1.1, 7), True)]
+
+
+def _table(rng, d=4, m=2):
+    axes = NODES[:d]
+    shape = tuple(x.size for x, _ in axes) + (m,)
+    data = rng.normal(size=shape)
+    for a, (_, periodic) in enumerate(axes):
+        if periodic:     # the last node repeats the first
+            idx = [slice(None)] * data.ndim
+            idx0 = list(idx)
+            idx[a], idx0[a] = -1, 0
+            data[tuple(idx)] = data[tuple(idx0)]
+    return axes, data
+
+
+def _points(rng, axes, n):
+    return [np.array([rng.uniform(x[0], x[-1]) for x, _ in axes]) for _ in range(n)]
+
+
+@pytest.fixture(scope="module")
+def table():
+    rng = np.random.default_rng(0)
+    axes, data = _table(rng)
+    knots, coeffs = _fit(axes, data)
+    return axes, data, knots, coeffs, TensorBSpline("test_bs_table4", knots, coeffs)
+
+
+def test_knots_of_the_fits_are_not_uniform(table):
+    """The not-a-knot fits end with a double-width span and fourfold end knots (so the kernel takes
+    general knots, found by search, not an index computed from uniform spacing)."""
+    _, _, knots, _, _ = table
+    assert np.ptp(np.diff(knots[0][3:-3])) > 0.1 * np.diff(knots[0][3:-3]).min()
+    assert np.allclose(np.diff(knots[1]), np.diff(knots[1])[0])       # periodic: uniform
+
+
+def test_values_and_jacobian_match_casadi_bspline(table):
+    """Value and Jacobian against CasADi's B-spline of the same coefficients (its derivative is a
+    spline of its own, differenced coefficients): within 1e-12 of the table's size -- round-off of
+    sums of 256 products (measured: 0 to 4e-14)."""
+    axes, _, knots, coeffs, bs = table
+    ref = _casadi_bspline_reference("test_bs_ref4", knots, coeffs)
+    x = ca.SX.sym("x", 4)
+    f_ref = ca.Function("r", [x], [ref(x), ca.jacobian(ref(x), x)])
+    f_new = ca.Function("n", [x], [bs.function(x), ca.jacobian(bs.function(x), x)])
+    scale = np.abs(coeffs).max()
+    rng = np.random.default_rng(1)
+    for p in _points(rng, axes, 300):
+        (v0, j0), (v1, j1) = (tuple(np.asarray(a) for a in f(p)) for f in (f_ref, f_new))
+        assert np.max(np.abs(v1 - v0)) < 1e-12 * scale
+        assert np.max(np.abs(j1 - j0)) < 1e-12 * scale * 10   # derivatives: times the inverse node spacing (<= 10)
+        v2, j2 = bs.value_and_gradient(p)
+        assert np.allclose(v2, v1.ravel(), rtol=0, atol=1e-15 * scale) and np.allclose(j2, j1, rtol=0, atol=1e-14 * scale)
+
+
+def test_interpolates_the_samples(table):
+    """At the nodes the spline returns the data it was fitted to."""
+    axes, data, _, _, bs = table
+    rng = np.random.default_rng(2)
+    for _ in range(30):
+        idx = tuple(int(rng.integers(0, x.size)) for x, _ in axes)
+        assert np.allclose(bs([x[i] for (x, _), i in zip(axes, idx)]), data[idx], rtol=0, atol=1e-12)
+
+
+def test_jacobian_against_central_differences(table):
+    """The kernel's gradient against central differences of its value (h = 1e-6 of the axis:
+    truncation h^2 f''' / 6 and round-off 1e-16 / h, both below 1e-8 of the table's size)."""
+    axes, _, _, coeffs, bs = table
+    rng = np.random.default_rng(3)
+    scale = np.abs(coeffs).max()
+    for p in _points(rng, axes, 50):
+        _, J = bs.value_and_gradient(p)
+        for a, (x, _) in enumerate(axes):
+            h = 1e-6 * (x[-1] - x[0])
+            e = np.zeros(4)
+            e[a] = h
+            fd = (bs(p + e) - bs(p - e)) / (2 * h)
+            assert np.max(np.abs(fd - J[:, a])) < 1e-7 * scale, (a, fd, J[:, a])
+
+
+def test_reproduces_tensor_cubic_polynomials():
+    """Cubic interpolation with not-a-knot ends reproduces a tensor product of cubics exactly, in
+    the table and beyond its ends (the end spans' polynomials continue): value and gradient equal
+    the polynomial's in closed form (1e-11 relative: round-off of the fit's solves)."""
+    xs = [np.linspace(0.0, 2.0, 7), np.linspace(-1.0, 0.5, 6), np.array([0.0, 0.3, 0.35, 0.8, 1.0])]
+    cs = [np.array([0.3, -1.0, 0.5, 0.7]), np.array([1.0, 0.2, -0.4, 0.3]), np.array([-0.5, 0.1, 1.2, -0.8])]
+    polys = [np.polynomial.Polynomial(c) for c in cs]
+    grids = np.meshgrid(*xs, indexing="ij")
+    vals = [p(g) for p, g in zip(polys, grids)]
+    data = np.stack([vals[0] * vals[1] * vals[2], vals[0] + vals[1] * vals[2]], axis=-1)
+    knots, coeffs = _fit([(x, False) for x in xs], data)
+    bs = TensorBSpline("test_bs_poly3", knots, coeffs)
+    rng = np.random.default_rng(4)
+    for k in range(100):
+        lo, hi = (-0.3, 1.3) if k % 4 == 0 else (0.0, 1.0)      # a quarter beyond the ends
+        p = np.array([x[0] + rng.uniform(lo, hi) * (x[-1] - x[0]) for x in xs])
+        f = [q(v) for q, v in zip(polys, p)]
+        df = [q.deriv()(v) for q, v in zip(polys, p)]
+        ref_v = np.array([f[0] * f[1] * f[2], f[0] + f[1] * f[2]])
+        ref_j = np.array([[df[0] * f[1] * f[2], f[0] * df[1] * f[2], f[0] * f[1] * df[2]],
+                          [df[0], df[1] * f[2], f[1] * df[2]]])
+        v, J = bs.value_and_gradient(p)
+        assert np.allclose(v, ref_v, rtol=1e-11, atol=1e-11), (p, v, ref_v)
+        assert np.allclose(J, ref_j, rtol=1e-10, atol=1e-10), (p, J, ref_j)
+
+
+def test_one_axis_and_many_channels():
+    """d = 1 with 6 channels (the outer films' flow table): against CasADi's B-spline."""
+    x = np.linspace(0.0, 3.0, 11)
+    data = np.column_stack([np.sin(k * x) for k in range(1, 7)])
+    knots, coeffs = _fit([(x, False)], data)
+    bs = TensorBSpline("test_bs_one_axis", knots, coeffs)
+    ref = _casadi_bspline_reference("test_bs_ref1", knots, coeffs)
+    xs = ca.SX.sym("x", 1)
+    f_ref = ca.Function("r", [xs], [ref(xs), ca.jacobian(ref(xs), xs)])
+    for p in np.linspace(0.0, 3.0, 41):
+        v0, j0 = (np.asarray(a) for a in f_ref(p))
+        v1, j1 = bs.value_and_gradient([p])
+        assert np.allclose(v1, v0.ravel(), rtol=0, atol=1e-13) and np.allclose(j1, j0, rtol=0, atol=1e-12)
+
+
+def test_compiled_code_carries_the_kernel(table, tmp_path):
+    """A Function that calls the kernel, and its AD Jacobian (which calls jac_<name>), compiled to C
+    by frbcas.compile in a fresh folder: the kernel's source is appended to the generated C, so the
+    library evaluates as the virtual machine does (1e-13: the same C, other inlining)."""
+    axes, _, _, coeffs, bs = table
+    x = ca.SX.sym("x", 4)
+    y = bs.function(ca.vertcat(x[0], ca.sin(x[1]), x[2] * x[3], x[3]))
+    f = ca.Function("test_bs_user", [x], [y])
+    fj = ca.Function("test_bs_user_jac", [x], [ca.densify(ca.jacobian(y, x))])
+    cf, cj = compile_function(f, directory=tmp_path), compile_function(fj, directory=tmp_path)
+    src = next(tmp_path.glob("test_bs_user_*.so"))
+    assert src.stat().st_size < 2e6          # the table embedded as binary data, 4 x 10^4 bytes here
+    rng = np.random.default_rng(5)
+    scale = np.abs(coeffs).max()
+    for p in _points(rng, axes, 20):
+        assert np.allclose(cf(p)[0], np.asarray(f(p)).ravel(), rtol=0, atol=1e-13 * scale)
+        assert np.allclose(cj(p)[0], np.asarray(fj(p)).ravel(order="F"), rtol=0, atol=1e-12 * scale)
+
+
+def test_bad_tables_rejected():
+    """Bad input names the parameter and the allowed range; a name stands for one table."""
+    rng = np.random.default_rng(6)
+    knots, coeffs = _fit(NODES[:2], _table(rng, d=2, m=1)[1])
+    with pytest.raises(ValueError, match="name must be a C identifier"):
+        TensorBSpline("2bad name", knots, coeffs)
+    with pytest.raises(ValueError, match=r"knots\[1\]: .* need .* knots"):
+        TensorBSpline("test_bs_bad", [knots[0], knots[1][:-1]], coeffs)
+    with pytest.raises(ValueError, match=r"knots\[0\] must be finite and non-decreasing"):
+        TensorBSpline("test_bs_bad", [knots[0][::-1], knots[1]], coeffs)
+    with pytest.raises(ValueError, match="one vector per axis"):
+        TensorBSpline("test_bs_bad", knots[:1], coeffs)
+    bad = coeffs.copy()
+    bad[0, 0, 0] = np.nan
+    with pytest.raises(ValueError, match="coeffs must be finite"):
+        TensorBSpline("test_bs_bad", knots, bad)
+    with pytest.raises(ValueError, match="1 to 4 axes"):
+        TensorBSpline("test_bs_bad", [knots[0]] * 5, np.zeros((coeffs.shape[0],) * 5 + (1,)))
+    TensorBSpline("test_bs_once", knots, coeffs)
+    TensorBSpline("test_bs_once", knots, coeffs.copy())          # the same table again: fine
+    with pytest.raises(ValueError, match="named 'test_bs_once' with other knots or coefficients"):
+        TensorBSpline("test_bs_once", knots, coeffs + 1.0)
+
+
+def test_map_film_chain_rule_jacobian_matches_casadi_ad():
+    """The map film's f_value_and_jacobian (the chain rule through its tables, each table's value
+    and gradient called once) against CasADi's AD of its f_outputs (which calls the tables'
+    derivatives per AD sweep): the same derivative, 1e-12 of each row's size."""
+    from frbcas.config import load_preset
+    from frbcas.filmmap import MapFilm
+    from frbcas.ring import film_geometry
+    tc = load_preset("table1")
+    rng = np.random.default_rng(7)
+    for which, src, res in (("inner", (40, 11), (16, 24, 12, 6)), ("outer", (32, 9), (20, 24, 16))):
+        g = film_geometry(tc.bearings[0], which)
+        m = MapFilm(g, source_grid=src, resolution=res, progress=False)
+        u = m._u_sym
+        y = m.f_outputs(u)
+        ad = ca.Function("ad", [u], [y, ca.jacobian(y, u)])
+        c = g.clearance_m
+        for _ in range(20):
+            eps, ang = rng.uniform(0, 0.95), rng.uniform(-np.pi, np.pi)
+            kw = dict(x=eps * c * np.cos(ang), y=eps * c * np.sin(ang), xdot=rng.normal() * 300 * c,
+                      ydot=rng.normal() * 300 * c, omega_a=rng.uniform(1e3, 1.2e4), mu=rng.uniform(0.003, 0.03),
+                      p_feed=rng.uniform(0, 5e5))
+            if which == "inner":
+                kw.update(omega_b=3000.0, omega_frame=3000.0, phi=rng.uniform(-5, 5))
+            uu = m.inputs(**kw)
+            (y0, J0), (y1, J1) = ((np.asarray(a) for a in f(uu)) for f in (ad, m.f_value_and_jacobian))
+            assert np.allclose(y1, y0, rtol=1e-13, atol=0)
+            row = np.abs(J0).max(axis=1, keepdims=True) + 1e-300
+            assert np.all(np.abs(J1 - J0) <= 1e-12 * row)
+        F, Jf = m.f_force_jac(uu)
+        assert np.allclose(np.asarray(Jf), J0[0:2, 0:2], rtol=1e-12, atol=0)
