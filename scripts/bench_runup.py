@@ -394,9 +394,10 @@ def _main(argv=None):
 
 def _map_only(args, tmp) -> int:
     """``--map-only``: the Table 1 run-up on FD films (its first ``--fd-seconds``) and on map films
-    (its first ``--map-seconds``), end to end, one after the other in this process; the JSON line
-    has the map keys of the full benchmark, the FD rate and the ratio (per wall and per CPU second
-    of integration: the CPU figure is the one a shared machine's load moves least)."""
+    (its first ``--map-seconds``, and its first ``--fd-seconds`` for the ratio on the same
+    segment), end to end, one after the other in this process; the JSON line has the map keys of
+    the full benchmark, the FD rate and the ratio ``map_over_fd`` (per wall and per CPU second of
+    integration: the CPU figure is the one a shared machine's load moves least)."""
     load0 = _load()
     res = {}
     if not args.skip_fd:
@@ -405,6 +406,9 @@ def _map_only(args, tmp) -> int:
         res["fd"] = end_to_end(f"FD films, 20,000 -> 160,000 rpm / 5 s, first {args.fd_seconds:g} s", fd_argv,
                                os.path.join(tmp, "fd"))
     res["map"] = map_runup(args.map_seconds, args.breakdown, os.path.join(tmp, "map"))
+    if "fd" in res and abs(args.fd_seconds - args.map_seconds) > 1e-12:
+        # the FD case's own segment (the start of the run-up: low speed, more steps per revolution)
+        res["map_fd_segment"] = map_runup(args.fd_seconds, args.breakdown, os.path.join(tmp, "map_fd_segment"))
 
     def per_cpu(r):
         return r["revolutions"] / r["integration_cpu_s"] if r.get("integration_cpu_s") else None
@@ -424,9 +428,10 @@ def _map_only(args, tmp) -> int:
                 "load_start": load0[0], "load_end": load1[0], "cores": os.cpu_count()})
     if "fd" in res:
         f = res["fd"]
+        ms = res.get("map_fd_segment", m)     # the maps over the FD case's seconds
         out.update({"fd_revs_per_s": f["revs_per_s"], "fd_revs_per_cpu_s": per_cpu(f),
-                    "map_over_fd": m["revs_per_s"] / f["revs_per_s"],
-                    "map_over_fd_cpu": (per_cpu(m) / per_cpu(f)) if per_cpu(m) and per_cpu(f) else None})
+                    "map_over_fd": ms["revs_per_s"] / f["revs_per_s"],
+                    "map_over_fd_cpu": (per_cpu(ms) / per_cpu(f)) if per_cpu(ms) and per_cpu(f) else None})
     print(json.dumps(out))
     return cli.EXIT_OK
 

@@ -210,3 +210,45 @@ def test_map_film_chain_rule_jacobian_matches_casadi_ad():
             assert np.all(np.abs(J1 - J0) <= 1e-12 * row)
         F, Jf = m.f_force_jac(uu)
         assert np.allclose(np.asarray(Jf), J0[0:2, 0:2], rtol=1e-12, atol=0)
+
+
+def test_map_model_jacobian_is_compiled_by_auto_and_exact(monkeypatch):
+    """The turbocharger on (coarse) map films: compiled="auto" plans to compile the exact Jacobian
+    (the chain rule through the films and tables, a few 10^4 instructions: within the budget),
+    and the compiled Jacobian equals the virtual machine's implicit-function chain rule
+    (ModelFunctions.implicit_jacobian, an MX graph of the films' f_value_and_jacobian) and central
+    differences of the compiled right-hand side at the equilibrium and a perturbed state."""
+    import frbcas.filmmap as fm
+    from frbcas.config import load_preset
+    from frbcas.integrate import auto_compile_plan, use_compiled
+    from frbcas.steady import equilibrium
+    from frbcas.system import TurbochargerModel
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", fm.MapResolution(16, 24, 12, 6))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", fm.MapResolution(20, 24, 16))
+    model = TurbochargerModel(load_preset("table1"), film="map")
+    plan = {r["role"]: r for r in auto_compile_plan(model)}
+    assert plan["jacobian"]["compile"] and plan["jacobian"]["function"] == "frb_ode_jac_x_chain_nz"
+    assert plan["jacobian"]["instructions"] < 60_000
+    assert use_compiled("auto", model) == "full"
+    c = model.functions.compiled(full=True)
+    p = model.default_parameters()
+    x0 = equilibrium(model, p).x
+    pe = np.r_[p, 0.0]
+    rng = np.random.default_rng(8)
+    for x in (x0, x0 * (1 + 0.05 * rng.normal(size=x0.size))):
+        tM, xM, pM = ca.MX.sym("t"), ca.MX.sym("x", model.n_x), ca.MX.sym("p", pe.size)
+        fj = ca.Function("J", [tM, xM, pM], [ca.jacobian(c["ode"](tM, xM, pM), xM)])
+        J = np.asarray(fj(0.0, x, pe))
+        Ji = np.asarray(model.functions.implicit_jacobian(0.0, x, pe))
+        # the same chain rule in another evaluation order: round-off of the largest entries
+        assert np.max(np.abs(J - Ji)) <= 1e-11 * np.abs(Ji).max()
+        f = c["ode"]
+        for k in rng.choice(model.n_x, 8, replace=False):
+            h = 1e-6 * max(abs(x[k]), 1e-3)
+            e = np.zeros(model.n_x)
+            e[k] = h
+            fd = (np.asarray(f(0.0, x + e, pe)) - np.asarray(f(0.0, x - e, pe))).ravel() / (2 * h)
+            # central differences: truncation h^2 f''' and round-off eps |f| / h, 1e-5 of the column's scale
+            assert np.max(np.abs(fd - J[:, k])) <= 1e-5 * (np.abs(J[:, k]).max() + 1e-30), k
