@@ -418,12 +418,24 @@ def _map_only(args, tmp) -> int:
               f"{r['revs_per_s']:.1f} rev/s, {r['integration_cpu_s'] or float('nan'):.1f} CPU s = "
               f"{per_cpu(r) or float('nan'):.1f} rev/CPU-s; {r['steps']} IDAS steps "
               f"({r['steps'] / max(r['revolutions'], 1e-9):.1f}/rev), {r['jacobians']} Jacobians; status {r['status']}")
+    # the model's evaluations in this process (C, batched): where a map revolution's time goes
+    import frbcas.integrate as integ
+    from frbcas.config import load_preset
+    from frbcas.system import TurbochargerModel
+    mm = TurbochargerModel(load_preset("table1"), film="map")
+    mode = integ.use_compiled("auto", mm)
+    rhs_s, jac_s = _rhs_cost(mm, mode)
+    print(f"map films (compiled='auto' -> {mode!r}): one RHS evaluation {rhs_s * 1e6:.2f} us, one state Jacobian "
+          f"{jac_s * 1e6:.1f} us (C, batched)")
+    for line in integ.describe_compilation(mm):
+        print(f"    {line}")
     load1 = _load()
     out = {name: {k: r[k] for k in ("end_to_end_s", "integration_s", "integration_cpu_s", "compile_s", "build_s",
                                     "revolutions", "revs_per_s", "steps", "jacobians", "status")}
            for name, r in res.items()}
     m = res["map"]
     out.update({"map_runup_revs_per_s": m["revs_per_s"], "map_runup_revs_per_cpu_s": per_cpu(m),
+                "map_rhs_us": rhs_s * 1e6, "map_jacobian_us": jac_s * 1e6, "map_compiled": str(mode),
                 "map_seconds": args.map_seconds, "fd_seconds": None if args.skip_fd else args.fd_seconds,
                 "load_start": load0[0], "load_end": load1[0], "cores": os.cpu_count()})
     if "fd" in res:
