@@ -1,7 +1,7 @@
 """Tensor-product cubic B-splines as a C kernel: the value and its exact gradient from one table.
 
-Why
----
+A kernel of the package's own
+-----------------------------
 :func:`casadi.Function.bspline` evaluates a tensor B-spline fast, but its derivative is a new
 B-spline per direction with a coefficient table of its own (the differenced coefficients, as large
 as the table), so the Jacobian of a model that calls film maps (:mod:`frbcas.filmmap`) evaluates
