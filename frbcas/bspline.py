@@ -19,6 +19,10 @@ gradient of the spline:
   products of the basis values (value) and of one basis derivative with the other axes' values
   (gradient).
 
+First derivatives only: the kernel has no ``jac_jac_name``, so a second derivative through a
+table (a Hessian, the forward derivative of a Jacobian) raises CasADi's error; the transient, the
+equilibrium and the linearisation need none.
+
 Outside the knots the end spans' polynomials continue (CasADi's B-spline returns zero there):
 the callers keep their arguments inside (the maps clip eps and wrap the periodic angles).
 
