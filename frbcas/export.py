@@ -673,6 +673,11 @@ def export_model(model: TurbochargerModel, out, *, p=None, point: Point | None =
     checksum program.  A missing or failing compiler raises :class:`CompileError` after every
     other file has been written.  ``configuration`` is recorded in the manifest.
     """
+    from .filmmap import MapFilm
+    if any(isinstance(f, MapFilm) for f in model.films):
+        raise ValueError("export_model: map films (film='map') cannot be exported: their tables are C kernels "
+                         "(frbcas.bspline) that read binary data from the cache folder, not part of CasADi's generated "
+                         "C; export the model on FD films (film='fd') or short-bearing films (film='short')")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     timings, sizes = {}, {}

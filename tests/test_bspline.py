@@ -252,3 +252,20 @@ def test_map_model_jacobian_is_compiled_by_auto_and_exact(monkeypatch):
             fd = (np.asarray(f(0.0, x + e, pe)) - np.asarray(f(0.0, x - e, pe))).ravel() / (2 * h)
             # central differences: truncation h^2 f''' and round-off eps |f| / h, 1e-5 of the column's scale
             assert np.max(np.abs(fd - J[:, k])) <= 1e-5 * (np.abs(J[:, k]).max() + 1e-30), k
+
+
+def test_export_of_map_films_refused(monkeypatch, tmp_path):
+    """The C export (frbcas.export) writes CasADi's generated C only: a model on map films, whose
+    tables are kernels with their data in the cache folder, is refused with a clear error."""
+    import frbcas.filmmap as fm
+    from frbcas.config import load_preset
+    from frbcas.export import export_model
+    from frbcas.system import TurbochargerModel
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", fm.MapResolution(16, 24, 12, 6))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", fm.MapResolution(20, 24, 16))
+    model = TurbochargerModel(load_preset("table1"), film="map")
+    with pytest.raises(ValueError, match="map films .* cannot be exported"):
+        export_model(model, tmp_path / "out", compile=False)
+    assert not (tmp_path / "out").exists()
