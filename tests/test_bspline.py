@@ -269,3 +269,29 @@ def test_export_of_map_films_refused(monkeypatch, tmp_path):
     with pytest.raises(ValueError, match="map films .* cannot be exported"):
         export_model(model, tmp_path / "out", compile=False)
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("holes", ["frozen", "averaged"])
+def test_map_chain_jacobian_with_fixed_or_averaged_holes(monkeypatch, holes):
+    """The chain-rule Jacobian of the map model (ModelFunctions.film_chain_jacobian_sx, the form
+    compiled="auto" compiles) with the inner films as fixed or averaged hole angles (a weighted sum
+    of map evaluations, the hole angle's column dropped) against the implicit-function chain rule
+    of the virtual machine: 1e-11 of the largest entry (round-off, another evaluation order)."""
+    import frbcas.filmmap as fm
+    from frbcas.config import load_preset
+    from frbcas.steady import equilibrium
+    from frbcas.system import TurbochargerModel
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", fm.MapResolution(16, 24, 12, 6))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", fm.MapResolution(20, 24, 16))
+    model = TurbochargerModel(load_preset("table1"), film="map", holes=holes, hole_phi0=0.3)
+    fns = model.functions
+    f_chain = ca.Function("chain", [model.x_sym, model.t_sym, model.p_sym], [fns.film_chain_jacobian_sx])
+    p = model.default_parameters()
+    x0 = equilibrium(model, p).x
+    rng = np.random.default_rng(9)
+    for x in (x0, x0 * (1 + 0.05 * rng.normal(size=x0.size))):
+        J = np.asarray(ca.densify(f_chain(x, 0.0, p)))
+        Ji = np.asarray(fns.implicit_jacobian(0.0, x, np.r_[p, 0.0]))
+        assert np.max(np.abs(J - Ji)) <= 1e-11 * np.abs(Ji).max()
