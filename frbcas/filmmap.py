@@ -61,6 +61,11 @@ force), capped at eps = 1 - 1e-9 so that a trial step beyond contact stays finit
 breakdown check (hmin < 5 % of the clearance, :func:`frbcas.integrate.simulate`) stops a run long
 before that.  :meth:`MapFilm.solve` warns (:class:`MapRangeWarning`) for eps > EPS_MAX.
 
+Evaluation: each table is a C kernel of :mod:`frbcas.bspline` (a CasADi external call node in
+the SX graph) that returns the value and the exact gradient from the same coefficients; the map's
+Jacobian is the chain rule through the tables (:meth:`MapFilm._value_jacobian`), so that the
+model's Jacobian compiles to small C (:attr:`frbcas.functions.ModelFunctions.film_chain_jacobian_sx`).
+
 Source films and resolutions (measured, ``scripts/bench_filmmap.py`` and tests/test_filmmap.py):
 see :data:`INNER_SOURCE_GRID`, :data:`OUTER_SOURCE_GRID`, :data:`INNER_RESOLUTION`,
 :data:`OUTER_RESOLUTION`.
@@ -854,7 +859,8 @@ class MapFilm:
 
     @property
     def f_value_and_jacobian(self):
-        """Function u -> (outputs, d outputs / d u) (SX with the spline's exact derivatives)."""
+        """Function u -> (outputs, d outputs / d u) (SX with the spline's exact derivatives, by the
+        chain rule through the tables: :meth:`_value_jacobian`)."""
         if "_f_vj" not in self.__dict__:
             u = self._u_sym
             y, J = self._value_jacobian(u)
