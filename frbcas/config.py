@@ -783,6 +783,120 @@ class ThermalConfig(_Node):
         return super().from_dict(d)
 
 
+#: the films of a bearing that have a contact table: inner (journal - ring bore), outer (ring - housing)
+CONTACT_FILMS = ("inner", "outer")
+
+
+@dataclass(frozen=True)
+class ContactSurfaceConfig(_Node):
+    """The two rough surfaces of one film for the Greenwood-Tripp asperity contact
+    (:mod:`frbcas.contact`): surface ``a`` is the film's inner surface (the journal of an inner
+    film, the ring's outside of an outer film), ``b`` its outer surface (the ring bore, the housing
+    bore).  ``roughness_*_m``: RMS roughness Rq of each surface (the law uses the composite
+    sqrt(Rq_a^2 + Rq_b^2)); ``youngs_modulus_*_Pa`` / ``poisson_ratio_*``: the composite (Hertz)
+    modulus 1/E' = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b; ``eta_beta_sigma`` (summit density x summit
+    radius x roughness) and ``sigma_over_beta`` (roughness / summit radius): the asperity
+    parameters; ``friction_coefficient``: the boundary friction.  Defaults: a ground steel journal
+    (Rq 0.2 um, 206 GPa) in a fine-bored leaded bronze ring (Rq 0.4 um, 115 GPa); for the outer
+    film set the housing (:data:`CONTACT_DEFAULTS`: the ring's bronze outside, Rq 0.4 um, in a honed
+    grey cast-iron bore, Rq 0.4 um, 120 GPa); eta beta sigma 0.04 and sigma/beta 1e-3 (inside the
+    ranges 0.03-0.05 and 1e-3-1e-2 of Greenwood & Tripp 1970, Gelinck & Schipper 2000, Akbarzadeh
+    & Khonsari 2010), boundary friction 0.12 (0.1-0.15 for lubricated steel on bronze)."""
+
+    roughness_a_m: float = 0.2e-6
+    roughness_b_m: float = 0.4e-6
+    youngs_modulus_a_Pa: float = 206e9
+    poisson_ratio_a: float = 0.30
+    youngs_modulus_b_Pa: float = 115e9
+    poisson_ratio_b: float = 0.34
+    eta_beta_sigma: float = 0.04
+    sigma_over_beta: float = 1e-3
+    friction_coefficient: float = 0.12
+
+    def __post_init__(self):
+        _check("roughness_a_m", self.roughness_a_m, 0.0, 10e-6, False, True)
+        _check("roughness_b_m", self.roughness_b_m, 0.0, 10e-6, False, True)
+        _check("youngs_modulus_a_Pa", self.youngs_modulus_a_Pa, 1e9, 1e12, True, True)
+        _check("youngs_modulus_b_Pa", self.youngs_modulus_b_Pa, 1e9, 1e12, True, True)
+        _check("poisson_ratio_a", self.poisson_ratio_a, 0.0, 0.5, True, False)
+        _check("poisson_ratio_b", self.poisson_ratio_b, 0.0, 0.5, True, False)
+        _check("eta_beta_sigma", self.eta_beta_sigma, 0.0, 1.0, False, True)
+        _check("sigma_over_beta", self.sigma_over_beta, 0.0, 0.1, False, True)
+        _check("friction_coefficient", self.friction_coefficient, 0.0, 1.0, True, True)
+
+    @property
+    def sigma_m(self) -> float:
+        """Composite RMS roughness sqrt(Rq_a^2 + Rq_b^2) (m)."""
+        return math.hypot(self.roughness_a_m, self.roughness_b_m)
+
+    @property
+    def modulus_Pa(self) -> float:
+        """Composite (Hertz) modulus E' (Pa): 1/E' = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b."""
+        return 1.0 / ((1.0 - self.poisson_ratio_a ** 2) / self.youngs_modulus_a_Pa
+                      + (1.0 - self.poisson_ratio_b ** 2) / self.youngs_modulus_b_Pa)
+
+
+#: the default surfaces of the outer film: a bronze ring outside (Rq 0.4 um, 115 GPa, nu 0.34) in
+#: a honed grey cast-iron housing bore (Rq 0.4 um, 120 GPa, nu 0.26)
+CONTACT_DEFAULTS = {"inner": ContactSurfaceConfig(),
+                    "outer": ContactSurfaceConfig(roughness_a_m=0.4e-6, roughness_b_m=0.4e-6,
+                                                  youngs_modulus_a_Pa=115e9, poisson_ratio_a=0.34,
+                                                  youngs_modulus_b_Pa=120e9, poisson_ratio_b=0.26)}
+
+
+@dataclass(frozen=True)
+class ContactConfig(_Node):
+    """Asperity contact in every film (:mod:`frbcas.contact`, Greenwood-Tripp), off by default.
+
+    ``enabled``: add the contact pressure, friction and heat of every film to the model.
+    ``inner`` / ``outer``: the surfaces of the inner and outer films of every bearing
+    (:class:`ContactSurfaceConfig`; ``[contact.inner]``, ``[contact.outer]``).
+    ``min_h_over_sigma``: where the model stops being valid: a transient with contact stops when a
+    film's minimum thickness falls below this multiple of its composite roughness (the
+    Greenwood-Tripp law assumes elastic asperities that are few compared with the nominal area;
+    at h < 0.5 sigma most of the summits touch, and the films' grids no longer resolve the gap).
+    ``smoothing_speed_mps``: the sliding speed v_0 of the friction's smooth sign tanh(v_s / v_0).
+    ``n_theta``: angles of the contact quadrature around each film (see
+    :data:`frbcas.contact.CONTACT_N_THETA`).
+    """
+
+    enabled: bool = False
+    min_h_over_sigma: float = 0.5
+    smoothing_speed_mps: float = 0.01
+    n_theta: int = 128
+    inner: ContactSurfaceConfig = CONTACT_DEFAULTS["inner"]
+    outer: ContactSurfaceConfig = CONTACT_DEFAULTS["outer"]
+
+    _nested = {"inner": ContactSurfaceConfig, "outer": ContactSurfaceConfig}
+
+    def __post_init__(self):
+        if not isinstance(self.enabled, bool):
+            raise ConfigError("enabled", f"value {self.enabled!r}: expected true or false")
+        _check("min_h_over_sigma", self.min_h_over_sigma, 0.0, 4.0, True, False)
+        _check("smoothing_speed_mps", self.smoothing_speed_mps, 0.0, 10.0, False, True)
+        if not (isinstance(self.n_theta, int) and not isinstance(self.n_theta, bool) and 16 <= self.n_theta <= 4096):
+            raise ConfigError("n_theta", f"value {self.n_theta!r}: expected an integer in [16, 4096]")
+
+    def surface(self, film: str) -> ContactSurfaceConfig:
+        """The surfaces of the ``"inner"`` or ``"outer"`` film."""
+        _choice("film", film, CONTACT_FILMS)
+        return self.inner if film == "inner" else self.outer
+
+    @classmethod
+    def from_dict(cls, d):
+        # a film's table starts from that film's defaults (CONTACT_DEFAULTS), not the inner film's
+        if not isinstance(d, Mapping):
+            return super().from_dict(d)
+        films = {}
+        for tag in CONTACT_FILMS:
+            if tag in d:
+                with _at(tag):
+                    given = ContactSurfaceConfig.from_dict(d[tag])      # unknown keys, types, ranges
+                    films[tag] = dataclasses.replace(CONTACT_DEFAULTS[tag], **{k: getattr(given, k) for k in d[tag]})
+        obj = super().from_dict({k: v for k, v in d.items() if k not in CONTACT_FILMS})
+        return dataclasses.replace(obj, **films)
+
+
 # --------------------------------------------------------------------------------------------
 # the turbocharger
 
@@ -801,6 +915,7 @@ class Turbocharger(_Node):
     operation: OperationConfig
     description: str = ""
     thermal: ThermalConfig = ThermalConfig()
+    contact: ContactConfig = ContactConfig()
 
     _nested = {"oil": OilConfig, "operation": OperationConfig}
     _lists = {"bearings": BearingConfig}
@@ -915,6 +1030,9 @@ class Turbocharger(_Node):
         if "thermal" in d:          # optional: absent means isothermal films
             with _at("thermal"):
                 kwargs["thermal"] = ThermalConfig.from_dict(d["thermal"])
+        if "contact" in d:          # optional: absent means no asperity contact
+            with _at("contact"):
+                kwargs["contact"] = ContactConfig.from_dict(d["contact"])
         if "bearings" not in d or not isinstance(d["bearings"], (list, tuple)):
             raise ConfigError("bearings", "required array of tables [[bearings]] is missing")
         items = []
@@ -927,8 +1045,10 @@ class Turbocharger(_Node):
     def to_dict(self) -> dict:
         out = super().to_dict()
         # put the scalars first, as in the presets
-        return {k: out[k] for k in ("name", "description", "rotor", "bearings", "oil", "operation", "thermal")
-                if k in out}
+        if self.contact == ContactConfig():
+            out.pop("contact", None)     # the default (no contact): files and hashes as before
+        return {k: out[k] for k in ("name", "description", "rotor", "bearings", "oil", "operation", "thermal",
+                                    "contact") if k in out}
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Turbocharger":
@@ -956,6 +1076,7 @@ class Turbocharger(_Node):
                         "operation.speed_rpm": 90e3})
         """
         d = self.to_dict()
+        d.setdefault("contact", self.contact.to_dict())   # addressable also where it is the default
         for path, value in changes.items():
             _set_path(d, path, value)
         return Turbocharger.from_dict(d)

@@ -82,6 +82,7 @@ import scipy.linalg as sla
 
 from . import scaling
 from .config import Turbocharger
+from .contact import CONTACT_OUTPUTS, ContactModel
 from . import layout as _layout
 from .deprecation import moved
 from .film import OUT, OUTPUTS
@@ -307,6 +308,9 @@ class TurbochargerModel:
         self.extra_groups = tuple(groups)
         # thermal networks (frbcas.thermal, a state group of frbcas.layout); None: isothermal films
         self.thermal = ThermalModel(tc, self.bearings) if tc.thermal.active else None
+        # asperity contact in every film (frbcas.contact, tc.contact); None: no contact
+        self.contact = (ContactModel(tc, {b.name: b.land_fractions() for b in self.bearings})
+                        if tc.contact.enabled else None)
         self.layout = StateLayout(self.n_q, self.bearing_names, (RING, *physics_groups(self), *self.extra_groups))
         self.parameters = ParameterLayout(self.bearing_names)
         # JFO film contents (frbcas.jfo): (bearing, "inner"/"outer", film) and their state slices
@@ -461,6 +465,7 @@ class TurbochargerModel:
         ring_rates = []
         kin = []   # per bearing: journal and ring (X, Y, VX, VY) and the film output placeholders
         film_u, film_y, film_val = [], [], []  # film inputs, placeholder outputs, actual outputs
+        contact_vals = []   # (name, SX) of the contact outputs (frbcas.contact.CONTACT_OUTPUTS)
         for k, brg in enumerate(self.bearings):
             ixj, iyj = rotor.bearing_dofs[brg.name]
             Xj, Yj = ca.dot(ca.DM(T[ixj, :]), q), ca.dot(ca.DM(T[iyj, :]), q)
@@ -496,6 +501,11 @@ class TurbochargerModel:
             film_u += [u_in, u_out]
             film_y += [o_in, o_out]
             film_val += [v_in, v_out]
+            if self.contact is not None:   # asperity contact added to both films' outputs (frbcas.contact)
+                (o_in, c_in), (o_out, c_out) = (self.contact.add(brg.name, tag, o, u_f) for tag, o, u_f in
+                                                (("inner", o_in, u_in), ("outer", o_out, u_out)))
+                contact_vals += [(f"{brg.name}_{tag}_{n}{unit}", c_f[key]) for tag, c_f in (("inner", c_in), ("outer", c_out))
+                                 for n, unit, key in CONTACT_OUTPUTS]
             Fi = ca.vertcat(o_in[OUT["force_x"]], o_in[OUT["force_y"]])
             Fo = ca.vertcat(o_out[OUT["force_x"]], o_out[OUT["force_y"]])
             F += ca.DM(T[ixj, :]) * Fi[0] + ca.DM(T[iyj, :]) * Fi[1]
@@ -552,6 +562,8 @@ class TurbochargerModel:
                     short = {"eccentricity": "eps"}.get(n, n)
                     onames.append(f"{b}_{short}_{tag}{unit}")
                     ovals.append(o[OUT[n]])
+        onames += [n_ for n_, _ in contact_vals]
+        ovals += [v_ for _, v_ in contact_vals]
         for name, ix, iy, U, ph in rotor.unbalances:
             onames += [f"{name}_disc_x_m", f"{name}_disc_y_m"]
             ovals += [ca.dot(ca.DM(T[ix, :]), q), ca.dot(ca.DM(T[iy, :]), q)]
@@ -577,6 +589,7 @@ class TurbochargerModel:
         # output point of a transient; the rest of the outputs only when asked for
         self.series_names = ["speed_rpm"] + [f"{b.name}_{c}" for b in self.bearings for c in BEARING_COLUMNS]
         self.series_names += [n_ for grp in lay.groups[1:] for n_ in grp.series]
+        self.series_names += [n_ for n_, _ in contact_vals]
         idx = [onames.index(n) for n in self.series_names]
         # the outputs given the film outputs (the loop form of frbcas.functions evaluates the films)
         self.f_outputs_given_films = ca.Function("frb_outputs_given_films", [xs, ts, p, Y], [ca.vertcat(*ovals)],
@@ -684,4 +697,5 @@ class TurbochargerModel:
                 + (f", feed holes {self.holes}" + (f" ({self.n_average} angles)" if self.holes == "averaged" else "")
                    if self.holes != "rotating" else "")
                 + (f", {thermal} thermal model" if thermal != "isothermal" else ", isothermal films")
+                + (", asperity contact" if self.contact is not None else "")
                 + f", {self.n_x} states" + (f" + {self.n_z} algebraic" if self.n_z else ""))

@@ -28,7 +28,8 @@ PKG = ROOT / "frbcas"
 LAYERS = (
     ("oil", "config", "scaling", "compile", "store", "deprecation", "timing", "reference", "decimate"),   # the configuration reads the oil's viscosity fit
     # the physics of the parts; "design" (ratios and variants of a configuration) reads config only
-    ("filmkind", "rotor", "linear", "grid", "reynolds", "cavitation", "jfo", "film", "short", "filmmap", "ring", "plain", "design", "thermal"),
+    ("filmkind", "rotor", "linear", "grid", "reynolds", "cavitation", "jfo", "film", "short", "filmmap", "ring", "plain", "design", "thermal",
+     "contact"),   # contact: the asperity contact added to any film's outputs (reads reynolds)
     ("layout", "options"),   # options: the model's variants, validated (reads cavitation and grid)
     ("functions",),
     ("system",),
