@@ -29,10 +29,12 @@ tests/test_contact.py), where a run-up's lift-off happens.  This module uses ins
 
 which has the exact large-H asymptote C exp(-H^2/2) H^(-7/2); b, d, e, g fitted to the log of the
 integral over 0 <= H <= 6 (:data:`F52_FIT`).  It is analytic for H >= 0, within 0.45 % of the
-quadrature over 0 <= H <= 4 and 0.7 % to H = 6 (tests/test_contact.py).  Below H = 0 (the
-surfaces' mean planes overlap, outside the law's range: the run stops before, see
-:data:`ContactConfig.min_h_over_sigma`) it continues as its Taylor polynomial of degree 4 at
-H = 0, so that it stays C^4, positive and decreasing in H for every h a Newton iterate may probe.
+quadrature over 0 <= H <= 4 and 0.7 % to H = 6 (tests/test_contact.py); it is convex
+like the integral from H = 0.05 on (below, where the law is not used, it bends slightly the
+other way).  Below H = 0 (the surfaces' mean planes overlap, outside the law's range: a run
+stops before, at :attr:`frbcas.config.ContactConfig.min_h_over_sigma`) it continues as
+F(0) exp(H F'(0)/F(0)): C^1 at H = 0, positive and decreasing for every h a Newton iterate may
+probe.
 
 Contact forces on a film of radius R, length L, clearance c and relative position (x, y) of the
 inner surface's centre: h(theta) = c - x cos(theta) - y sin(theta), and by the midpoint rule on
@@ -87,49 +89,34 @@ F52_C = math.gamma(3.5) / math.sqrt(2.0 * math.pi)
 #: (convergence study, tests/test_contact.py)
 CONTACT_N_THETA = 128
 
-#: the Taylor degree of the fit's continuation below H = 0 (C^4 there)
-_TAYLOR_DEGREE = 4
-
-
 def _f52_analytic(H):
     b, d, e, g = F52_FIT
     H2 = H * H
-    return F52_C * np.exp(-0.5 * H2) * (H2 + b * H + d) ** -1.75 * (1.0 + e / (H2 + g))
+    lib = ca if isinstance(H, (ca.SX, ca.MX, ca.DM)) else np
+    return F52_C * lib.exp(-0.5 * H2) * (H2 + b * H + d) ** -1.75 * (1.0 + e / (H2 + g))
 
 
-def _taylor_at_zero():
-    """Coefficients a_k of the fit's Taylor polynomial sum a_k H^k at H = 0 (CasADi AD)."""
+def _value_and_slope_at_zero():
+    """F(0) and F'(0) of the fit (CasADi AD): its continuation below H = 0."""
     H = ca.SX.sym("H")
-    b, d, e, g = F52_FIT
-    f = F52_C * ca.exp(-0.5 * H * H) * (H * H + b * H + d) ** -1.75 * (1.0 + e / (H * H + g))
-    coef, df = [], f
-    for k in range(_TAYLOR_DEGREE + 1):
-        coef.append(float(ca.Function("d", [H], [df])(0.0)) / math.factorial(k))
-        df = ca.jacobian(df, H)
-    return tuple(coef)
+    f = _f52_analytic(H)
+    F0, dF0 = ca.Function("f", [H], [f, ca.jacobian(f, H)])(0.0)
+    return float(F0), float(dF0)
 
 
-#: Taylor coefficients of the fit at H = 0 (its continuation for H < 0)
-F52_TAYLOR = _taylor_at_zero()
+#: F(0) and F'(0) of the fit; for H < 0 it continues as F(0) exp(H F'(0) / F(0)) (C^1)
+F52_AT_ZERO = _value_and_slope_at_zero()
 
 
 def f52(H):
     """The F_{5/2} fit (module docstring) of numbers, arrays or CasADi expressions."""
+    F0, dF0 = F52_AT_ZERO
     if isinstance(H, (ca.SX, ca.MX, ca.DM)):
-        Hp = ca.fmax(H, 0.0)     # the analytic branch evaluated at H >= 0 only (no NaN in the unused branch)
-        poly = sum(a * H ** k for k, a in enumerate(F52_TAYLOR))
-        return ca.if_else(H >= 0.0, _f52_analytic_ca(Hp), poly)
+        Hp = ca.fmax(H, 0.0)     # the analytic branch evaluated at H >= 0 only
+        return ca.if_else(H >= 0.0, _f52_analytic(Hp), F0 * ca.exp(dF0 / F0 * ca.fmin(H, 0.0)))
     H = np.asarray(H, float)
-    Hp = np.maximum(H, 0.0)
-    poly = sum(a * H ** k for k, a in enumerate(F52_TAYLOR))
-    out = np.where(H >= 0.0, _f52_analytic(Hp), poly)
+    out = np.where(H >= 0.0, _f52_analytic(np.maximum(H, 0.0)), F0 * np.exp(dF0 / F0 * np.minimum(H, 0.0)))
     return out if out.ndim else float(out)
-
-
-def _f52_analytic_ca(H):
-    b, d, e, g = F52_FIT
-    H2 = H * H
-    return F52_C * ca.exp(-0.5 * H2) * (H2 + b * H + d) ** -1.75 * (1.0 + e / (H2 + g))
 
 
 def composite_modulus(E1, nu1, E2, nu2) -> float:
@@ -238,5 +225,5 @@ class ContactModel:
         return y + dy, extras
 
 
-__all__ = ["F52_FIT", "F52_C", "F52_TAYLOR", "CONTACT_N_THETA", "f52", "composite_modulus", "composite_roughness",
+__all__ = ["F52_FIT", "F52_C", "F52_AT_ZERO", "CONTACT_N_THETA", "f52", "composite_modulus", "composite_roughness",
            "gt_coefficient", "ContactLaw", "ContactModel", "CONTACT_OUTPUTS", "contact_output_names"]

@@ -1,0 +1,233 @@
+"""Asperity contact (Greenwood-Tripp, frbcas.contact): the F_{5/2} fit against the Gaussian
+integral, the angular quadrature's convergence, a rotor at rest carried by contact alone against
+the line-contact integral solved by brentq, the identities of the contact torques and power, the
+heat the thermal model receives, exact AD Jacobians, the configuration's checks, and "contact off
+is the present model".
+
+Tolerances are stated where they are used.
+"""
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from frbcas import contact as C
+from frbcas.config import ConfigError, load_preset
+from frbcas.reynolds import IDX, N_INPUTS, OUT
+
+
+def f52_quad(H):
+    """F_{5/2}(H) = (2 pi)^-1/2 int_H^inf (s - H)^{5/2} exp(-s^2/2) ds by adaptive quadrature."""
+    val, _ = quad(lambda s: (s - H) ** 2.5 * math.exp(-0.5 * s * s), H, np.inf, epsabs=0.0, epsrel=1e-12, limit=200)
+    return val / math.sqrt(2.0 * math.pi)
+
+
+# ---------------------------------------------------------------------------------------- the law
+
+def test_f52_fit_against_quadrature():
+    H = np.linspace(0.0, 6.0, 121)
+    exact = np.array([f52_quad(h) for h in H])
+    rel = np.abs(C.f52(H) / exact - 1.0)
+    # the fit's stated accuracy (module docstring): 0.45 % on [0, 4], 0.7 % on [0, 6] (measured 0.44 %
+    # and 0.63 % on a finer grid; the bounds leave that margin)
+    assert rel[H <= 4.0].max() < 4.5e-3
+    assert rel.max() < 7e-3
+
+
+def test_the_common_fit_is_poor_where_lift_off_happens():
+    # the reason for the own fit (module docstring): 4.4086e-5 (4 - H)^6.804 against the integral
+    common = lambda H: 4.4086e-5 * max(4.0 - H, 0.0) ** 6.804
+    assert abs(common(1.0) / f52_quad(1.0) - 1) < 0.04           # good at H = 1 (3.5 %)
+    assert common(2.5) / f52_quad(2.5) - 1 < -0.3                 # 35 % low at H = 2.5
+    assert common(3.0) / f52_quad(3.0) - 1 < -0.7                 # 74 % low at H = 3
+    assert common(4.0) == 0.0 and f52_quad(4.0) > 2e-6
+
+
+def test_f52_continuation_below_zero_is_smooth_positive_and_decreasing():
+    H = ca.SX.sym("H")
+    f = C.f52(H)
+    fn = ca.Function("d", [H], [f, ca.jacobian(f, H)])
+    left, right = (np.array([float(v) for v in fn(s)]) for s in (-1e-9, 1e-9))
+    # C^1 at H = 0 (the continuation F(0) exp(H F'(0)/F(0)); 1e-9 offsets times the curvature)
+    np.testing.assert_allclose(left, right, rtol=1e-8)
+    Hs = np.linspace(-3.0, 8.0, 4001)
+    vals = C.f52(Hs)
+    assert np.all(vals > 0) and np.all(np.diff(vals) < 0)
+    # the numeric and the symbolic fit are the same function (round-off)
+    g = ca.Function("g", [H], [f])
+    np.testing.assert_allclose([float(g(h)) for h in Hs[::100]], vals[::100], rtol=1e-13)
+    # the continuation stays near the integral just below 0 (5 % at H = -0.3: outside the law's
+    # range, where only monotony and smoothness matter)
+    assert abs(C.f52(-0.3) / f52_quad(-0.3) - 1) < 0.05
+
+
+def test_composite_values():
+    # steel 206 GPa / nu 0.3 on bronze 115 GPa / nu 0.34: by hand 1/E' = 0.91/206e9 + 0.8844/115e9
+    assert C.composite_modulus(206e9, 0.3, 115e9, 0.34) == pytest.approx(1 / (0.91 / 206e9 + 0.8844 / 115e9), rel=1e-12)
+    assert C.composite_roughness(0.3e-6, 0.4e-6) == pytest.approx(0.5e-6, rel=1e-14)
+    # K = 16 sqrt(2)/15 pi (0.04)^2 sqrt(1e-3) = 2.3977e-4 (by hand)
+    assert C.gt_coefficient(0.04, 1e-3) == pytest.approx(2.3977e-4, rel=1e-4)
+
+
+def _u(x, y, R=0.007, L=0.008, c=18.5e-6, om_a=0.0, om_b=0.0):
+    u = np.zeros(N_INPUTS)
+    u[IDX["x"]], u[IDX["y"]] = x, y
+    u[IDX["radius"]], u[IDX["length"]], u[IDX["clearance"]] = R, L, c
+    u[IDX["omega_a"]], u[IDX["omega_b"]] = om_a, om_b
+    u[IDX["mu"]] = 0.01
+    return u
+
+
+LAW = C.ContactLaw(sigma=0.45e-6, KE=2.4e-4 * 82.6e9, friction=0.12, v0=0.01, land=0.9)
+
+
+def _line_contact(law, e, R, L, c, psi=0.0):
+    """(F_x, F_y) on the inner surface of a journal at eccentricity e in direction psi, by adaptive
+    quadrature of the GT pressure with the exact F_{5/2} (the contact arc only)."""
+    def p(th):
+        return law.KE * f52_quad((c - e * math.cos(th - psi)) / law.sigma)
+    Fc, _ = quad(lambda t: p(t) * math.cos(t), -math.pi, math.pi, points=[psi - 0.5, psi, psi + 0.5], epsrel=1e-10,
+                 limit=400)
+    Fs, _ = quad(lambda t: p(t) * math.sin(t), -math.pi, math.pi, points=[psi - 0.5, psi, psi + 0.5], epsrel=1e-10,
+                 limit=400)
+    return -R * L * law.land * Fc, -R * L * law.land * Fs
+
+
+@pytest.mark.parametrize("h_over_sigma", [0.5, 1.0, 2.0, 3.0])
+def test_contact_quadrature_converged(h_over_sigma):
+    # the midpoint rule at the default n_theta against a 4x finer one and against adaptive
+    # quadrature with the exact F_{5/2}: the rule's error is < 1e-6 relative from 128 angles on
+    # (periodic integrand, spectral convergence; measured < 1e-9 at 128 for these gaps), and the
+    # rule against the adaptive quadrature differs by the fit's error only (< 0.45 %)
+    c, R, L = 18.5e-6, 0.007, 0.008
+    e = c - h_over_sigma * LAW.sigma
+    psi = 1.1
+    u = _u(e * math.cos(psi), e * math.sin(psi), R, L, c)
+    fine = C.ContactLaw(LAW.sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land, n_theta=4 * C.CONTACT_N_THETA)
+    d0, x0 = LAW.terms(u)
+    d1, x1 = fine.terms(u)
+    assert abs(x0["force"] / x1["force"] - 1) < 1e-6
+    Fx, Fy = _line_contact(LAW, e, R, L, c, psi)
+    assert math.hypot(Fx, Fy) == pytest.approx(x0["force"], rel=4.5e-3)
+    # the force points from the contact towards the centre of the outer surface
+    assert (d0[OUT["force_x"]] * math.cos(psi) + d0[OUT["force_y"]] * math.sin(psi)) < 0
+    coarse = C.ContactLaw(LAW.sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land, n_theta=32)
+    # and the study's reason for 128: 32 angles are not converged at the smallest gaps (> 1e-4)
+    if h_over_sigma <= 1.0:
+        assert abs(coarse.terms(u)[1]["force"] / x1["force"] - 1) > 1e-4
+
+
+def test_friction_torques_power_and_moment_identities():
+    c = 18.5e-6
+    e = c - 1.2 * LAW.sigma
+    u = _u(0.3 * e, -math.sqrt(1 - 0.09) * e, c=c, om_a=3000.0, om_b=900.0)
+    dy, ex = LAW.terms(u)
+    Ta, Tb, P = dy[OUT["torque_a"]], dy[OUT["torque_b"]], dy[OUT["power"]]
+    Fx, Fy = dy[OUT["force_x"]], dy[OUT["force_y"]]
+    x, y = u[IDX["x"]], u[IDX["y"]]
+    R = u[IDX["radius"]]
+    vs = R * (3000.0 - 900.0)
+    # friction mu W R opposing the sliding (tanh(vs / v0) = 1 to 1e-300 at 14.7 m/s)
+    assert Tb == pytest.approx(LAW.friction * ex["load"] * R, rel=1e-12)
+    # the moment identity of the FD films holds for the contact too (round-off)
+    assert abs(Ta + Tb + x * Fy - y * Fx) < 1e-12 * abs(Tb)
+    # the power is the friction's dissipation mu W v_s >= 0 (round-off)
+    assert P == pytest.approx(LAW.friction * ex["load"] * vs, rel=1e-12)
+    # resultant <= the normal load (the pressures on the contact arc are not all parallel)
+    assert ex["force"] <= ex["load"] and ex["force"] > 0.95 * ex["load"]
+    # no sliding: no friction, no power (tanh(0) = 0 exactly)
+    dy0, ex0 = LAW.terms(_u(x, y, c=c, om_a=500.0, om_b=500.0))
+    assert dy0[OUT["power"]] == 0.0 and dy0[OUT["torque_b"]] == 0.0
+
+
+# ---------------------------------------------------------------------------------------- the model
+
+@pytest.fixture(scope="module")
+def jeffcott_contact():
+    from frbcas.system import TurbochargerModel
+    tc = load_preset("jeffcott").updated({"contact.enabled": True})
+    return TurbochargerModel(tc, film="short")
+
+
+def _rest(model):
+    """The rotor at rest under gravity carried by the contact alone: the positions where the
+    accelerations vanish (scipy fsolve on the model's right-hand side, velocities and spins 0)."""
+    lay = model.layout
+    # no supply pressure: an eccentric film under supply pressure carries a hydrostatic force
+    p = model.default_parameters(0.0, supply_pressure=0.0)
+    x = lay.initial()
+    pos = list(lay.q) if isinstance(lay.q, range) else list(np.arange(model.n_x)[lay.q])
+    acc = list(np.arange(model.n_x)[lay.v])
+    for k in range(model.n_bearings):
+        pos += lay.ring_indices(k, "x", "y")
+        acc += lay.ring_indices(k, "vx", "vy")
+    # start: every ring and journal near its contact (scaled units of the smallest clearance)
+    sc = model.scales.length
+    for k, b in enumerate(model.bearings):
+        co, ci = b.outer.geometry.clearance_m, b.inner.geometry.clearance_m
+        x[lay.ring_indices(k, "y")[0]] = -(co - 1.5 * model.contact.laws[(b.name, "outer")].sigma) / sc
+    x0 = x.copy()
+    # the journals: every rotor coordinate at its bearing's ring plus the inner film's drop
+    yr = np.mean([x[lay.ring_indices(k, "y")[0]] for k in range(model.n_bearings)])
+    ci = model.bearings[0].inner.geometry.clearance_m
+    for j, name in enumerate(model.rotor.dof_names):
+        if name.endswith("_Y"):
+            x0[np.arange(model.n_x)[lay.q][j]] = yr - (ci - 1.5 * model.contact.laws[(model.bearings[0].name, "inner")].sigma) / sc
+
+    # Newton with the exact Jacobian (CasADi AD of the model's right-hand side), damped
+    xs = ca.SX.sym("x", model.n_x)
+    w = ca.SX.sym("w", len(pos))
+    xx = ca.SX(ca.DM(x0))
+    for j, i in enumerate(pos):
+        xx[i] = w[j]
+    r = model.f_rhs(xx, ca.DM(0, 1), 0.0, p)[0][acc]
+    F = ca.Function("F", [w], [r, ca.jacobian(r, w)])
+    wk = x0[pos].copy()
+    for it in range(100):
+        rk, Jk = (np.asarray(v) for v in F(wk))
+        rk = rk.ravel()
+        step = -np.linalg.solve(Jk, rk)
+        lam = 1.0
+        while lam > 1e-8 and np.linalg.norm(np.asarray(F(wk + lam * step)[0]).ravel()) >= np.linalg.norm(rk):
+            lam *= 0.5
+        wk = wk + lam * step
+        if np.max(np.abs(step)) < 1e-13:
+            break
+    assert np.max(np.abs(np.asarray(F(wk)[0]))) < 1e-9 * np.max(np.abs(np.asarray(F(x0[pos])[0]))), "no rest state"
+    out = x0.copy()
+    out[pos] = wk
+    return out, p
+
+
+def test_rotor_at_rest_carried_by_contact(jeffcott_contact):
+    m = jeffcott_contact
+    x, p = _rest(m)
+    y = dict(zip(m.output_names, np.asarray(m.f_out(x, [], 0.0, p)).ravel()))
+    g = m.tc.operation.gravity_mps2
+    weight = -float(np.sum(m.rotor.gravity_force(g)[[i for i, n in enumerate(m.rotor.dof_names) if n.endswith("_Y")]]))
+    names = m.bearing_names
+    # force balance (Newton to 1e-9 of the start's accelerations): the inner films carry the rotor's
+    # weight, each outer film its journal's load plus its ring's weight
+    inner = [y[f"{b}_inner_contact_force_N"] for b in names]
+    assert sum(inner) == pytest.approx(weight, rel=1e-8)
+    for k, b in enumerate(names):
+        m_r = p[m.parameters.bearing_index(b, "ring_mass")]
+        assert y[f"{b}_outer_contact_force_N"] == pytest.approx(inner[k] + m_r * g, rel=1e-8)
+        # no hydrodynamic force at rest without supply pressure: the film forces are the contact's
+        for tag in ("inner", "outer"):
+            assert math.hypot(y[f"{b}_force_x_{tag}_N"], y[f"{b}_force_y_{tag}_N"]) == pytest.approx(
+                y[f"{b}_{tag}_contact_force_N"], rel=1e-9)
+        # the deflection: brentq on the line-contact integral with the exact F_{5/2} (adaptive
+        # quadrature) for the same load; the fit's 0.45 % error in force moves h by < 0.01 sigma
+        for tag, W in (("inner", inner[k]), ("outer", y[f"{b}_outer_contact_force_N"])):
+            law = m.contact.laws[(b, tag)]
+            geo = getattr(m.bearings[k], tag).geometry
+            R, L, c = geo.radius_m, geo.length_m, geo.clearance_m
+            e = brentq(lambda e: _line_contact(law, e, R, L, c, -math.pi / 2)[1] - W,
+                       c - 4.0 * law.sigma, c - 0.05 * law.sigma, xtol=1e-15)
+            assert y[f"{b}_{tag}_h_over_sigma"] == pytest.approx((c - e) / law.sigma, abs=0.01)
+            assert 0.5 < y[f"{b}_{tag}_h_over_sigma"] < 4.0   # inside the law's range
