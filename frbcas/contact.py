@@ -192,6 +192,10 @@ class ContactLaw:
         return (ca.vertcat(*dy) if sym else np.array(dy, float)), extras
 
 
+#: a film counts as "in contact" (summary.json's time in contact) where h_min < this x sigma: the
+#: asperity pressure there is above 0.2 % of its value at h_min = sigma (F_{5/2}(3) / F_{5/2}(1))
+IN_CONTACT_H_OVER_SIGMA = 3.0
+
 #: the contact outputs per film, ``{bearing}_{film}_{name}`` (SI), in this order
 CONTACT_OUTPUTS = (("contact_force", "_N", "force"), ("contact_power", "_W", "power"),
                    ("h_over_sigma", "", "h_over_sigma"), ("contact_pmax", "_Pa", "pmax"))
@@ -226,4 +230,4 @@ class ContactModel:
 
 
 __all__ = ["F52_FIT", "F52_C", "F52_AT_ZERO", "CONTACT_N_THETA", "f52", "composite_modulus", "composite_roughness",
-           "gt_coefficient", "ContactLaw", "ContactModel", "CONTACT_OUTPUTS", "contact_output_names"]
+           "gt_coefficient", "ContactLaw", "ContactModel", "CONTACT_OUTPUTS", "contact_output_names", "IN_CONTACT_H_OVER_SIGMA"]

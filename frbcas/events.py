@@ -4,6 +4,12 @@ Film breakdown: the minimum film thickness of a film, h_min = c (1 - eps) with e
 ratio, falls below ``fraction`` x its radial clearance c in any film of any bearing.  IDAS
 (:mod:`frbcas.integrate`) and Newmark (:mod:`frbcas.newmark`) both test their output rows with
 :func:`check_breakdown`, on the time-series outputs (``model.series_names``).
+
+With asperity contact (:mod:`frbcas.contact`, ``simulate(..., on_breakdown="contact")``) a film
+thinner than the breakdown fraction is no longer the end of the model: the policy
+:class:`ContactPolicy` reports it (when, where, how thin, the contact force) and stops the run
+only where the model stops being valid, a film's minimum thickness below
+``tc.contact.min_h_over_sigma`` times its composite roughness.
 """
 
 from __future__ import annotations
@@ -12,6 +18,13 @@ import numpy as np
 
 #: the films of every bearing tested for breakdown, in this order
 FILMS = ("inner", "outer")
+
+#: what a transient does at a film breakdown (``simulate(on_breakdown=...)``): "stop" there, or,
+#: with asperity contact in the model, report it and go on ("contact", :class:`ContactPolicy`)
+ON_BREAKDOWN = ("stop", "contact")
+
+#: at most this many breakdown reports are kept per run (the count of all is kept beside them)
+MAX_REPORTS = 200
 
 
 class TransientError(RuntimeError):
@@ -48,9 +61,63 @@ def first_breakdown(model, y_rows, fraction):
     return best
 
 
+class ContactPolicy:
+    """The breakdown policy of a model with asperity contact: every entry of a film below
+    ``fraction`` of its clearance is reported (:attr:`reports`: time, bearing, film, minimum
+    thickness, h/sigma, contact force; :attr:`n_reports` counts all), and the run stops at the
+    first row where a film's h_min / sigma < ``min_h_over_sigma`` (the law's range)."""
+
+    def __init__(self, fraction: float, min_h_over_sigma: float):
+        self.fraction = float(fraction)
+        self.min_h_over_sigma = float(min_h_over_sigma)
+        self.reports: list[dict] = []
+        self.n_reports = 0
+        self._below: dict = {}
+
+    def check(self, model, y_rows, t_rows) -> None:
+        names = model.series_names
+        y_rows = np.asarray(y_rows)
+        stop = None
+        for b in model.bearing_names:
+            for tag in FILMS:
+                hs = y_rows[:, names.index(f"{b}_{tag}_h_over_sigma")]
+                bad = np.nonzero(hs < self.min_h_over_sigma)[0]
+                if bad.size and (stop is None or bad[0] < stop[0]):
+                    stop = (int(bad[0]), b, tag)
+        n_ok = y_rows.shape[0] if stop is None else stop[0]
+        for i in range(n_ok):       # the reports of the rows accepted (in time order)
+            for b in model.bearing_names:
+                for tag in FILMS:
+                    below = 1.0 - y_rows[i, names.index(f"{b}_eps_{tag}")] < self.fraction
+                    if below and not self._below.get((b, tag), False):
+                        self.n_reports += 1
+                        if len(self.reports) < MAX_REPORTS:
+                            self.reports.append({
+                                "t_s": float(t_rows[i]), "bearing": b, "film": tag,
+                                "hmin_m": float(y_rows[i, names.index(f"{b}_hmin_{tag}_m")]),
+                                "h_over_sigma": float(y_rows[i, names.index(f"{b}_{tag}_h_over_sigma")]),
+                                "contact_force_N": float(y_rows[i, names.index(f"{b}_{tag}_contact_force_N")])})
+                    self._below[(b, tag)] = bool(below)
+        if stop is None:
+            return
+        i, b, tag = stop
+        h = y_rows[i, names.index(f"{b}_hmin_{tag}_m")]
+        hs = y_rows[i, names.index(f"{b}_{tag}_h_over_sigma")]
+        raise FilmBreakdownError(
+            f"asperity contact beyond the model's range at t = {t_rows[i] * 1e3:.4f} ms: {b} {tag} film minimum "
+            f"thickness {h * 1e6:.3f} um = {hs:.3f} sigma < {self.min_h_over_sigma:g} sigma "
+            f"(contact.min_h_over_sigma), contact force "
+            f"{y_rows[i, names.index(f'{b}_{tag}_contact_force_N')]:.4g} N; results saved up to the output point "
+            "before it (the state at it: 'state_at_stop' of summary.json)", reason="film_breakdown", rows_ok=i)
+
+
 def check_breakdown(model, y_rows, t_rows, fraction) -> None:
     """Raise :class:`FilmBreakdownError` (``rows_ok`` = rows before it) at the first output row
-    where a film is too thin (:func:`first_breakdown`); ``t_rows`` the rows' times (s)."""
+    where a film is too thin (:func:`first_breakdown`); ``t_rows`` the rows' times (s).
+    ``fraction`` may be a :class:`ContactPolicy` (a model with asperity contact): it reports
+    the breakdowns and stops only beyond the contact law's range."""
+    if isinstance(fraction, ContactPolicy):
+        return fraction.check(model, y_rows, t_rows)
     hit = first_breakdown(model, y_rows, fraction)
     if hit is None:
         return

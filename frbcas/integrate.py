@@ -37,7 +37,7 @@ import warnings
 import casadi as ca
 import numpy as np
 
-from .events import FilmBreakdownError, TransientError, accept_rows
+from .events import ON_BREAKDOWN, ContactPolicy, FilmBreakdownError, TransientError, accept_rows
 from .functions import MODEL_CFLAGS
 from .layout import PIDX, speed_schedule
 from .newmark import run_newmark
@@ -455,7 +455,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
              x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
              newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
              supply_pressure=None, tc=None, compiled="auto", resume=None,
-             verbose=False, csv="auto", store_flush_s=None) -> TransientSolution:
+             verbose=False, csv="auto", store_flush_s=None, on_breakdown="stop") -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -491,6 +491,12 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         IDAS tolerances on the scaled states (displacements in units of the smallest clearance).
     breakdown_fraction:
         Stop when any film's minimum thickness falls below this fraction of its clearance.
+    on_breakdown:
+        ``"stop"`` (default) at a film breakdown, or ``"contact"`` (a model with asperity contact,
+        ``tc.contact.enabled``, :mod:`frbcas.contact`): report every breakdown
+        (``settings["breakdown_reports"]``, in summary.json) and stop only where a film's minimum
+        thickness falls below ``tc.contact.min_h_over_sigma`` times its roughness
+        (:class:`frbcas.events.ContactPolicy`).
     compiled:
         ``"auto"`` (default: when a C compiler is available), ``True`` or ``False``: compile the
         model's right-hand side and outputs to C (:func:`compiled_functions`; a few seconds once,
@@ -515,6 +521,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
     if csv not in ("auto", True, False):
         raise ValueError(f"csv must be 'auto', True or False, got {csv!r}")
+    breakdown = breakdown_policy(model, breakdown_fraction, on_breakdown)
     p = model.default_parameters(speed_rpm, runup=runup, gravity=gravity, unbalance_scale=unbalance_scale,
                                  supply_pressure=supply_pressure, tc=tc)
     omega_ref = model.scales.omega
@@ -544,7 +551,9 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     compiled = use_compiled(compiled, model)
     settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
                     atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
-                    model=model.describe(), compiled=compiled)
+                    model=model.describe(), compiled=compiled, on_breakdown=on_breakdown)
+    if isinstance(breakdown, ContactPolicy):
+        settings["breakdown_reports"] = breakdown.reports     # filled as the run goes (the same list)
     settings["films"] = sorted({f.describe() for f in model.films})
     settings["compilation"] = compilation_record(model)
     if resume is not None and x0 is None:
@@ -596,12 +605,12 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
             try:
                 if integrator == "idas":
                     _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps,
-                              breakdown_fraction, bar, compiled, verbose, sigint, store_flush_s)
+                              breakdown, bar, compiled, verbose, sigint, store_flush_s)
                 else:
                     dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
                     n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
                     dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
-                    run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
+                    run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown, bar,
                                 newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
             except KeyboardInterrupt:
                 t_end = float(sol.t[-1])
@@ -632,6 +641,20 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     else:
         sol.checkpoint()
     return sol
+
+
+def breakdown_policy(model, fraction, on_breakdown):
+    """What the run tests its output rows with (:func:`frbcas.events.check_breakdown`): the
+    breakdown ``fraction`` ("stop"), or a :class:`frbcas.events.ContactPolicy` ("contact")."""
+    if on_breakdown not in ON_BREAKDOWN:
+        raise ValueError(f"on_breakdown must be one of {list(ON_BREAKDOWN)}, got {on_breakdown!r}")
+    if on_breakdown == "stop":
+        return fraction
+    if getattr(model, "contact", None) is None:
+        raise ValueError("on_breakdown='contact' needs a model with asperity contact: set [contact] enabled = true "
+                         "in the configuration (tc.updated({'contact.enabled': True}); the scripts' "
+                         "--on-breakdown contact does it)")
+    return ContactPolicy(fraction, model.tc.contact.min_h_over_sigma)
 
 
 def _resume_hint(out_dir):

@@ -281,6 +281,19 @@ class TransientSolution:
                 for c in THERMAL_COLUMNS:
                     v = self[f"{b}_{c}"]
                     e[f"{c}_mean_final_half"], e[f"{c}_final"] = float(v[m].mean()), float(v[-1])
+            if getattr(self.model, "contact", None) is not None:   # frbcas.contact: over the whole run
+                from .contact import IN_CONTACT_H_OVER_SIGMA
+                dt = np.diff(t)
+                for tag in ("inner", "outer"):
+                    hs, F = self[f"{b}_{tag}_h_over_sigma"], self[f"{b}_{tag}_contact_force_N"]
+                    P, pc = self[f"{b}_{tag}_contact_power_W"], self[f"{b}_{tag}_contact_pmax_Pa"]
+                    touch = hs < IN_CONTACT_H_OVER_SIGMA
+                    e[f"{tag}_time_in_contact_run_s"] = float(np.sum(dt * (touch[1:] | touch[:-1])))
+                    e[f"{tag}_contact_force_max_run_N"] = float(F.max())
+                    e[f"{tag}_contact_force_max_run_t_s"] = float(t[int(np.argmax(F))])
+                    e[f"{tag}_contact_pressure_max_run_Pa"] = float(pc.max())
+                    e[f"{tag}_h_over_sigma_min_run"] = float(hs.min())
+                    e[f"{tag}_contact_energy_run_J"] = float(np.sum(0.5 * (P[1:] + P[:-1]) * dt))
             e["dominant_frequencies"] = [
                 {"hz": f, "shaft_multiple": r, "amplitude_m": a}
                 for f, r, a in self.dominant_frequencies(f"{b}_journal_x_m")]

@@ -63,6 +63,11 @@ def build_parser():
     ap.add_argument("--breakdown", type=cli.number(0.0, 1.0, False, False), default=0.05,
                     help="stop at film breakdown: a film's minimum thickness below this fraction of its clearance, "
                          "allowed (0, 1) (a run-up from rest: 0.01, the journals sink before the films lift them)")
+    ap.add_argument("--on-breakdown", choices=("stop", "contact"), default="stop",
+                    help="at a film breakdown: stop (default), or contact: the model with asperity contact in every "
+                         "film (frbcas.contact, the configuration's [contact] table, enabled by this option) reports "
+                         "each breakdown in summary.json and stops only where a film is thinner than "
+                         "contact.min_h_over_sigma x its roughness")
     ap.add_argument("--csv", choices=("auto", "yes", "no"), default="auto",
                     help="write timeseries.csv: auto for runs of at most 10,000 output rows (frbcas.solution."
                          "CSV_MAX_ROWS; a long run-up keeps its record in run.h5 only, read it with "
@@ -123,6 +128,8 @@ def _main(argv=None):
         args.out = resume
     # everything checked before any computation: configuration, output folders
     tc = cli.load_config(args.config, thermal=args.thermal)
+    if args.on_breakdown == "contact" and not tc.contact.enabled:
+        tc = tc.updated({"contact.enabled": True})      # asperity contact in every film (frbcas.contact)
     out = cli.check_out_dir(Path(args.out), "--out")
     figures = None
     if args.results:
@@ -172,7 +179,8 @@ def _main(argv=None):
                        integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
                        progress=not args.no_progress, out_dir=str(out), compiled=compiled,
                        outputs_per_rev=args.points_per_rev, resume=resume, verbose=args.verbose,
-                       breakdown_fraction=args.breakdown, csv=csv, store_flush_s=args.store_flush)
+                       breakdown_fraction=args.breakdown, csv=csv, store_flush_s=args.store_flush,
+                       on_breakdown=args.on_breakdown)
     except ValueError as err:
         raise cli.UsageError("", str(err)) from None
     except TransientError as err:

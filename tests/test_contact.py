@@ -231,3 +231,117 @@ def test_rotor_at_rest_carried_by_contact(jeffcott_contact):
                        c - 4.0 * law.sigma, c - 0.05 * law.sigma, xtol=1e-15)
             assert y[f"{b}_{tag}_h_over_sigma"] == pytest.approx((c - e) / law.sigma, abs=0.01)
             assert 0.5 < y[f"{b}_{tag}_h_over_sigma"] < 4.0   # inside the law's range
+
+
+def test_contact_off_is_the_present_model():
+    # enabled = false (the default) builds the model of before: the same outputs, the same
+    # right-hand side bit for bit (one process), no contact outputs
+    from frbcas.system import TurbochargerModel
+    tc = load_preset("jeffcott")
+    off = TurbochargerModel(tc, film="short")
+    off2 = TurbochargerModel(tc.updated({"contact.enabled": False, "contact.inner.friction_coefficient": 0.15}),
+                             film="short")
+    assert off.contact is None and off2.contact is None
+    assert off.output_names == off2.output_names and not any("contact" in n for n in off.output_names)
+    p = off.default_parameters(50000.0)
+    x = np.random.default_rng(1).uniform(-0.3, 0.3, off.n_x)
+    np.testing.assert_array_equal(np.asarray(off.f_rhs(x, [], 0.0, p)[0]), np.asarray(off2.f_rhs(x, [], 0.0, p)[0]))
+    # with contact on, far from contact (h > 20 sigma everywhere) the rates differ by < 1e-12
+    # relative (F_{5/2}(20) ~ 1e-90: the asperity pressure vanishes to round-off)
+    on = TurbochargerModel(tc.updated({"contact.enabled": True}), film="short")
+    x_small = 0.2 * x
+    a, b = (np.asarray(m.f_rhs(x_small, [], 0.0, p)[0]).ravel() for m in (off, on))
+    assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(a))
+
+
+def test_contact_terms_are_the_same_in_every_film_kind():
+    # the add-on sees only the film inputs: the change of the outputs by the contact at one state
+    # is the same for short-bearing films and FD films in SX and loop form (round-off), per unit land
+    from frbcas.system import TurbochargerModel
+    tc = load_preset("jeffcott")
+    x, p = None, None
+    deltas = []
+    for kw in (dict(film="short"), dict(film="fd", grid=(24, 5), film_form="sx"),
+               dict(film="fd", grid=(24, 5), film_form="loop")):
+        off = TurbochargerModel(tc, **kw)
+        on = TurbochargerModel(tc.updated({"contact.enabled": True}), **kw)
+        if x is None:
+            p = off.default_parameters(20000.0)
+            x = off.layout.initial()
+            lay = off.layout
+            cmin = off.scales.length
+            # the compressor ring 1.5 sigma off the housing, the journal 1.5 sigma off the ring bore
+            co = off.bearings[0].outer.geometry.clearance_m
+            ci = off.bearings[0].inner.geometry.clearance_m
+            so, si = on.contact.laws[("compressor", "outer")].sigma, on.contact.laws[("compressor", "inner")].sigma
+            x[lay.ring_indices(0, "y")[0]] = -(co - 1.5 * so) / cmin
+            iy = off.rotor.dof_names.index("journal_compressor_Y")
+            x[np.arange(off.n_x)[lay.q][iy]] = -(co - 1.5 * so + ci - 1.5 * si) / cmin
+            x[lay.ring_indices(0, "omega")[0]] = 0.3 * p[0] / off.scales.omega
+        names = [n for n in off.output_names if "force_y" in n or "torque" in n or "power" in n]
+        yo = dict(zip(off.output_names, np.asarray(off.functions.f_out(x, [], 0.0, p)
+                                                    if hasattr(off.functions, "f_out") else off.f_out(x, [], 0.0, p)).ravel()))
+        yn = dict(zip(on.output_names, np.asarray(on.functions.f_out(x, [], 0.0, p)
+                                                   if hasattr(on.functions, "f_out") else on.f_out(x, [], 0.0, p)).ravel()))
+        # per unit land share of the film (the land share of a hole-fed film depends on how its grid
+        # resolves the hole patches: the contact acts on the lands only)
+        land = [on.contact.laws[(n.split("_")[0], "inner" if "_inner" in n else "outer")].land for n in names]
+        deltas.append(np.array([(yn[n] - yo[n]) / a for n, a in zip(names, land)]))
+        assert yn["compressor_inner_h_over_sigma"] == pytest.approx(1.5, abs=1e-9)
+    scale = np.max(np.abs(deltas[0]))
+    assert scale > 0
+    for d in deltas[1:]:
+        np.testing.assert_allclose(d, deltas[0], rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("h_over_sigma", [0.7, 1.5, 3.0])
+def test_exact_jacobian_of_the_contact_terms(h_over_sigma):
+    # the AD Jacobian of the contact's outputs with respect to the film inputs against central
+    # differences (steps 1e-4 sigma in position, 1e-4 v0 / R in speed: truncation ~1e-8 relative,
+    # bound 1e-6 of each column's largest entry)
+    c, R = 18.5e-6, 0.007
+    e = c - h_over_sigma * LAW.sigma
+    u0 = _u(0.6 * e, -0.8 * e, R=R, c=c, om_a=2.0, om_b=0.5)   # sliding 1.05 cm/s ~ v0: tanh's steep part
+    us = ca.SX.sym("u", N_INPUTS)
+    dy, ex = LAW.terms(us)
+    out = ca.vertcat(dy, ex["load"], ex["power"])
+    J = np.asarray(ca.Function("J", [us], [ca.jacobian(out, us)])(u0))
+    f = ca.Function("f", [us], [out])
+    for name, step in (("x", 1e-4 * LAW.sigma), ("y", 1e-4 * LAW.sigma), ("omega_a", 1e-4 * LAW.v0 / R),
+                       ("omega_b", 1e-4 * LAW.v0 / R)):
+        k = IDX[name]
+        du = np.zeros(N_INPUTS)
+        du[k] = step
+        col = (np.asarray(f(u0 + du)) - np.asarray(f(u0 - du))).ravel() / (2 * step)
+        assert np.max(np.abs(col - J[:, k])) <= 1e-6 * np.max(np.abs(J[:, k])), name
+
+
+def test_breakdown_policy_reports_and_stops(jeffcott_contact, tmp_path):
+    from frbcas.events import TransientError
+    from frbcas.integrate import simulate
+    from frbcas.system import TurbochargerModel
+    m = jeffcott_contact
+    x, _ = _rest(m)
+    # from rest to 2,000 rpm in 20 ms, breakdown fraction 0.05: the rest state is a breakdown of
+    # the films thinner than 5 % of their clearance (h ~ 1.3-2.3 sigma): reported, no stop
+    sol = simulate(m, runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", out_dir=str(tmp_path))
+    assert sol.status == "ok"
+    rep = sol.settings["breakdown_reports"]
+    below = {(b, f) for b in m.bearing_names for f in ("inner", "outer") if np.min(1 - sol[f"{b}_eps_{f}"]) < 0.05}
+    assert len(below) >= 2 and {(r["bearing"], r["film"]) for r in rep} == below
+    assert all(r["h_over_sigma"] < 4.0 and r["contact_force_N"] > 0 for r in rep)
+    s = sol.summary()["bearings"]["compressor"]
+    assert s["outer_time_in_contact_run_s"] > 0 and s["outer_contact_force_max_run_N"] > 0
+    assert s["outer_contact_energy_run_J"] > 0 and s["outer_contact_pressure_max_run_Pa"] > 0
+    # the contact energy is the integral of the contact power (trapezoid of the stored series)
+    P = sol["compressor_outer_contact_power_W"]
+    assert s["outer_contact_energy_run_J"] == pytest.approx(np.trapezoid(P, sol.t), rel=1e-12)
+    # without contact in the model, "contact" is refused
+    with pytest.raises(ValueError, match="on_breakdown='contact' needs a model with asperity contact"):
+        simulate(TurbochargerModel(load_preset("jeffcott"), film="short"), revolutions=1, on_breakdown="contact")
+    with pytest.raises(ValueError, match="on_breakdown must be one of"):
+        simulate(m, revolutions=1, on_breakdown="rub")
+    # beyond the law's range the run stops with a clear message (a limit above the rest state's h/sigma)
+    tight = TurbochargerModel(m.tc.updated({"contact.min_h_over_sigma": 3.9}), film="short")
+    with pytest.raises(TransientError, match=r"asperity contact beyond the model's range .* < 3.9 sigma"):
+        simulate(tight, speed_rpm=0.0, duration=1e-3, x0=x, on_breakdown="contact")

@@ -58,6 +58,8 @@ BAD = [
     ("run_transient", ["--compiled", "maybe"], "--compiled"),
     ("run_transient", ["--breakdown", "1.5"], "--breakdown"),
     ("run_transient", ["--csv", "sometimes"], "--csv"),
+    ("run_transient", ["--on-breakdown", "rub"], "--on-breakdown"),
+    ("run_transient", ["--on-breakdown", "contact", "--config", "{toml:bad_contact}"], "contact.inner.friction_coefficient"),
     ("parameter_study", ["--points", "1"], "--points"),
     ("parameter_study", ["--speed", "0"], "--speed"),
     ("parameter_study", ["--speeds", "2e6"], "--speed"),
@@ -133,6 +135,8 @@ def _bad_toml(kind, folder):
         d["bearings"] = d["bearings"][:1]
     elif kind == "same_position":
         d["bearings"][1]["position_m"] = d["bearings"][0]["position_m"]
+    elif kind == "bad_contact":     # a boundary friction outside [0, 1]
+        d["contact"] = {"enabled": True, "inner": {"friction_coefficient": 1.5}}
     path = folder / f"{kind}.toml"
     with open(path, "wb") as fh:
         tomli_w.dump(d, fh)
