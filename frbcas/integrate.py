@@ -572,6 +572,10 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
                 settings["start"] = f"fallback: initial_guess (no static equilibrium: {err})"
                 warnings.warn(f"simulate: starting from initial_guess, the static equilibrium failed: {err}",
                               RuntimeWarning, stacklevel=2)
+        elif getattr(model, "contact", None) is not None:
+            # at rest on the asperity contact (frbcas.contact): a start from 0 rpm
+            x0 = _steady.rest_on_contact(model, p_eq).x
+            settings["start"] = "rest_on_contact (zero start speed: the rotor at rest on the asperity contact)"
         else:
             x0 = _steady.initial_guess(model, p_eq)
             settings["start"] = "initial_guess (zero start speed: centred rings, no equilibrium)"

@@ -193,6 +193,36 @@ def temperatures(sol, path):
     plt.close(fig)
 
 
+def contact(sol, path, against_speed=False):
+    """Asperity contact (:mod:`frbcas.contact`): every film's minimum thickness over its composite
+    roughness (log scale, with the model's validity limit) and its contact force, against time
+    (and, for a run-up, ``against_speed``: against the shaft speed); one colour per bearing, one
+    line style per film."""
+    names = sol.model.bearing_names
+    x = sol["speed_rpm"] if against_speed else sol.t * 1e3
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    for k, b in enumerate(names):
+        c = _bearing_colour(k)
+        for f, ls in FILM_STYLES.items():
+            axes[0].plot(*minmax(x, sol[f"{b}_{f}_h_over_sigma"]), ls, color=c, lw=0.9, label=f"{b} {f} film")
+            axes[1].plot(*minmax(x, sol[f"{b}_{f}_contact_force_N"]), ls, color=c, lw=0.9)
+    lim = sol.model.tc.contact.min_h_over_sigma
+    axes[0].axhline(lim, color="k", lw=0.8, ls=":", label=f"validity limit h = {lim:g} sigma")
+    from .contact import IN_CONTACT_H_OVER_SIGMA
+    axes[0].axhline(IN_CONTACT_H_OVER_SIGMA, color="grey", lw=0.8, ls="-.",
+                    label=f"in contact below {IN_CONTACT_H_OVER_SIGMA:g} sigma")
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("minimum film thickness /\ncomposite roughness h/sigma")
+    axes[1].set_ylabel("asperity contact force (N)")
+    axes[1].set_xlabel("shaft speed (rpm)" if against_speed else "t (ms)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    _margins(fig, left=1.0)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
 #: longest spectrum window (shaft revolutions): a bin width of 1/512 of the running frequency
 SPECTRUM_MAX_REVS = 512
 SPECTRUM_MIN_REVS = 16
@@ -327,6 +357,11 @@ def _figure_tasks(sol, out_dir, runup, equilibrium):
              (0.9, "spectrum", lambda: spectrum(sol, j(out_dir, "spectrum.png")))]
     if getattr(sol.model, "thermal", None) is not None:
         tasks.append((0.4, "temperatures", lambda: temperatures(sol, j(out_dir, "temperatures.png"))))
+    if getattr(sol.model, "contact", None) is not None:
+        tasks.append((0.4, "contact", lambda: contact(sol, j(out_dir, "contact.png"))))
+        if runup:
+            tasks.append((0.4, "contact against speed",
+                          lambda: contact(sol, j(out_dir, "contact_vs_speed.png"), against_speed=True)))
     if runup:
         for b in sol.model.bearing_names:
             def both(b=b):   # one task: the two share the bearing's spectra (computed once)
@@ -345,6 +380,8 @@ def _figure_columns(sol):
         names += [f"{b}_{q}_{f}" for q in ("eps",) for f in FILM_STYLES]
         names += [f"{b}_hmin_{f}_m" for f in FILM_STYLES] + [f"{b}_power_{f}_W" for f in FILM_STYLES]
         names.append(f"{b}_ring_speed_ratio")
+    if getattr(sol.model, "contact", None) is not None:    # contact(): the contact columns
+        names += [n for n in sol.model.series_names if "_contact_" in n or "_h_over_sigma" in n]
     if getattr(sol.model, "thermal", None) is not None:    # temperatures(): the thermal columns
         names += [n for n in sol.model.series_names if "_T_" in n or "_Q_" in n]
     return names

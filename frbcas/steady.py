@@ -316,3 +316,65 @@ def _newton_contents(model, p, x, phi, tol, max_iter) -> Equilibrium:
                                    "(the films may not carry the load at this speed)")
         x = x_try
     raise EquilibriumError(f"equilibrium did not converge in {max_iter} iterations (residual {res_norm:.3g})")
+
+
+def rest_on_contact(model, p, *, tol=1e-9, max_iter=100) -> Equilibrium:
+    """The rotor at rest on its bearings, carried by the asperity contact (a model with
+    ``tc.contact.enabled``, :mod:`frbcas.contact`): every velocity and spin zero, the rotor
+    coordinates and the ring positions where the accelerations vanish.  The start of a run-up
+    from 0 rpm.  A damped Newton iteration with the exact Jacobian (``model.functions``: every
+    film form) from every ring 1.5 sigma above its housing and every journal 1.5 sigma above its
+    ring bore; ``tol`` on the accelerations in units of 1 g.  At speed 0 the films carry
+    nothing but their supply pressure's hydrostatic force and squeeze, so the contact carries
+    the weight."""
+    if getattr(model, "contact", None) is None:
+        raise ValueError("rest_on_contact needs a model with asperity contact (tc.contact.enabled = true)")
+    lay = model.layout
+    p = np.asarray(p, float)
+    x = lay.initial()
+    sc = model.scales.length
+    idx = np.arange(model.n_x)
+    q_idx, v_idx = idx[lay.q], idx[lay.v]
+    pos, acc = list(q_idx), list(v_idx)
+    for k, b in enumerate(model.bearings):
+        pos += lay.ring_indices(k, "x", "y")
+        acc += lay.ring_indices(k, "vx", "vy")
+        law_o, law_i = model.contact.laws[(b.name, "outer")], model.contact.laws[(b.name, "inner")]
+        y_ring = -(p[model.parameters.bearing_index(b.name, "outer_clearance")] - 1.5 * law_o.sigma)
+        x[lay.ring_indices(k, "y")[0]] = y_ring / sc
+        y_j = y_ring - (p[model.parameters.bearing_index(b.name, "inner_clearance")] - 1.5 * law_i.sigma)
+        iy = model.rotor.bearing_dofs[b.name][1]
+        col = np.nonzero(np.abs(model.T[iy]) == 1.0)[0]
+        if col.size == 1 and np.count_nonzero(model.T[iy]) == 1:
+            x[q_idx[col[0]]] = y_j / sc
+    f, J = model.functions.rhs, model.functions.state_jacobian
+    to_g = model.scales.velocity * model.scales.omega / 9.81     # scaled acceleration -> g
+    pos, acc = np.array(pos), np.array(acc)
+
+    def res(xx):
+        return np.asarray(f(xx, 0.0, p)).ravel()[acc] * to_g
+
+    r = res(x)
+    for it in range(max_iter):
+        norm = np.linalg.norm(r, np.inf)
+        if not np.isfinite(norm):
+            raise EquilibriumError("rest_on_contact: non-finite residual (a film left its clearance)")
+        if norm < tol:
+            return Equilibrium(model, x, p, it, float(norm))
+        Jk = np.asarray(J(x, 0.0, p))[np.ix_(acc, pos)] * to_g
+        try:
+            step = -np.linalg.solve(Jk, r)
+        except np.linalg.LinAlgError:
+            raise EquilibriumError("rest_on_contact: singular Jacobian") from None
+        lam = 1.0
+        while lam > 1e-8:
+            x_try = x.copy()
+            x_try[pos] += lam * step
+            r_try = res(x_try)
+            if np.all(np.isfinite(r_try)) and np.linalg.norm(r_try, np.inf) < (1 - 1e-4 * lam) * norm:
+                break
+            lam *= 0.5
+        else:
+            raise EquilibriumError(f"rest_on_contact: line search failed at residual {norm:.3g} g")
+        x, r = x_try, r_try
+    raise EquilibriumError(f"rest_on_contact did not converge in {max_iter} iterations (residual {norm:.3g} g)")

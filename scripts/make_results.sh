@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Regenerates the tracked results/ from the scripts, in the order used for the published files.
-# Usage: scripts/make_results.sh [part ...]   (parts: transient runup compile study optimisation isothermal
+# Usage: scripts/make_results.sh [part ...]   (parts: transient runup contact compile study optimisation isothermal
 #        thermal cycles plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo; default: all).  Each part writes only its
 #        own folder of results/; long time series stay in output/ (git-ignored).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 parts=("$@")
-[ ${#parts[@]} -eq 0 ] && parts=(transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)
+[ ${#parts[@]} -eq 0 ] && parts=(transient runup contact compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)
 py() { echo "+ python $*" >&2; python "$@"; }
 for part in "${parts[@]}"; do
   case "$part" in
@@ -17,6 +17,12 @@ for part in "${parts[@]}"; do
       py scripts/run_transient.py --config jeffcott --film short --runup 0:120000:10 --breakdown 0.01 --no-progress \
          --out output/runup --figures results/runup
       py scripts/bench_runup.py | tee results/runup/bench_runup.txt | tail -n 1 | python -m json.tool > results/runup/bench_runup.json ;;
+    contact)       # asperity contact (frbcas.contact): the default job at fixed film temperatures through and past its
+                   # breakdown, and the Jeffcott rotor on short films run up from rest (figures, summary.json in results/contact)
+      py scripts/run_transient.py --thermal isothermal --on-breakdown contact --duration 0.08 --no-progress \
+         --out output/contact/breakdown --figures results/contact/breakdown || [ $? -eq 3 ]
+      py scripts/run_transient.py --config jeffcott --film short --runup 0:20000:2 --on-breakdown contact --no-progress \
+         --out output/contact/runup --figures results/contact/runup || [ $? -eq 3 ] ;;
     compile)       # gcc's compile time against the size of the model's functions (results/compile_cost.json; ~10 min)
       py scripts/bench_compile.py --models short,sx --max-instructions 150000 --results ;;
     study)         # Figures 5 and 6, steady and transient, and the paper comparison (thermal default)
@@ -63,6 +69,6 @@ for part in "${parts[@]}"; do
                          # inner-film Hopf point (results/bifurcation/table1; a few minutes)
       py scripts/bifurcation.py --config table1 --results --no-progress --grid 32x9 --speed 42000:52000:1000 \
          --intervals 12 --max-points 10 --whirl-speed 47000 ;;
-    *) echo "unknown part $part (transient runup compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)" >&2; exit 2 ;;
+    *) echo "unknown part $part (transient runup contact compile study optimisation isothermal thermal plain grid breakdown campbell bifurcation bifurcation_table1 limit_cycle jfo)" >&2; exit 2 ;;
   esac
 done

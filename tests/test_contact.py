@@ -153,18 +153,21 @@ def jeffcott_contact():
     return TurbochargerModel(tc, film="short")
 
 
-def _rest(model):
+def _rest(model, p=None, x_start=None):
     """The rotor at rest under gravity carried by the contact alone: the positions where the
-    accelerations vanish (scipy fsolve on the model's right-hand side, velocities and spins 0)."""
+    accelerations vanish (velocities and spins 0); with ``p`` at a speed and ``x_start``, the
+    force balance there with the rings held at the spins of ``x_start``.  A Newton iteration of
+    its own on the model's right-hand side (independent of frbcas.steady)."""
     lay = model.layout
     # no supply pressure: an eccentric film under supply pressure carries a hydrostatic force
-    p = model.default_parameters(0.0, supply_pressure=0.0)
+    p = model.default_parameters(0.0, supply_pressure=0.0) if p is None else p
     x = lay.initial()
     pos = list(lay.q) if isinstance(lay.q, range) else list(np.arange(model.n_x)[lay.q])
     acc = list(np.arange(model.n_x)[lay.v])
     for k in range(model.n_bearings):
         pos += lay.ring_indices(k, "x", "y")
         acc += lay.ring_indices(k, "vx", "vy")
+
     # start: every ring and journal near its contact (scaled units of the smallest clearance)
     sc = model.scales.length
     for k, b in enumerate(model.bearings):
@@ -178,6 +181,8 @@ def _rest(model):
         if name.endswith("_Y"):
             x0[np.arange(model.n_x)[lay.q][j]] = yr - (ci - 1.5 * model.contact.laws[(model.bearings[0].name, "inner")].sigma) / sc
 
+    if x_start is not None:
+        x0 = np.asarray(x_start, float).copy()
     # Newton with the exact Jacobian (CasADi AD of the model's right-hand side), damped
     xs = ca.SX.sym("x", model.n_x)
     w = ca.SX.sym("w", len(pos))
@@ -192,12 +197,18 @@ def _rest(model):
         rk = rk.ravel()
         step = -np.linalg.solve(Jk, rk)
         lam = 1.0
-        while lam > 1e-8 and np.linalg.norm(np.asarray(F(wk + lam * step)[0]).ravel()) >= np.linalg.norm(rk):
+        while lam > 1e-8:
+            n_try = np.linalg.norm(np.asarray(F(wk + lam * step)[0]).ravel())
+            if np.isfinite(n_try) and n_try < np.linalg.norm(rk):
+                break
             lam *= 0.5
         wk = wk + lam * step
         if np.max(np.abs(step)) < 1e-13:
             break
-    assert np.max(np.abs(np.asarray(F(wk)[0]))) < 1e-9 * np.max(np.abs(np.asarray(F(x0[pos])[0]))), "no rest state"
+    # converged: accelerations below 1e-9 scaled units (2.5e-6 m/s^2 at the Jeffcott's scales) or
+    # 1e-9 of the start's
+    assert np.max(np.abs(np.asarray(F(wk)[0]))) < 1e-9 * max(1.0, np.max(np.abs(np.asarray(F(x0[pos])[0])))), \
+        "no rest state"
     out = x0.copy()
     out[pos] = wk
     return out, p
@@ -345,3 +356,61 @@ def test_breakdown_policy_reports_and_stops(jeffcott_contact, tmp_path):
     tight = TurbochargerModel(m.tc.updated({"contact.min_h_over_sigma": 3.9}), film="short")
     with pytest.raises(TransientError, match=r"asperity contact beyond the model's range .* < 3.9 sigma"):
         simulate(tight, speed_rpm=0.0, duration=1e-3, x0=x, on_breakdown="contact")
+
+
+def test_lift_off_speed_against_the_short_bearing_film_alone(jeffcott_contact):
+    # the speed at which the static equilibrium with contact reaches h_min = LAMBDA sigma in the
+    # turbine journal's film (brentq over the speed; the force balance by the Newton iteration of
+    # _rest, with the contact in the model) against the speed at which the short-bearing film alone carries the journal's
+    # load at that thickness: its closed-form force is linear in the speed at zero supply
+    # pressure (but the holes' small pressure floor), so brentq on the speed.  The rings are held still in both (at these speeds
+    # the rubbing outer films hold them: a run-up's ring turns at < 0.2 % of the shaft speed here).
+    # LAMBDA = 4: the asperities carry < 0.01 % of the load there (checked below), so the two agree
+    # within that share (bound 2e-4).  A
+    # run-up lifts off later than this quasi-static speed: the squeeze film at h ~ 3 sigma lets
+    # the journal rise only slowly (results/contact/runup).
+    m = jeffcott_contact
+    LAMBDA = 4.0
+    b, k = "turbine", m.bearing_names.index("turbine")
+    x_rest, _ = _rest(m)
+    state = {"x": x_rest}
+
+    def eq_at(rpm):
+        p = m.default_parameters(rpm, supply_pressure=0.0, unbalance_scale=0.0)
+        x, _ = _rest(m, p, x_start=state["x"])
+        state["x"] = x
+        return dict(zip(m.output_names, np.asarray(m.f_out(x, [], 0.0, p)).ravel()))
+
+    def gap(rpm):
+        return eq_at(rpm)[f"{b}_inner_h_over_sigma"] - LAMBDA
+
+    rpms = [20.0, 40.0, 80.0, 160.0, 320.0, 640.0]
+    vals = [gap(r) for r in rpms]
+    j = next(i for i, v in enumerate(vals) if v > 0)
+    eq_at(rpms[j - 1])
+    rpm_eq = brentq(gap, rpms[j - 1], rpms[j], xtol=1e-6, rtol=1e-10)
+    out = eq_at(rpm_eq)
+    ratio = out[f"{b}_ring_speed_rpm"] / rpm_eq
+    film = m.bearings[k].inner
+    g, law = film.geometry, m.contact.laws[(b, "inner")]
+    # the journal's load there: the inner film's total force (the two journals' shares move by 2 %
+    # from rest to this speed, with the film's attitude)
+    W = math.hypot(out[f"{b}_force_x_inner_N"], out[f"{b}_force_y_inner_N"])
+    p_eq = m.default_parameters(rpm_eq, supply_pressure=0.0, unbalance_scale=0.0)
+    u_eq = np.asarray(m.f_film_inputs(state["x"], 0.0, p_eq))[:, 2 * k]     # the film's own inputs there
+
+    def film_alone(rpm):
+        # the journal at h_min = LAMBDA sigma in the equilibrium's direction, at rest, with the
+        # feed (the holes' pressure floor of the ring's smooth max) and viscosity of the equilibrium
+        u = u_eq.copy()
+        e = g.clearance_m - LAMBDA * law.sigma
+        ang = math.atan2(u_eq[IDX["y"]], u_eq[IDX["x"]])
+        u[IDX["x"]], u[IDX["y"]] = e * math.cos(ang), e * math.sin(ang)
+        u[IDX["xdot"]] = u[IDX["ydot"]] = 0.0
+        u[IDX["omega_a"]], u[IDX["omega_b"]] = rpm * math.pi / 30.0, ratio * rpm * math.pi / 30.0
+        y = np.asarray(film.f_outputs(u)).ravel()
+        return math.hypot(y[OUT["force_x"]], y[OUT["force_y"]]) - W
+
+    rpm_closed = brentq(film_alone, 1.0, 1000.0, rtol=1e-12)
+    assert rpm_eq == pytest.approx(rpm_closed, rel=2e-4)
+    assert out[f"{b}_inner_contact_force_N"] < 1e-4 * W

@@ -46,7 +46,7 @@ OUT = DOCS / "_generated"
 UNITS = (("_kgm3", "kg/m³"), ("_kgm2", "kg m²"), ("_m3s", "m³/s"), ("_Pas", "Pa s"), ("_Pa", "Pa"), ("_mm2s", "mm²/s"),
          ("_rpm", "rpm"), ("_deg", "deg"), ("_1K", "1/K"), ("_1s", "1/s"), ("_kg", "kg"), ("_m", "m"), ("_s", "s"),
          ("_C", "°C"), ("_K", "K"), ("_W", "W"), ("_N", "N"), ("_Nm", "N m"), ("_Jkg", "J/(kg K)"), ("_WmK", "W/(m K)"),
-         ("_mps2", "m/s²"), ("_Hz", "Hz"))
+         ("_mps2", "m/s²"), ("_mps", "m/s"), ("_Hz", "Hz"))
 
 
 def _unit(key: str) -> str:
