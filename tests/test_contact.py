@@ -414,3 +414,48 @@ def test_lift_off_speed_against_the_short_bearing_film_alone(jeffcott_contact):
     rpm_closed = brentq(film_alone, 1.0, 1000.0, rtol=1e-12)
     assert rpm_eq == pytest.approx(rpm_closed, rel=2e-4)
     assert out[f"{b}_inner_contact_force_N"] < 1e-4 * W
+
+
+def test_contact_friction_heat_goes_into_the_thermal_network(tmp_path):
+    # the contact power is a heat source of the film's node: at one state in contact, with the
+    # journal sliding, C_film x (dT_film/dt with contact - without) = the film's contact power
+    # (round-off: the other terms of the balance are the same functions of the same state), the
+    # ring node gets nothing directly; and over a run from rest the network's energy closes with
+    # the contact's heat in it (transient_energy_balance: net heat in = stored)
+    from frbcas.integrate import simulate
+    from frbcas.system import TurbochargerModel
+    from frbcas.thermal import transient_energy_balance
+    tc = load_preset("jeffcott").updated({"thermal.model": "lumped"})
+    off = TurbochargerModel(tc, film="short")
+    on = TurbochargerModel(tc.updated({"contact.enabled": True}), film="short")
+    x, _ = _rest(on, on.default_parameters(0.0, supply_pressure=0.0))
+    p = on.default_parameters(300.0)
+    lay = on.layout
+    for k in range(on.n_bearings):          # the rings turning at 10 % of the shaft: both films slide
+        x[lay.ring_indices(k, "omega")[0]] = 0.1 * p[0] / on.scales.omega
+    r_on, r_off = (np.asarray(m.f_rhs(x, [], 0.0, p)[0]).ravel() for m in (on, off))
+    y = dict(zip(on.output_names, np.asarray(on.f_out(x, [], 0.0, p)).ravel()))
+    from frbcas.thermal import TEMPERATURE_SCALE_C
+    to_Ks = TEMPERATURE_SCALE_C * on.scales.omega         # scaled rate -> K/s
+    for k, b in enumerate(on.bearing_names):
+        for tag, field in (("inner", "T_inner"), ("outer", "T_outer")):
+            i = lay.group_indices("thermal", k, field)[0]
+            P_c = y[f"{b}_{tag}_contact_power_W"]
+            assert P_c > 0
+            assert y[f"{b}_C_{tag}_JK"] * (r_on[i] - r_off[i]) * to_Ks == pytest.approx(P_c, rel=1e-9)
+        i = lay.group_indices("thermal", k, "T_ring")[0]
+        assert r_on[i] == pytest.approx(r_off[i], rel=1e-12, abs=1e-15)
+    # from rest to 1,500 rpm in 20 ms: the journals rub (contact energy 6.3 mJ, 45 % of the heat
+    # dissipated); trapezoidal rule as in tests/test_thermal.py: net heat in = stored within 1e-3
+    # of it and within 1 % of the contact's heat (measured 2e-5 and 6e-5 relative, 0.3 % and 0.2 %)
+    sol = simulate(on, runup=(0.0, 1500.0, 0.02), duration=0.02, rtol=1e-8, atol=1e-9, compiled=False,
+                   on_breakdown="contact", outputs_per_rev=4096)   # ~0.01 ms apart: the films' 0.5 ms time constants
+    contact_J = sum(np.trapezoid(sol[f"{b}_{t}_contact_power_W"], sol.t) for b in on.bearing_names
+                    for t in ("inner", "outer"))
+    assert contact_J > 0
+    bal = transient_energy_balance(on, sol)
+    for b in on.bearing_names:
+        assert bal[b]["net_in_J"] == pytest.approx(bal[b]["stored_J"], rel=1e-3), bal[b]
+        assert abs(bal[b]["net_in_J"] - bal[b]["stored_J"]) < 0.01 * contact_J
+    # the dissipated energy the network received includes the contact's
+    assert sum(bal[b]["dissipated_J"] for b in on.bearing_names) >= contact_J
