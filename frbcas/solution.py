@@ -294,6 +294,12 @@ class TransientSolution:
                     e[f"{tag}_contact_pressure_max_run_Pa"] = float(pc.max())
                     e[f"{tag}_h_over_sigma_min_run"] = float(hs.min())
                     e[f"{tag}_contact_energy_run_J"] = float(np.sum(0.5 * (P[1:] + P[:-1]) * dt))
+                    # lift-off: the last time the film leaves contact for good (None: it never
+                    # touched, or it ends in contact), and the shaft speed then
+                    k_last = np.nonzero(touch)[0]
+                    lift = k_last.size and k_last[-1] + 1 < touch.size
+                    e[f"{tag}_lift_off_t_s"] = float(t[k_last[-1] + 1]) if lift else None
+                    e[f"{tag}_lift_off_rpm"] = float(self["speed_rpm"][k_last[-1] + 1]) if lift else None
             e["dominant_frequencies"] = [
                 {"hz": f, "shaft_multiple": r, "amplitude_m": a}
                 for f, r, a in self.dominant_frequencies(f"{b}_journal_x_m")]
@@ -306,6 +312,9 @@ class TransientSolution:
         for b in self.model.bearing_names:
             cols += [f"{b}_{c}" for c in _layout.BEARING_COLUMNS]
         cols += [n for g in self.model.layout.groups[1:] for n in g.series]    # e.g. the thermal model's
+        if getattr(self.model, "contact", None) is not None:     # the asperity contact's (frbcas.contact)
+            from .contact import contact_output_names
+            cols += contact_output_names(self.model.bearing_names)
         return cols
 
     def write_csv(self, path, block=4096):

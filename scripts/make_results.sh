@@ -22,7 +22,10 @@ for part in "${parts[@]}"; do
       py scripts/run_transient.py --thermal isothermal --on-breakdown contact --duration 0.08 --no-progress \
          --out output/contact/breakdown --figures results/contact/breakdown || [ $? -eq 3 ]
       py scripts/run_transient.py --config jeffcott --film short --runup 0:20000:2 --on-breakdown contact --no-progress \
-         --out output/contact/runup --figures results/contact/runup || [ $? -eq 3 ] ;;
+         --out output/contact/runup --figures results/contact/runup || [ $? -eq 3 ]
+      # the transient study's 160,000 rpm point (thermal films, 150 revolutions), which breaks down without contact
+      py scripts/run_transient.py --speed 160000 --duration 0.05625 --on-breakdown contact --no-progress \
+         --out output/contact/speed160k --figures results/contact/speed160k || [ $? -eq 3 ] ;;
     compile)       # gcc's compile time against the size of the model's functions (results/compile_cost.json; ~10 min)
       py scripts/bench_compile.py --models short,sx --max-instructions 150000 --results ;;
     study)         # Figures 5 and 6, steady and transient, and the paper comparison (thermal default)

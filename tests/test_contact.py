@@ -267,18 +267,22 @@ def test_contact_off_is_the_present_model():
 
 def test_contact_terms_are_the_same_in_every_film_kind():
     # the add-on sees only the film inputs: the change of the outputs by the contact at one state
-    # is the same for short-bearing films and FD films in SX and loop form (round-off), per unit land
+    # is the same for short-bearing films, FD films in SX and loop form and JFO films (round-off), per
+    # unit land
     from frbcas.system import TurbochargerModel
     tc = load_preset("jeffcott")
     x, p = None, None
     deltas = []
     for kw in (dict(film="short"), dict(film="fd", grid=(24, 5), film_form="sx"),
-               dict(film="fd", grid=(24, 5), film_form="loop")):
+               dict(film="fd", grid=(24, 5), film_form="loop"), dict(film="fd", grid=(24, 5), cavitation="jfo")):
         off = TurbochargerModel(tc, **kw)
         on = TurbochargerModel(tc.updated({"contact.enabled": True}), **kw)
-        if x is None:
+        if True:     # the same mechanical state in every model's own layout (JFO: with film contents)
             p = off.default_parameters(20000.0)
             x = off.layout.initial()
+            if getattr(off, "content_slices", ()):
+                from frbcas.steady import initial_content
+                x = initial_content(off, x, p)
             lay = off.layout
             cmin = off.scales.length
             # the compressor ring 1.5 sigma off the housing, the journal 1.5 sigma off the ring bore

@@ -358,6 +358,22 @@ def _csv(path):
         return list(csv.DictReader(fh))
 
 
+def test_run_transient_contact_runup_from_rest_job(tmp_path, capsys):
+    # --on-breakdown contact: the model with asperity contact, a run-up from 0 rpm starting at rest
+    # on the asperities; the breakdowns (every film at rest is thinner than 5 % of its clearance
+    # but the compressor's inner one) are reported, not a stop; the contact figures are drawn
+    _job("run_transient", ["--config", "jeffcott", "--film", "short", "--runup", "0:2000:0.02", "--on-breakdown",
+                           "contact", "--compiled", "no", "--no-progress", "--out", str(tmp_path)], capsys)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["settings"]["on_breakdown"] == "contact"
+    assert summary["settings"]["start"].startswith("rest_on_contact")
+    assert len(summary["settings"]["breakdown_reports"]) >= 2
+    e = summary["bearings"]["turbine"]
+    assert e["inner_contact_force_max_run_N"] > 1.0 and e["inner_contact_energy_run_J"] > 0
+    assert (tmp_path / "contact.png").is_file() and (tmp_path / "contact_vs_speed.png").is_file()
+    assert "turbine_inner_contact_force_N" in (tmp_path / "timeseries.csv").read_text().splitlines()[0]
+
+
 def test_run_transient_short_film_job(tmp_path, capsys):
     _job("run_transient", ["--film", "short", "--duration", "0.002", "--compiled", "no", "--no-progress",
                            "--out", str(tmp_path)], capsys)

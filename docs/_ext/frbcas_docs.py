@@ -492,6 +492,51 @@ def default_job_page() -> str:
     return "\n".join(lines) + "\n"
 
 
+#: the kept runs with asperity contact (scripts/make_results.sh contact): folder, what it is
+CONTACT_RUNS = (("breakdown", "Table 1, fixed film temperatures, 110,000 rpm, 80 ms through its breakdown"),
+                ("speed160k", "Table 1, thermal films, 160,000 rpm, 150 revolutions (the study's top speed)"),
+                ("runup", "Jeffcott rotor on short films, 0 -> 20,000 rpm in 2 s from rest"))
+
+
+def _lift(e, tag) -> str:
+    t, rpm = e.get(f"{tag}_lift_off_t_s"), e.get(f"{tag}_lift_off_rpm")
+    if t is None:
+        return "–"
+    return f"{1e3 * t:.1f} ms, {rpm:,.0f} rpm"
+
+
+def contact_results_page() -> str:
+    """The kept runs with asperity contact (``results/contact/*/summary.json``) as a table, for
+    the contact page to include: per run and film with contact, the breakdowns reported, the time
+    in contact, the largest contact force and pressure, the smallest h/sigma and the contact energy."""
+    lines = ["| run | status | breakdowns reported | film | time in contact (h < 3σ) | largest contact force (at) | "
+             "largest contact pressure | smallest h/σ | contact energy | lift-off (last h > 3σ) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for folder, what in CONTACT_RUNS:
+        path = ROOT / "results" / "contact" / folder / "summary.json"
+        if not path.is_file():
+            lines.append(f"| {what} | not run (`results/contact/{folder}` missing) | | | | | | | | |")
+            continue
+        d = json.loads(path.read_text())
+        n_rep = len(d.get("settings", {}).get("breakdown_reports", []))
+        first = True
+        for b, e in d.get("bearings", {}).items():
+            for tag in ("inner", "outer"):
+                if f"{tag}_h_over_sigma_min_run" not in e or e[f"{tag}_h_over_sigma_min_run"] > 4.0:
+                    continue
+                head = (f"{what} (`results/contact/{folder}`)", d.get("status"), str(n_rep)) if first else ("", "", "")
+                first = False
+                lines.append(f"| {head[0]} | {head[1]} | {head[2]} | {b} {tag} | "
+                             f"{1e3 * e[f'{tag}_time_in_contact_run_s']:.1f} ms | "
+                             f"{e[f'{tag}_contact_force_max_run_N']:.3g} N ({1e3 * e[f'{tag}_contact_force_max_run_t_s']:.1f} ms) | "
+                             f"{1e-3 * e[f'{tag}_contact_pressure_max_run_Pa']:.3g} kPa | "
+                             f"{e[f'{tag}_h_over_sigma_min_run']:.2f} | {1e3 * e[f'{tag}_contact_energy_run_J']:.3g} mJ | "
+                             f"{_lift(e, tag)} |")
+        if first:
+            lines.append(f"| {what} (`results/contact/{folder}`) | {d.get('status')} | {n_rep} | no film below 4σ | | | | | | |")
+    return "\n".join(lines) + "\n"
+
+
 def _generate(app):
     OUT.mkdir(exist_ok=True)
     (OUT / "api").mkdir(exist_ok=True)
@@ -501,7 +546,8 @@ def _generate(app):
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
     for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page),
-                       ("outputs.md", outputs_page), ("default_job.md", default_job_page)):
+                       ("outputs.md", outputs_page), ("default_job.md", default_job_page),
+                       ("contact_results.md", contact_results_page)):
         text = make()
         path = OUT / name
         if not path.exists() or path.read_text() != text:
