@@ -25,7 +25,10 @@ for part in "${parts[@]}"; do
          --out output/contact/runup --figures results/contact/runup || [ $? -eq 3 ]
       # the transient study's 160,000 rpm point (thermal films, 150 revolutions), which breaks down without contact
       py scripts/run_transient.py --speed 160000 --duration 0.05625 --on-breakdown contact --no-progress \
-         --out output/contact/speed160k --figures results/contact/speed160k || [ $? -eq 3 ] ;;
+         --out output/contact/speed160k --figures results/contact/speed160k || [ $? -eq 3 ]
+      # kept small: the contact figures and the histories (the rest stays in output/contact)
+      rm -f results/contact/*/{orbits,spectrum,ring_speed_ratio_vs_speed}.png results/contact/*/spectrogram_*.png \
+         results/contact/*/waterfall_*.png ;;
     compile)       # gcc's compile time against the size of the model's functions (results/compile_cost.json; ~10 min)
       py scripts/bench_compile.py --models short,sx --max-instructions 150000 --results ;;
     study)         # Figures 5 and 6, steady and transient, and the paper comparison (thermal default)
