@@ -26,6 +26,8 @@ for part in "${parts[@]}"; do
       # the transient study's 160,000 rpm point (thermal films, 150 revolutions), which breaks down without contact
       py scripts/run_transient.py --speed 160000 --duration 0.05625 --on-breakdown contact --no-progress \
          --out output/contact/speed160k --figures results/contact/speed160k || [ $? -eq 3 ]
+      py scripts/bench_contact.py | tee results/contact/bench_contact.txt | tail -n 1 | python -m json.tool \
+         > results/contact/bench_contact.json
       # kept small: the contact figures and the histories (the rest stays in output/contact)
       rm -f results/contact/*/{orbits,spectrum,ring_speed_ratio_vs_speed}.png results/contact/*/spectrogram_*.png \
          results/contact/*/waterfall_*.png ;;
