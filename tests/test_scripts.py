@@ -332,7 +332,7 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 #: the scripts whose real job is tested here (test_every_script_has_a_job_test checks the list)
-JOB_TESTED = {"bench_compile", "bench_film", "bench_filmmap", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
+JOB_TESTED = {"bench_contact", "bench_compile", "bench_film", "bench_filmmap", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
@@ -356,6 +356,16 @@ def _last_json(out):
 def _csv(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+def test_bench_contact_job(capsys):
+    # the contact's cost with and without it, one process: the mechanics' graph grows by the
+    # contact's terms (4 films x 128 angles: more than 10,000 instructions), the timings are positive
+    res = _last_json(_job("bench_contact", ["--calls", "10"], capsys))
+    for case in ("jeffcott_short", "table1_fd"):
+        r = res[case]
+        assert r["on"]["mechanics_instructions"] - r["off"]["mechanics_instructions"] > 10_000
+        assert r["rhs_ratio"] > 0 and r["jacobian_ratio"] > 0 and r["off"]["rhs_us"] > 0
 
 
 def test_run_transient_contact_runup_from_rest_job(tmp_path, capsys):
