@@ -463,3 +463,24 @@ def test_contact_friction_heat_goes_into_the_thermal_network(tmp_path):
         assert abs(bal[b]["net_in_J"] - bal[b]["stored_J"]) < 0.01 * contact_J
     # the dissipated energy the network received includes the contact's
     assert sum(bal[b]["dissipated_J"] for b in on.bearing_names) >= contact_J
+
+
+def test_rest_on_contact_with_fd_films_in_loop_form():
+    # frbcas.steady.rest_on_contact on the default turbocharger (FD films 80x21/32x9, loop form,
+    # fixed film temperatures): the inner films' vertical forces carry the rotor's weight (Newton
+    # to 1e-9 g: 1e-9 relative), the turbine journal (98 % of the weight) rests on its asperities
+    # inside the law's range; the nearly unloaded compressor journal floats on its feed holes'
+    # supply pressure at rest
+    from frbcas.steady import rest_on_contact
+    from frbcas.system import TurbochargerModel
+    m = TurbochargerModel(load_preset("table1").updated({"contact.enabled": True, "thermal": "isothermal"}))
+    assert m.functions.loop_form
+    eq = rest_on_contact(m, m.default_parameters(0.0))
+    y = eq.outputs
+    g = m.tc.operation.gravity_mps2
+    weight = -float(np.sum(m.rotor.gravity_force(g)[[i for i, n in enumerate(m.rotor.dof_names) if n.endswith("_Y")]]))
+    assert sum(y[f"{b}_force_y_inner_N"] for b in m.bearing_names) == pytest.approx(weight, rel=1e-8)
+    assert 0.5 < y["turbine_inner_h_over_sigma"] < 3.0 and 0.5 < y["turbine_outer_h_over_sigma"] < 3.0
+    assert y["turbine_inner_contact_force_N"] > 0.9 * weight
+    with pytest.raises(ValueError, match="needs a model with asperity contact"):
+        rest_on_contact(TurbochargerModel(load_preset("jeffcott"), film="short"), np.zeros(1))
