@@ -863,7 +863,7 @@ class ContactConfig(_Node):
     enabled: bool = False
     min_h_over_sigma: float = 0.5
     smoothing_speed_mps: float = 0.01
-    n_theta: int = 128
+    n_theta: int = 96
     inner: ContactSurfaceConfig = CONTACT_DEFAULTS["inner"]
     outer: ContactSurfaceConfig = CONTACT_DEFAULTS["outer"]
 

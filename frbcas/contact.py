@@ -77,6 +77,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .config import ContactConfig
 from .reynolds import IDX as _IDX, OUT, OUTPUTS
 
 #: b, d, e, g of the F_{5/2} fit (module docstring), least squares on log F over 0 <= H <= 6
@@ -84,10 +85,12 @@ F52_FIT = (0.15592378219590614, 0.1674386058698507, -5.746599451975445, 5.865733
 #: C = Gamma(7/2) / sqrt(2 pi): the fit's large-H asymptote C exp(-H^2/2) H^(-7/2) is exact
 F52_C = math.gamma(3.5) / math.sqrt(2.0 * math.pi)
 
-#: angles of the midpoint rule over theta for the contact forces: the forces of the default
-#: turbocharger's films at h_min = sigma change by < 1e-6 relative from 128 to 512 angles
-#: (convergence study, tests/test_contact.py)
-CONTACT_N_THETA = 128
+#: angles of the midpoint rule over theta for the contact forces (the configuration's default,
+#: ``contact.n_theta``): the integrand is periodic and analytic, so the rule converges
+#: spectrally; against 1024 angles at 0.5 <= h/sigma <= 3 the force is within 3e-6 at 96 angles
+#: for the Table 1 outer films (c / sigma = 72, the hardest: the narrowest contact arc), 1e-7 for
+#: the inner films, against 2.4e-4 at 64 and 5e-2 at 32 (convergence study, tests/test_contact.py)
+CONTACT_N_THETA = ContactConfig.n_theta
 
 def _f52_analytic(H):
     b, d, e, g = F52_FIT

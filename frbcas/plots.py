@@ -218,7 +218,7 @@ def contact(sol, path, against_speed=False):
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=2)
-    _margins(fig, left=1.0)
+    _margins(fig, left=1.0, hspace=0.1)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 

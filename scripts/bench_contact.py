@@ -14,10 +14,12 @@ one JSON line.
 from __future__ import annotations
 
 import json
+import pathlib
+import sys
 
-import numpy as np
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
-from frbcas.timing import per_call
+from frbcas.timing import per_call  # noqa: E402
 
 
 def _measure(tc, n_calls, **kw):

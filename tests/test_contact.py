@@ -97,28 +97,31 @@ def _line_contact(law, e, R, L, c, psi=0.0):
     return -R * L * law.land * Fc, -R * L * law.land * Fs
 
 
+@pytest.mark.parametrize("film", ["inner", "outer"])
 @pytest.mark.parametrize("h_over_sigma", [0.5, 1.0, 2.0, 3.0])
-def test_contact_quadrature_converged(h_over_sigma):
-    # the midpoint rule at the default n_theta against a 4x finer one and against adaptive
-    # quadrature with the exact F_{5/2}: the rule's error is < 1e-6 relative from 128 angles on
-    # (periodic integrand, spectral convergence; measured < 1e-9 at 128 for these gaps), and the
-    # rule against the adaptive quadrature differs by the fit's error only (< 0.45 %)
-    c, R, L = 18.5e-6, 0.007, 0.008
-    e = c - h_over_sigma * LAW.sigma
+def test_contact_quadrature_converged(h_over_sigma, film):
+    # the convergence study behind the default n_theta, on the Table 1 films' geometry (radius,
+    # clearance, composite roughness of the defaults): the midpoint rule against 1024 angles is
+    # within 1e-5 at the default (measured <= 2.4e-6, the outer film at 0.5 sigma: c / sigma = 72
+    # gives the narrowest contact arc), while 64 angles are not (> 2e-5 somewhere: measured up to
+    # 2.4e-4); and the rule against adaptive quadrature with the exact F_{5/2} differs by the
+    # fit's error only (< 0.45 %)
+    c, R, L, sigma = {"inner": (18.5e-6, 0.00723, 0.0085, 0.447e-6), "outer": (40.5e-6, 0.01105, 0.0102, 0.566e-6)}[film]
+    law = C.ContactLaw(sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land)
+    assert law.n_theta == C.CONTACT_N_THETA == 96
+    e = c - h_over_sigma * sigma
     psi = 1.1
     u = _u(e * math.cos(psi), e * math.sin(psi), R, L, c)
-    fine = C.ContactLaw(LAW.sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land, n_theta=4 * C.CONTACT_N_THETA)
-    d0, x0 = LAW.terms(u)
-    d1, x1 = fine.terms(u)
-    assert abs(x0["force"] / x1["force"] - 1) < 1e-6
-    Fx, Fy = _line_contact(LAW, e, R, L, c, psi)
+    ref = C.ContactLaw(sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land, n_theta=1024).terms(u)[1]["force"]
+    d0, x0 = law.terms(u)
+    assert abs(x0["force"] / ref - 1) < 1e-5
+    Fx, Fy = _line_contact(law, e, R, L, c, psi)
     assert math.hypot(Fx, Fy) == pytest.approx(x0["force"], rel=4.5e-3)
     # the force points from the contact towards the centre of the outer surface
     assert (d0[OUT["force_x"]] * math.cos(psi) + d0[OUT["force_y"]] * math.sin(psi)) < 0
-    coarse = C.ContactLaw(LAW.sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land, n_theta=32)
-    # and the study's reason for 128: 32 angles are not converged at the smallest gaps (> 1e-4)
-    if h_over_sigma <= 1.0:
-        assert abs(coarse.terms(u)[1]["force"] / x1["force"] - 1) > 1e-4
+    if film == "outer" and h_over_sigma in (0.5, 2.0):
+        coarse = C.ContactLaw(sigma, LAW.KE, LAW.friction, LAW.v0, LAW.land, n_theta=64)
+        assert abs(coarse.terms(u)[1]["force"] / ref - 1) > 2e-5
 
 
 def test_friction_torques_power_and_moment_identities():
