@@ -487,3 +487,40 @@ def test_rest_on_contact_with_fd_films_in_loop_form():
     assert y["turbine_inner_contact_force_N"] > 0.9 * weight
     with pytest.raises(ValueError, match="needs a model with asperity contact"):
         rest_on_contact(TurbochargerModel(load_preset("jeffcott"), film="short"), np.zeros(1))
+
+
+def test_contact_on_map_films(monkeypatch):
+    # film maps (coarse maps as in tests/test_filmmap.py): the change of the outputs by the contact
+    # is the add-on's terms of the film inputs (frbcas.contact.ContactLaw.terms), to round-off
+    import frbcas.filmmap as fm
+    from frbcas.filmmap import MapResolution
+    from frbcas.system import TurbochargerModel
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    monkeypatch.setattr(fm, "INNER_RESOLUTION", MapResolution(16, 24, 12, 6))
+    monkeypatch.setattr(fm, "OUTER_RESOLUTION", MapResolution(20, 24, 16))
+    tc = load_preset("table1")
+    off = TurbochargerModel(tc, film="map")
+    on = TurbochargerModel(tc.updated({"contact.enabled": True}), film="map")
+    p = off.default_parameters()
+    x = off.layout.initial()
+    lay, sc = off.layout, off.scales.length
+    b = off.bearings[1]                         # the turbine bearing: ring and journal 1.5 sigma off
+    so, si = on.contact.laws[(b.name, "outer")].sigma, on.contact.laws[(b.name, "inner")].sigma
+    y_ring = -(b.outer.geometry.clearance_m - 1.5 * so)
+    x[lay.ring_indices(1, "y")[0]] = y_ring / sc
+    x[lay.ring_indices(1, "omega")[0]] = 0.3 * p[0] / off.scales.omega
+    iy = off.rotor.bearing_dofs[b.name][1]
+    col = int(np.nonzero(np.abs(off.T[iy]) == 1.0)[0][0])
+    x[col] = (y_ring - (b.inner.geometry.clearance_m - 1.5 * si)) / sc
+    yo = dict(zip(off.output_names, np.asarray(off.functions.outputs("all")(x, 0.0, p)).ravel()))
+    yn = dict(zip(on.output_names, np.asarray(on.functions.outputs("all")(x, 0.0, p)).ravel()))
+    U = np.asarray(on.f_film_inputs(x, 0.0, p))
+    assert yn[f"{b.name}_inner_h_over_sigma"] == pytest.approx(1.5, abs=1e-6)
+    for j, tag in ((2, "inner"), (3, "outer")):
+        dy, ex = on.contact.laws[(b.name, tag)].terms(U[:, j])
+        for n in ("force_x", "force_y", "torque_a", "torque_b", "power"):
+            unit = {"power": "_W", "torque_a": "_Nm", "torque_b": "_Nm"}.get(n, "_N")
+            got = yn[f"{b.name}_{n}_{tag}{unit}"] - yo[f"{b.name}_{n}_{tag}{unit}"]
+            assert got == pytest.approx(dy[OUT[n]], rel=1e-9, abs=1e-12 * ex["load"] * b.inner.geometry.radius_m)
+        assert ex["load"] > 0.1
