@@ -58,6 +58,8 @@ BAD = [
     ("run_transient", ["--compiled", "maybe"], "--compiled"),
     ("run_transient", ["--breakdown", "1.5"], "--breakdown"),
     ("run_transient", ["--csv", "sometimes"], "--csv"),
+    ("run_transient", ["--on-breakdown", "rub"], "--on-breakdown"),
+    ("run_transient", ["--on-breakdown", "contact", "--config", "{toml:bad_contact}"], "contact.inner.friction_coefficient"),
     ("parameter_study", ["--points", "1"], "--points"),
     ("parameter_study", ["--speed", "0"], "--speed"),
     ("parameter_study", ["--speeds", "2e6"], "--speed"),
@@ -133,6 +135,8 @@ def _bad_toml(kind, folder):
         d["bearings"] = d["bearings"][:1]
     elif kind == "same_position":
         d["bearings"][1]["position_m"] = d["bearings"][0]["position_m"]
+    elif kind == "bad_contact":     # a boundary friction outside [0, 1]
+        d["contact"] = {"enabled": True, "inner": {"friction_coefficient": 1.5}}
     path = folder / f"{kind}.toml"
     with open(path, "wb") as fh:
         tomli_w.dump(d, fh)
@@ -328,7 +332,7 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 #: the scripts whose real job is tested here (test_every_script_has_a_job_test checks the list)
-JOB_TESTED = {"bench_compile", "bench_film", "bench_filmmap", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
+JOB_TESTED = {"bench_contact", "bench_compile", "bench_film", "bench_filmmap", "bench_film_floor", "bench_film_form", "bench_optimise", "bench_runup", "bench_study",
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
@@ -352,6 +356,32 @@ def _last_json(out):
 def _csv(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+def test_bench_contact_job(capsys):
+    # the contact's cost with and without it, one process: the mechanics' graph grows by the
+    # contact's terms (4 films x 128 angles: more than 10,000 instructions), the timings are positive
+    res = _last_json(_job("bench_contact", ["--calls", "10"], capsys))
+    for case in ("jeffcott_short", "table1_fd"):
+        r = res[case]
+        assert r["on"]["mechanics_instructions"] - r["off"]["mechanics_instructions"] > 10_000
+        assert r["rhs_ratio"] > 0 and r["jacobian_ratio"] > 0 and r["off"]["rhs_us"] > 0
+
+
+def test_run_transient_contact_runup_from_rest_job(tmp_path, capsys):
+    # --on-breakdown contact: the model with asperity contact, a run-up from 0 rpm starting at rest
+    # on the asperities; the breakdowns (every film at rest is thinner than 5 % of its clearance
+    # but the compressor's inner one) are reported, not a stop; the contact figures are drawn
+    _job("run_transient", ["--config", "jeffcott", "--film", "short", "--runup", "0:2000:0.02", "--on-breakdown",
+                           "contact", "--compiled", "no", "--no-progress", "--out", str(tmp_path)], capsys)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["settings"]["on_breakdown"] == "contact"
+    assert summary["settings"]["start"].startswith("rest_on_contact")
+    assert len(summary["settings"]["breakdown_reports"]) >= 2
+    e = summary["bearings"]["turbine"]
+    assert e["inner_contact_force_max_run_N"] > 1.0 and e["inner_contact_energy_run_J"] > 0
+    assert (tmp_path / "contact.png").is_file() and (tmp_path / "contact_vs_speed.png").is_file()
+    assert "turbine_inner_contact_force_N" in (tmp_path / "timeseries.csv").read_text().splitlines()[0]
 
 
 def test_run_transient_short_film_job(tmp_path, capsys):
