@@ -195,17 +195,17 @@ class JFOPieces:
         sel_a = ca.DM.triplet(list(range(len(a_t))), a_t.tolist(), ca.DM.ones(len(a_t)), len(a_t), n_all)
         sel_b = ca.DM.triplet(list(range(len(b_t))), b_t.tolist(), ca.DM.ones(len(b_t)), len(b_t), n_all)
         th_up = up * (sel_a @ th_all) + (1.0 - up) * (sel_b @ th_all)
-        couette = (2.0 / omega_ref) * d.omega_m * (d._Ft @ d.H_face) * d._wt_faces
+        couette = (2.0 / omega_ref) * d.omega_m * (d.Ft @ d.H_face) * d.wt_faces
         # faces between two fixed nodes (along a film side, inside a groove edge row) are not part of
         # the film's unknowns: no flux, so that a fixed node's net outflow is what it supplies
         film_t = ca.DM(1.0 - fixed[a_t] * fixed[b_t])
         zf = grid.z_faces
         a_z, b_z = zf[:, 0] + nt * zf[:, 1], zf[:, 2] + nt * zf[:, 3]
         film_z = ca.DM(1.0 - fixed[a_z] * fixed[b_z])
-        F_t = film_t * (couette * th_up - d._kappa_theta * (d._Dt @ P_all))
-        F_z = -film_z * d._kappa_z * (d._Dz @ P_all)
+        F_t = film_t * (couette * th_up - d.kappa_theta * (d.Dt @ P_all))
+        F_z = -film_z * d.kappa_z * (d.Dz @ P_all)
         self.F_t = F_t
-        N = -(d._Dt.T @ F_t) - (d._Dz.T @ F_z)       # net outflow of every node
+        N = -(d.Dt.T @ F_t) - (d.Dz.T @ F_z)       # net outflow of every node
         self.N = N
         # holes: the flow each delivers into its (kept) patch
         R, c = u[IDX["radius"]], u[IDX["clearance"]]

@@ -79,9 +79,16 @@ OUTPUTS = (
 OUT = {n: k for k, n in enumerate(OUTPUTS)}
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class Discretisation:
-    """Symbolic pieces of the discrete Reynolds equation for one grid (all SX)."""
+    """Symbolic pieces of the discrete Reynolds equation for one grid (SX, or MX for the loop
+    form), built in one call by :func:`discretise`: the assembled system ``A P = b`` on the free
+    nodes and every operator the film integrals, the loop form and the mass-conserving film of
+    :mod:`frbcas.jfo` are written with, by public names.
+
+    Node vectors are flattened with i (theta) fastest over the kept nodes (``n_all = n_theta *
+    n_rows``); theta faces (i, j)-(i+1, j) and z faces (i, j)-(i, j+1) are those of
+    :attr:`frbcas.grid.FilmGrid.theta_faces` / ``z_faces``."""
 
     grid: FilmGrid
     u: ca.SX
@@ -101,32 +108,49 @@ class Discretisation:
     sin_phi: ca.SX
     xg: ca.SX             # position in the grid frame
     yg: ca.SX
+    scatter: ca.DM        # n_all x n_free: free-node pressures -> every kept node
+    gather: ca.DM         # n_free x n_all: its transpose
+    Dt: ca.DM             # theta faces x n_all: P(i+1, j) - P(i, j)
+    Dz: ca.DM             # z faces x n_all: P(i, j+1) - P(i, j)
+    Ft: ca.DM             # theta faces x n_theta: the theta index of each theta face
+    kappa_theta: ca.SX    # theta-face conductances (H^3 width / spacing)
+    kappa_z: ca.SX        # z-face conductances
+    wt_faces: ca.DM | ca.SX  # axial width of each theta face (units of R)
+    source_all: ca.SX     # Couette net outflow + volume change of every kept node
+    side0: ca.DM          # z faces leaving through the side z = 0
+    side1: ca.DM          # z faces leaving through the side z = L
+    W_scale: float        # 1 / (mean control volume): the scale of the balance rows of A P - b
+    node_flat_free: np.ndarray  # flat index (i fastest) of every free node
+    is_feed: np.ndarray   # 1 at feed nodes (every kept node)
+    is_ambient: np.ndarray  # 1 at ambient nodes
+    is_free: np.ndarray   # 1 at free nodes
 
     def full_pressure(self, P_free):
         """Pressure at every kept node (flattened with i fastest) from the free-node pressures."""
-        return self._scatter @ P_free + self.P_fixed
+        return self.scatter @ P_free + self.P_fixed
 
     def nodal_balance(self, P_all):
         """Net outflow of every control volume (dimensionless, before division by dtheta dzeta)."""
-        kt, kz = self._kappa_theta, self._kappa_z
-        dP_t = self._Dt @ P_all  # P(i+1,j) - P(i,j) for every theta face
-        dP_z = self._Dz @ P_all
-        out = (self._Dt.T @ (kt * dP_t)) + (self._Dz.T @ (kz * dP_z))
-        return out + self._source_all
+        return _nodal_balance(self.Dt, self.Dz, self.kappa_theta, self.kappa_z, self.source_all, P_all)
 
     def theta_flux(self, P_all):
         """Dimensionless circumferential flow through every theta face (Couette - Poiseuille)."""
-        couette = (2.0 / self.omega_ref) * self.omega_m * (self._Ft @ self.H_face) * self._wt_faces
-        return couette - self._kappa_theta * (self._Dt @ P_all)
+        couette = (2.0 / self.omega_ref) * self.omega_m * (self.Ft @ self.H_face) * self.wt_faces
+        return couette - self.kappa_theta * (self.Dt @ P_all)
 
     def side_leakage(self, P_all):
         """Dimensionless flows out through the sides z = 0 and z = L (equal in a half domain)."""
-        kz, dP = self._kappa_z, self._Dz @ P_all
-        q0 = ca.dot(self._side0, kz * dP)  # flux from row 1 into row 0 = kappa (P1 - P0)
+        kz, dP = self.kappa_z, self.Dz @ P_all
+        q0 = ca.dot(self.side0, kz * dP)  # flux from row 1 into row 0 = kappa (P1 - P0)
         if self.grid.half:
             return q0, q0
-        q1 = -ca.dot(self._side1, kz * dP)
+        q1 = -ca.dot(self.side1, kz * dP)
         return q0, q1
+
+
+def _nodal_balance(Dt, Dz, kt, kz, source_all, P_all):
+    """Net outflow of every control volume (see :meth:`Discretisation.nodal_balance`)."""
+    return (Dt.T @ (kt * (Dt @ P_all))) + (Dz.T @ (kz * (Dz @ P_all))) + source_all
 
 
 def grid_frame_kinematics(u):
@@ -229,23 +253,14 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF, sym
     gather = scatter.T
 
     # A and b on the free nodes: W_free = gather (nodal_balance(scatter P + P_fixed)); linear in P
-    disc = Discretisation(grid=grid, u=u, omega_ref=omega_ref, A=None, b=None, H_node=H_node, H_face=H_face,
-                          Hdot_node=Hdot, omega_m=omega_m, P_fixed=P_fixed, P_feed=P_feed, P_cav=P_cav,
-                          p_ref=p_ref, zeta_length=zeta_length, cos_phi=cph, sin_phi=sph, xg=xg, yg=yg)
-    disc._scatter, disc._gather = scatter, gather
-    disc._Dt, disc._Dz, disc._Ft = Dt, Dz, Ft
-    disc._kappa_theta, disc._kappa_z = kappa_t, kappa_z
-    disc._wt_faces = wt_faces
-    disc._source_all = source_all
     side0 = np.zeros(nfz)
     side0[zf[:, 1] == 0] = 1.0
     side1 = np.zeros(nfz)
     side1[zf[:, 3] == nr - 1] = 1.0
-    disc._side0, disc._side1 = ca.DM(side0), ca.DM(side1)
     scale = 1.0 / (grid.mean_dtheta * grid.mean_dzeta * zeta_length)  # per mean control volume
     if sym is ca.SX:
         P_sym = ca.SX.sym("P", nf)
-        W = scale * (gather @ disc.nodal_balance(disc.full_pressure(P_sym)))
+        W = scale * (gather @ _nodal_balance(Dt, Dz, kappa_t, kappa_z, source_all, scatter @ P_sym + P_fixed))
         A = ca.jacobian(W, P_sym)
         b = -ca.substitute(W, P_sym, ca.DM.zeros(nf))
     else:
@@ -255,13 +270,13 @@ def discretise(grid: FilmGrid, omega_ref: float = scaling.DEFAULT_OMEGA_REF, sym
         kappa = ca.vertcat(kappa_t, kappa_z)
         A = ca.MX(sp_A, scale * (M_A @ kappa))
         b = -scale * (P_feed * (M_b @ kappa) + gather @ source_all)
-    disc.A, disc.b = A, b
-    disc.W_scale = scale
-    disc.node_flat_free = free_flat
-    disc.is_feed = is_feed
-    disc.is_ambient = (st == AMBIENT).astype(float)
-    disc.is_free = (st == FREE).astype(float)
-    return disc
+    return Discretisation(grid=grid, u=u, omega_ref=omega_ref, A=A, b=b, H_node=H_node, H_face=H_face,
+                          Hdot_node=Hdot, omega_m=omega_m, P_fixed=P_fixed, P_feed=P_feed, P_cav=P_cav,
+                          p_ref=p_ref, zeta_length=zeta_length, cos_phi=cph, sin_phi=sph, xg=xg, yg=yg,
+                          scatter=scatter, gather=gather, Dt=Dt, Dz=Dz, Ft=Ft, kappa_theta=kappa_t,
+                          kappa_z=kappa_z, wt_faces=wt_faces, source_all=source_all, side0=ca.DM(side0),
+                          side1=ca.DM(side1), W_scale=scale, node_flat_free=free_flat, is_feed=is_feed,
+                          is_ambient=(st == AMBIENT).astype(float), is_free=(st == FREE).astype(float))
 
 
 def _assembly_maps(Dt, Dz, scatter, is_feed):
@@ -320,9 +335,9 @@ def film_integrals(grid: FilmGrid, d: Discretisation, omega_ref: float, P_eff, f
     Fy = d.sin_phi * Fxg + d.cos_phi * Fyg
     # shear torques
     T_ref = scaling.torque_scale(mu, omega_ref, R, c)
-    dP_t = d._Dt @ P_eff
+    dP_t = d.Dt @ P_eff
     qz_faces = ca.DM(grid.qz[grid.theta_faces[:, 1]]) * zl
-    grad = ca.dot(d._Ft @ d.H_face, dP_t * qz_faces)  # sum H_f dP (face width)
+    grad = ca.dot(d.Ft @ d.H_face, dP_t * qz_faces)  # sum H_f dP (face width)
     H_all = ca.repmat(d.H_node, nr, 1)
     shear_area = ca.sum1(filled * land_all / H_all)
     for width, depth in grid.groove_strips:    # finite-depth groove: mu U / (h + depth)
