@@ -27,6 +27,7 @@ the film is cavitated.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass, field
 
@@ -36,7 +37,7 @@ import numpy as np
 from . import scaling
 from .cavitation import CavitationModel, get_model
 from .grid import Feed, FilmGrid, NoFeed
-from .reynolds import IDX, INPUTS, N_INPUTS, OUT, OUTPUTS, discretise, film_integrals
+from .reynolds import IDX, INPUTS, N_INPUTS, OUT, OUTPUTS, Discretisation, discretise, film_integrals
 
 # The rows of the output vector of FilmModel.f_outputs (SI units) are frbcas.reynolds.OUTPUTS (the
 # order of frbcas.reynolds.film_integrals); OUTPUTS and OUT are imported here for every caller.
@@ -143,12 +144,10 @@ class FilmModel:
             if compiled:
                 raise ValueError("compiled=True is for the pressure solves of 'gumbel' and 'reynolds'; "
                                  "cavitation='jfo' solves the film content (frbcas.jfo)")
-            self.__dict__.update(_build_functions(grid, "gumbel", None, shear, self.omega_ref))
             self._init_jfo()
         else:
-            fns = _build_functions(grid, self.cavitation.name, getattr(self.cavitation, "smoothing", None),
-                                   shear, self.omega_ref)
-            self.__dict__.update(fns)
+            self._functions = _build_functions(grid, self.cavitation.name, getattr(self.cavitation, "smoothing", None),
+                                               shear, self.omega_ref)
         self.compiled = bool(compiled)
         if self.compiled:
             self._f_compiled = _compiled_solver(grid, self.cavitation.name,
@@ -162,23 +161,49 @@ class FilmModel:
 
     def _init_jfo(self):
         """The JFO film's Functions with the parameters of its cavitation model (:mod:`frbcas.jfo`);
-        the film outputs, residual and fields take s in place of the pressures."""
+        the film outputs, residual and fields take s in place of the pressures (the Gumbel film's
+        assembly and linear solve stay: they start the steady solve, :meth:`jfo_start`)."""
         from .jfo import jfo_functions
         self.jfo = jfo_functions(self.grid, self.omega_ref, self.cavitation.smoothing)
         self.jfo_params = self.cavitation.params()
         s, u = ca.SX.sym("s", self.jfo["n_content"]), ca.SX.sym("u", N_INPUTS)
         w = ca.DM(self.jfo_params)
-        out = self.jfo["f_outputs"](s, u, w)
-        self.f_outputs = self.f_outputs_smooth = ca.Function("jfo_film_outputs", [s, u], [out], ["P", "u"], ["out"])
-        rate = self.jfo["f_rate"](s, u, w)
-        self.f_res_smooth = self.f_res_exact = ca.Function("jfo_film_rate", [s, u], [rate], ["P", "u"], ["R"])
+        out = ca.Function("jfo_film_outputs", [s, u], [self.jfo["f_outputs"](s, u, w)], ["P", "u"], ["out"])
+        rate = ca.Function("jfo_film_rate", [s, u], [self.jfo["f_rate"](s, u, w)], ["P", "u"], ["R"])
         p, th, h = self.jfo["f_field"](s, u, w)
-        self.f_field = ca.Function("jfo_film_field", [s, u], [p, p, h], ["P", "u"], ["p_all", "p_eff", "h"])
-        self.f_fraction = ca.Function("jfo_film_fraction", [s, u], [th], ["P", "u"], ["theta"])
-        self.f_theta_flux = ca.Function("jfo_film_theta_flux", [s, u], [self.jfo["f_theta_flux"](s, u, w)],
-                                        ["P", "u"], ["q_theta"])
-        self.f_hole_flow = ca.Function("jfo_film_hole_flow", [s, u], [self.jfo["f_hole_flow"](s, u, w)],
-                                       ["P", "u"], ["q"])
+        gumbel = _build_functions(self.grid, "gumbel", None, self.shear, self.omega_ref)
+        self._functions = dataclasses.replace(
+            gumbel, f_outputs=out, f_outputs_smooth=out, f_res_smooth=rate, f_res_exact=rate,
+            f_field=ca.Function("jfo_film_field", [s, u], [p, p, h], ["P", "u"], ["p_all", "p_eff", "h"]),
+            f_fraction=ca.Function("jfo_film_fraction", [s, u], [th], ["P", "u"], ["theta"]),
+            f_theta_flux=ca.Function("jfo_film_theta_flux", [s, u], [self.jfo["f_theta_flux"](s, u, w)],
+                                     ["P", "u"], ["q_theta"]),
+            f_hole_flow=ca.Function("jfo_film_hole_flow", [s, u], [self.jfo["f_hole_flow"](s, u, w)],
+                                    ["P", "u"], ["q"]))
+
+    @property
+    def functions(self) -> "FilmFunctions":
+        """The film's CasADi Functions (:class:`FilmFunctions`), built once per grid and model."""
+        return self._functions
+
+    f_assemble = property(lambda self: self._functions.f_assemble, doc=":attr:`FilmFunctions.f_assemble`")
+    f_res_smooth = property(lambda self: self._functions.f_res_smooth, doc=":attr:`FilmFunctions.f_res_smooth`")
+    f_res_exact = property(lambda self: self._functions.f_res_exact, doc=":attr:`FilmFunctions.f_res_exact`")
+    f_outputs = property(lambda self: self._functions.f_outputs, doc=":attr:`FilmFunctions.f_outputs`")
+    f_outputs_smooth = property(lambda self: self._functions.f_outputs_smooth,
+                                doc=":attr:`FilmFunctions.f_outputs_smooth`")
+    f_field = property(lambda self: self._functions.f_field, doc=":attr:`FilmFunctions.f_field`")
+    f_theta_flux = property(lambda self: self._functions.f_theta_flux, doc=":attr:`FilmFunctions.f_theta_flux`")
+    f_assemble_masked = property(lambda self: self._functions.f_assemble_masked,
+                                 doc=":attr:`FilmFunctions.f_assemble_masked`")
+    f_masked_solve = property(lambda self: self._functions.f_masked_solve, doc=":attr:`FilmFunctions.f_masked_solve`")
+    f_pressure_linear = property(lambda self: self._functions.f_pressure_linear,
+                                 doc=":attr:`FilmFunctions.f_pressure_linear`")
+    f_force_jac_masked = property(lambda self: self._functions.f_force_jac_masked,
+                                  doc=":attr:`FilmFunctions.f_force_jac_masked`")
+    f_fraction = property(lambda self: self._functions.f_fraction, doc=":attr:`FilmFunctions.f_fraction`")
+    f_hole_flow = property(lambda self: self._functions.f_hole_flow, doc=":attr:`FilmFunctions.f_hole_flow`")
+    disc = property(lambda self: self._functions.disc, doc=":attr:`FilmFunctions.disc`")
 
     def jfo_start(self, u) -> np.ndarray:
         """Start of the steady JFO solve: the Gumbel pressure where it exceeds p_cav, film fraction
@@ -274,11 +299,24 @@ class FilmModel:
             raise FilmSolveError(f"Swift-Stieber active-set solve stalled with complementarity "
                                  f"violation {viol:.3g} ({self.grid.describe()})")
 
+    @functools.cached_property
+    def rf_smooth(self) -> ca.Function:
+        """Newton rootfinder of the smoothed residual (:meth:`solve` with ``exact=False``)."""
+        opts = {"abstol": 1e-11, "abstolStep": 1e-14, "max_iter": 80, "linear_solver": "csparse",
+                "error_on_fail": True}
+        return ca.rootfinder("film_rf_smooth", "newton", self.f_res_smooth, opts)
+
+    @functools.cached_property
+    def f_force_jac_smooth(self) -> ca.Function:
+        """(P, u) -> (F, dR/dP, dR/d(x, y), dF/dP, dF/d(x, y)) of the smoothed system."""
+        Ps = ca.SX.sym("P", self.grid.n_free)
+        us = ca.SX.sym("u", N_INPUTS)
+        R = self.f_res_smooth(Ps, us)
+        F = self.f_outputs_smooth(Ps, us)[0:2]
+        return ca.Function("film_force_jac_smooth", [Ps, us], [
+            F, ca.jacobian(R, Ps), ca.jacobian(R, us[0:2]), ca.jacobian(F, Ps), ca.jacobian(F, us[0:2])])
+
     def _solve_smooth(self, u, guess=None):
-        if "rf_smooth" not in self.__dict__:
-            opts = {"abstol": 1e-11, "abstolStep": 1e-14, "max_iter": 80, "linear_solver": "csparse",
-                    "error_on_fail": True}
-            self.rf_smooth = ca.rootfinder("film_rf_smooth", "newton", self.f_res_smooth, opts)
         if guess is None:
             guess = np.maximum(self._solve(u, exact=True)[0], 0.0)
         try:
@@ -328,13 +366,6 @@ class FilmModel:
         if mask is not None:
             F, J = self.f_force_jac_masked(u, mask)
             return np.asarray(F).ravel(), np.asarray(J)
-        if "f_force_jac_smooth" not in self.__dict__:
-            Ps = ca.SX.sym("P", self.grid.n_free)
-            us = ca.SX.sym("u", N_INPUTS)
-            R = self.f_res_smooth(Ps, us)
-            F = self.f_outputs_smooth(Ps, us)[0:2]
-            self.f_force_jac_smooth = ca.Function("film_force_jac_smooth", [Ps, us], [
-                F, ca.jacobian(R, Ps), ca.jacobian(R, us[0:2]), ca.jacobian(F, Ps), ca.jacobian(F, us[0:2])])
         F, dRdP, dRdx, dFdP, dFdx = (np.asarray(v) if not isinstance(v, ca.DM) else v
                                      for v in self.f_force_jac_smooth(P, u))
         import scipy.sparse as sp
@@ -380,20 +411,18 @@ class FilmModel:
         return _loop_outputs(self.grid, self.cavitation.name, getattr(self.cavitation, "smoothing", None),
                              self.shear, self.omega_ref)
 
-    @property
+    @functools.cached_property
     def f_value_and_jacobian_loop(self):
         """MX Function u -> (outputs, d outputs / d u) of the loop form (:attr:`f_outputs_loop`),
         the Jacobian by CasADi's forward AD through the sparse LDL^T (each direction a solve with
         the factorised matrix): the implicit-function derivative of :attr:`f_value_and_jacobian`
         to round-off, in loop form (C loops when compiled)."""
-        if "_f_vj_loop" not in self.__dict__:
-            uM = ca.MX.sym("u", N_INPUTS)
-            y = self.f_outputs_loop(uM)
-            self._f_vj_loop = ca.Function("film_value_jacobian_loop", [uM], [y, ca.densify(ca.jacobian(y, uM))],
-                                          ["u"], ["y", "jac_y_u"])
-        return self._f_vj_loop
+        uM = ca.MX.sym("u", N_INPUTS)
+        y = self.f_outputs_loop(uM)
+        return ca.Function("film_value_jacobian_loop", [uM], [y, ca.densify(ca.jacobian(y, uM))],
+                           ["u"], ["y", "jac_y_u"])
 
-    @property
+    @functools.cached_property
     def f_value_and_jacobian(self):
         """MX Function u -> (outputs, d outputs / d u) with the pressures eliminated (Gumbel).
 
@@ -402,22 +431,20 @@ class FilmModel:
         differentiating through the elimination: same values to round-off, 1.5x (32x9) to 4x
         (96x16) cheaper than AD through the symbolic banded LDL^T.
         """
-        if "_f_vj" not in self.__dict__:
-            if not self.cavitation.linear:
-                raise ValueError("f_value_and_jacobian eliminates pressures by one linear solve: cavitation='gumbel'")
-            d = self.disc
-            Ps = ca.SX.sym("P", self.grid.n_free)
-            ys = self.f_outputs_smooth(Ps, d.u)
-            R = d.A @ Ps - d.b
-            parts = ca.Function("film_vj_parts", [Ps, d.u], [ys, ca.densify(ca.jacobian(R, d.u)),
-                                                             ca.jacobian(ys, Ps), ca.jacobian(ys, d.u)])
-            uM = ca.MX.sym("u", N_INPUTS)
-            A, b = self.f_assemble(uM)
-            P = ca.solve(A, b, "ldl")
-            y, dRdu, dydP, dydu = parts(P, uM)
-            J = dydu - dydP @ ca.solve(A, dRdu, "ldl")
-            self._f_vj = ca.Function("film_value_jacobian", [uM], [y, J], ["u"], ["y", "jac_y_u"])
-        return self._f_vj
+        if not self.cavitation.linear:
+            raise ValueError("f_value_and_jacobian eliminates pressures by one linear solve: cavitation='gumbel'")
+        d = self.disc
+        Ps = ca.SX.sym("P", self.grid.n_free)
+        ys = self.f_outputs_smooth(Ps, d.u)
+        R = d.A @ Ps - d.b
+        parts = ca.Function("film_vj_parts", [Ps, d.u], [ys, ca.densify(ca.jacobian(R, d.u)),
+                                                         ca.jacobian(ys, Ps), ca.jacobian(ys, d.u)])
+        uM = ca.MX.sym("u", N_INPUTS)
+        A, b = self.f_assemble(uM)
+        P = ca.solve(A, b, "ldl")
+        y, dRdu, dydP, dydu = parts(P, uM)
+        J = dydu - dydP @ ca.solve(A, dRdu, "ldl")
+        return ca.Function("film_value_jacobian", [uM], [y, J], ["u"], ["y", "jac_y_u"])
 
     def symbolic_residual(self, P, u):
         """Smoothed cavitation residual R(P, u) = 0 for pressures kept as unknowns (DAE/NLP)."""
@@ -539,8 +566,30 @@ def _output_vector(grid, d, cav, shear, omega_ref, P, level, smooth: bool):
     return out, P_all, P_eff
 
 
+@dataclass(frozen=True, eq=False)
+class FilmFunctions:
+    """The CasADi Functions of one FD film (:func:`_build_functions`, built once per grid and
+    model); ``P`` is the free-node pressure by p_ref (for a JFO film the universal variable s of
+    every content node, :mod:`frbcas.jfo`)."""
+
+    f_assemble: ca.Function          #: u -> (A, b) of the Reynolds system A P = b
+    f_res_smooth: ca.Function        #: (P, u) -> the smoothed cavitation residual (DAEs, NLPs)
+    f_res_exact: ca.Function         #: (P, u) -> the exact (nonsmooth) cavitation residual
+    f_outputs: ca.Function           #: (P, u) -> outputs (:data:`OUTPUTS`), exact acting pressure
+    f_outputs_smooth: ca.Function    #: (P, u) -> outputs, smoothed acting pressure
+    f_field: ca.Function             #: (P, u) -> (p_all, p_eff, h) at every kept node, SI
+    f_theta_flux: ca.Function        #: (P, u) -> circumferential flow through every theta face, m^3/s
+    f_assemble_masked: ca.Function   #: (u, mask) -> (A, b) on a cavitated set
+    f_masked_solve: ca.Function      #: (u, mask) -> (P, W) by sparse LDL^T on that set
+    f_pressure_linear: ca.Function   #: u -> the linear (Gumbel) pressure
+    f_force_jac_masked: ca.Function  #: (u, mask) -> (F, dF/d(x, y)) on a fixed cavitated set
+    disc: "Discretisation"           #: the SX discretisation (:func:`frbcas.reynolds.discretise`)
+    f_fraction: ca.Function | None = None   #: (s, u) -> film fraction (JFO films only)
+    f_hole_flow: ca.Function | None = None  #: (s, u) -> flow of every feed hole (JFO films only)
+
+
 @functools.lru_cache(maxsize=64)
-def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega_ref: float) -> dict:
+def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega_ref: float) -> "FilmFunctions":
     """Build every CasADi Function of a film once (cached per grid and model)."""
     cav = get_model(cav_name) if smoothing is None else type(get_model(cav_name))(smoothing)
     d = discretise(grid, omega_ref)
@@ -608,7 +657,7 @@ def _build_functions(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     Fo, Jo = inner(uM[0:2], uM[2:], mM)
     fns["f_force_jac_masked"] = ca.Function("film_force_jac", [uM, mM], [Fo, Jo], ["u", "mask"], ["F", "J"])
     fns["disc"] = d
-    return fns
+    return FilmFunctions(**fns)
 
 
 @functools.lru_cache(maxsize=16)
@@ -616,9 +665,9 @@ def _eliminated_outputs(grid: FilmGrid, cav_name: str, smoothing, shear: str, om
     """See :attr:`FilmModel.f_outputs_eliminated`."""
     from .reynolds import banded_ldl_solve
     fns = _build_functions(grid, cav_name, smoothing, shear, omega_ref)
-    d = fns["disc"]
+    d = fns.disc
     P = banded_ldl_solve(d.A, d.b)
-    out = fns["f_outputs_smooth"](P, d.u)
+    out = fns.f_outputs_smooth(P, d.u)
     return ca.Function("film_outputs_eliminated", [d.u], [out], ["u"], ["out"])
 
 
@@ -652,8 +701,7 @@ def _compiled_solver(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     from .compile import compile_function
     from .reynolds import banded_ldl_solve
 
-    fns = _build_functions(grid, cav_name, smoothing, shear, omega_ref)
-    d = fns["disc"]
+    d = _build_functions(grid, cav_name, smoothing, shear, omega_ref).disc
     nf = grid.n_free
     sp = d.A.sparsity()
     f_asm = ca.Function("film_asm_nz", [d.u], [ca.vertcat(*d.A.nonzeros()), d.b, d.P_cav])
