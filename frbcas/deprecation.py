@@ -19,3 +19,8 @@ def moved(old_module: str, names: dict):
         raise AttributeError(f"module {old_module!r} has no attribute {name!r}")
 
     return __getattr__
+
+
+def warn_deprecated(old: str, new: str, *, stacklevel: int = 3) -> None:
+    """A DeprecationWarning for an attribute or keyword renamed to ``new`` (kept one release)."""
+    warnings.warn(f"{old} is deprecated: use {new}", DeprecationWarning, stacklevel=stacklevel)

@@ -124,7 +124,7 @@ def steady_layout(model: TurbochargerModel) -> dict:
     rows = lay.steady_residuals()
     phi = lay.field_indices("ring", "phi")
     vel = lay.steady_zero()
-    return {"unknown_state": unknown, "n_w": len(unknown) + model.n_z, "residual_row": rows,
+    return {"unknown_state": unknown, "n_w": len(unknown) + model.n_algebraic, "residual_row": rows,
             "phi_state": phi, "velocity_state": vel}
 
 
@@ -132,7 +132,7 @@ def build_functions(model: TurbochargerModel) -> dict[str, ca.Function]:
     """The exported CasADi Functions of ``model`` (SX, exact derivatives by CasADi's AD)."""
     if not isinstance(model, TurbochargerModel):
         raise ExportError(f"expected a frbcas.system.TurbochargerModel, got {type(model).__name__}")
-    nx, nz = model.n_x, model.n_z
+    nx, nz = model.n_x, model.n_algebraic
     x, z, p, t = model.x_sym, model.z_sym, model.p_sym, model.t_sym
     xdot = ca.SX.sym("xdot", nx)
     F = ca.vertcat(xdot - model.rhs, model.alg)
@@ -246,7 +246,7 @@ def initial_point(model: TurbochargerModel, p=None, *, x0=None, z0=None, t=0.0, 
     if p.shape != (model.n_p,):
         raise ExportError(f"p must have {model.n_p} entries ({', '.join(model.parameter_names())}), got shape {p.shape}")
     if x0 is None:
-        if model.n_z:
+        if model.n_algebraic:
             twin = TurbochargerModel(model.tc, model.options.replace(formulation="eliminated", cavitation="gumbel"),
                                      groups=model.extra_groups)
             if twin.n_x != model.n_x:
@@ -259,8 +259,8 @@ def initial_point(model: TurbochargerModel, p=None, *, x0=None, z0=None, t=0.0, 
         if x.shape != (model.n_x,):
             raise ExportError(f"x0 must have {model.n_x} entries, got shape {x.shape}")
     alg_res = 0.0
-    if model.n_z:
-        zg = np.zeros(model.n_z) if z0 is None else np.asarray(z0, float)
+    if model.n_algebraic:
+        zg = np.zeros(model.n_algebraic) if z0 is None else np.asarray(z0, float)
         z, alg_res = _newton_z(model, x, zg, p, t)
     else:
         z = np.zeros(0)
@@ -357,7 +357,7 @@ def _film_pressure_scale(film, geo_values, which):
 
 def _algebraic_entries(model: TurbochargerModel, p: np.ndarray) -> list[dict]:
     out = []
-    if not model.n_z:
+    if not model.n_algebraic:
         return out
     k = 0
     for ib, brg in enumerate(model.bearings):
@@ -376,8 +376,8 @@ def _algebraic_entries(model: TurbochargerModel, p: np.ndarray) -> list[dict]:
                                            f"theta in the {frame}; SI = value x scale, scale = p_ref = "
                                            "6 mu omega_ref (R/c)^2 at the exported parameters"})
                 k += 1
-    if k != model.n_z:
-        raise ExportError(f"internal: {k} film pressure names for {model.n_z} algebraic variables")
+    if k != model.n_algebraic:
+        raise ExportError(f"internal: {k} film pressure names for {model.n_algebraic} algebraic variables")
     return out
 
 
@@ -439,7 +439,7 @@ def _manifest(model, fns, point, meta) -> dict:
                   "grid": model.grid_tag if model.film == "fd" else None,
                   "formulation": model.formulation, "cavitation": model.cavitation,
                   "reduction": model.reduction, "bearings": model.bearing_names,
-                  "n_x": model.n_x, "n_z": model.n_z, "n_p": model.n_p, "n_y": len(model.output_names),
+                  "n_x": model.n_x, "n_z": model.n_algebraic, "n_p": model.n_p, "n_y": len(model.output_names),
                   "n_w": lay["n_w"], "n_phi": model.n_bearings},
         "scales": {"length_m": sc.length, "omega_ref_rad_s": sc.omega, "velocity_m_s": sc.velocity,
                    "time": {"name": "t", "unit": "s", "scale": 1.0 / sc.omega,
@@ -489,7 +489,7 @@ def _write_point(path: Path, model, point: Point) -> None:
     vals = [np.zeros(model.n_x), point.x, point.z, point.p, [point.t], [point.alpha], point.w, point.phi]
     lines = ["# frbcas export evaluation point: counts n_x n_z n_p n_w n_phi, then one value per line:",
              "# xdot (n_x, zeros), x (n_x), z (n_z), p (n_p), t, alpha, w (n_w), phi (n_phi)",
-             f"{model.n_x} {model.n_z} {model.n_p} {lay['n_w']} {model.n_bearings}"]
+             f"{model.n_x} {model.n_algebraic} {model.n_p} {lay['n_w']} {model.n_bearings}"]
     for v in vals:
         lines += [f"{float(a):.17g}" for a in np.asarray(v, float).ravel()]
     path.write_text("\n".join(lines) + "\n")

@@ -446,6 +446,88 @@ class FilmModel:
         J = dydu - dydP @ ca.solve(A, dRdu, "ldl")
         return ca.Function("film_value_jacobian", [uM], [y, J], ["u"], ["y", "jac_y_u"])
 
+    # ---------------------------------------------------------------- the film interface (frbcas.filmkind)
+    kind = "fd"
+    frame_dependent = True
+
+    @property
+    def forms(self) -> tuple:
+        """The forms of :data:`frbcas.filmkind.FORMS` this film offers: the eliminated Gumbel film
+        all three, the Swift-Stieber film the algebraic formulation, the JFO film the SX form (its
+        contents as differential states)."""
+        if self.mass_conserving:
+            return ("sx",)
+        return ("sx", "loop", "algebraic") if self.cavitation.linear else ("algebraic",)
+
+    @property
+    def n_states(self) -> int:
+        """Differential states in the DAE: the content of every JFO node (:mod:`frbcas.jfo`), else 0."""
+        return int(self.jfo["n_content"]) if self.mass_conserving else 0
+
+    @property
+    def band_work(self) -> int:
+        """Multiply-adds of the banded LDL^T of the Reynolds matrix, n (bw + 1)^2 / 2: the size of the SX form."""
+        from .reynolds import bandwidth
+        return int(self.grid.n_free * (bandwidth(self.disc.A.sparsity()) + 1) ** 2 // 2)
+
+    def dae_part(self, u, *, form: str = "sx", states=None, omega_scale: float | None = None,
+                 name: str = "film"):
+        """The film's part of the coupled DAE (:class:`frbcas.filmkind.FilmPart`) at the SX inputs ``u``.
+
+        * JFO film (``form="sx"``): the contents ``states`` (units of each node's concentric volume)
+          are the film's differential states; their rates (eq. of :mod:`frbcas.jfo`, the film's time
+          scale 2/omega_ref converted to the model's 1/``omega_scale``) and the steady rates with
+          the grid frame held still (u["omega_frame"] = 0: the feed holes frozen, as for the
+          pressures); the outputs from the universal variable.
+        * ``form="algebraic"``: the free-node pressures (by p_ref) as algebraic unknowns named
+          ``P_<name>`` with the smoothed cavitation residual; the smoothed outputs.
+        * ``form="sx"`` (Gumbel): the pressures eliminated by the symbolic banded LDL^T
+          (:meth:`symbolic_outputs`), the implicit-function Jacobian :attr:`f_value_and_jacobian`.
+        * ``form="loop"`` (Gumbel): the same outputs in loop form (:attr:`f_outputs_loop`, its
+          Jacobian :attr:`f_value_and_jacobian_loop`), the SX expression left to the model's
+          :attr:`~frbcas.system.TurbochargerModel.sx_form`.
+        """
+        from .filmkind import FilmPart, check_form
+        check_form(self, form)
+        if self.mass_conserving:
+            n = self.n_states
+            if states is None or states.numel() != n:
+                raise ValueError(f"{self.describe()}: dae_part needs its {n} content states (states=), got "
+                                 f"{None if states is None else states.numel()}")
+            if not (omega_scale is not None and omega_scale > 0):
+                raise ValueError(f"{self.describe()}: dae_part needs the model's time scale omega_scale > 0 rad/s")
+            w = ca.DM(self.jfo_params)
+            rate, s = self.jfo["f_rate_y"](states, u, w)
+            u_steady = ca.vertcat(u[:IDX["omega_frame"]], 0.0, u[IDX["omega_frame"] + 1:])
+            return FilmPart(outputs=self.jfo["f_outputs"](s, u, w), states=states,
+                            rates=0.5 * self.omega_ref / omega_scale * rate,   # d/dtau_J -> d/dtau (model time)
+                            steady_rates=self.jfo["f_rate_y"](states, u_steady, w)[0])
+        if form == "algebraic":
+            P = ca.SX.sym(f"P_{name}", self.grid.n_free)
+            return FilmPart(outputs=self.f_outputs_smooth(P, u), algebraic=P, residuals=self.symbolic_residual(P, u))
+        if form == "loop":
+            return FilmPart(outputs=None, output_function=self.symbolic_outputs,
+                            loop_function=lambda: self.f_outputs_loop,
+                            jacobian_function=lambda: self.f_value_and_jacobian_loop)
+        return FilmPart(outputs=self.symbolic_outputs(u), output_function=self.symbolic_outputs,
+                        loop_function=lambda: self.f_outputs_loop,
+                        jacobian_function=lambda: self.f_value_and_jacobian)
+
+    def initial_states(self, u) -> np.ndarray:
+        """The JFO contents of the steady film at ``u`` (s times each node's concentric volume);
+        empty for the films without contents."""
+        if not self.mass_conserving:
+            return np.zeros(0)
+        u = np.asarray(u, float)
+        return self.solve_pressure(u) * np.asarray(self.jfo["f_volume"](u)[1]).ravel()
+
+    def initial_algebraic(self, u) -> np.ndarray:
+        """Pressures consistent with ``u`` (the algebraic form): the steady solve (exact for Gumbel;
+        for Swift-Stieber the smoothed system's solution, which IDAS's initial-condition
+        calculation refines)."""
+        u = np.asarray(u, float)
+        return self.solve_pressure(u) if self.cavitation.linear else self.solve_pressure(u, exact=False)
+
     def symbolic_residual(self, P, u):
         """Smoothed cavitation residual R(P, u) = 0 for pressures kept as unknowns (DAE/NLP)."""
         return self.f_res_smooth(P, u)

@@ -92,6 +92,7 @@ import numpy as np
 from . import scaling
 from .cavitation import get_model
 from .film import FilmGeometry, FilmModel, FilmOutputs, check_inputs, newton_load, pack_inputs
+from .filmkind import EliminatedFilm
 from .grid import Groove, Holes, NoFeed
 from .reynolds import IDX, INPUTS, N_INPUTS, OUT, OUTPUTS, film_integrals, grid_frame_kinematics
 
@@ -546,7 +547,7 @@ def _wrap(a, lo, period):
     return a - period * ca.floor((a - lo) / period)
 
 
-class MapFilm:
+class MapFilm(EliminatedFilm):
     """A film map: the Gumbel FD film of ``geometry`` on ``source_grid``, tabulated at
     ``resolution`` and evaluated by cubic B-splines (see the module docstring).  The same inputs
     (:data:`frbcas.reynolds.INPUTS`), outputs (:data:`frbcas.reynolds.OUTPUTS`) and sign
@@ -571,6 +572,9 @@ class MapFilm:
     """
 
     mass_conserving = False
+    #: the film interface (:mod:`frbcas.filmkind`, :class:`~frbcas.filmkind.EliminatedFilm`): the SX
+    #: form, no unknowns; the inner map depends on the hole phase
+    kind = "map"
 
     def __init__(self, geometry: FilmGeometry, *, source_grid=None, resolution=None, cache: bool = True,
                  progress: bool = True, omega_ref: float = scaling.DEFAULT_OMEGA_REF):

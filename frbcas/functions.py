@@ -57,14 +57,13 @@ LOOP_FORM_MIN_BAND_WORK = 60_000
 def band_work(films) -> int:
     """Multiply-adds of the banded LDL^T factorisations of the films' Reynolds matrices,
     sum of n (bw + 1)^2 / 2 (n unknowns, bw half-bandwidth): what sets the size of the SX form."""
-    from .reynolds import bandwidth
-    return int(sum(f.grid.n_free * (bandwidth(f.disc.A.sparsity()) + 1) ** 2 // 2 for f in films))
+    return int(sum(f.band_work for f in films))
 
 
 def wants_loop_form(model) -> bool:
     """Whether ``model`` (FD films, eliminated Gumbel pressures) takes the loop form under
     ``film_form="auto"``: its films' band work above :data:`LOOP_FORM_MIN_BAND_WORK`."""
-    return band_work([f for b in model.bearings for f in (b.inner, b.outer)]) > LOOP_FORM_MIN_BAND_WORK
+    return band_work(model.films) > LOOP_FORM_MIN_BAND_WORK
 
 
 def model_cflags(f: ca.Function) -> tuple[str, ...]:
@@ -123,21 +122,21 @@ class ModelFunctions:
             return self.rhs_instructions
         m = self.model
         fns = {id(f): f for f in [m.f_film_inputs, m.f_rhs_given_films, self.rhs]
-               + [film.f_outputs_loop for film in m.films]}
+               + [part.loop for part in m.film_parts]}
         return int(sum(f.n_instructions() for f in fns.values()))
 
     # ------------------------------------------------------------------ the loop form
     @cached_property
     def loop_form(self) -> bool:
         """True when the model's functions evaluate the films in loop form (FD films with
-        eliminated Gumbel pressures, ``model.lazy_elimination``, chosen by the model option ``film_form`` when
+        eliminated Gumbel pressures, ``model.loop_form``, chosen by the model option ``film_form`` when
         the model is built): MX Functions calling the film
         inputs (SX) -> each film's :attr:`~frbcas.film.FilmModel.f_outputs_loop` (MX vector
         operations and CasADi's sparse LDL^T) -> the mechanics given the film outputs (SX).  The same
         numbers as the SX form (``model.rhs``, the banded LDL^T in the graph) to round-off; it
         compiles in seconds (C loops instead of straight-line code) and runs several times faster in
         the virtual machine."""
-        return bool(getattr(self.model, "lazy_elimination", False))
+        return bool(self.model.loop_form)
 
     def film_values(self, x, t, p):
         """Outputs of every film (stacked as ``model.film_output_sym``) in loop form, MX, the inner
@@ -145,9 +144,9 @@ class ModelFunctions:
         model = self.model
         U = model.f_film_inputs(x, t, p)
         ys = []
-        for k, film in enumerate(model.films):
+        for k, part in enumerate(model.film_parts):
             uk = U[:, k]
-            f = film.f_outputs_loop
+            f = part.loop
             ys.append(model.hole_weighted(k // 2, uk, f) if k % 2 == 0 else f(uk))
         return ca.vertcat(*ys)
 
@@ -227,12 +226,15 @@ class ModelFunctions:
         dUm = dU(xM, t, p)
         n_u = Um.size1()
         ys, blocks = [], []
-        for k, film in enumerate(model.films):
+        for k, part in enumerate(model.film_parts):
             # the inner film as the model's weighted sum over feed-hole angles (model.hole_variants;
             # the hole angle is set to a constant there, so its column of dU/dx is not used)
             uk = Um[:, k]
             var = model.hole_variants(k // 2, uk) if k % 2 == 0 else [(uk, 1.0)]
-            fvj = film.f_value_and_jacobian_loop if self.loop_form else film.f_value_and_jacobian
+            fvj = part.value_and_jacobian
+            if fvj is None:
+                raise ValueError(f"the implicit-function Jacobian needs films without unknowns of their own; "
+                                 f"film {k} ({model.films[k].describe()}) has some")
             if len(var) == 1 and var[0][0] is uk:
                 y, Jk = fvj(uk)
             else:
@@ -255,7 +257,7 @@ class ModelFunctions:
         model = self.model
         if getattr(model, "mass_conserving", False):
             return self.content_jacobian
-        if model.n_z == 0:
+        if model.n_algebraic == 0:
             xM, tM, pM = ca.MX.sym("x", model.n_x), ca.MX.sym("t"), ca.MX.sym("p", model.n_p)
             J = self.implicit_jacobian(0.0, xM, ca.vertcat(pM, tM))
             return ca.Function("frb_state_jacobian", [xM, tM, pM], [J])

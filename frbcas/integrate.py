@@ -214,7 +214,7 @@ def use_compiled(compiled, model):
     slower); with True or "full" it raises :class:`frbcas.compile.CompileError`."""
     from .compile import CompileError, CompilerFallbackWarning
     if compiled == "full":
-        if model.n_z:
+        if model.n_algebraic:
             raise ValueError("compiled='full' needs formulation='eliminated' (no algebraic states)")
         compiled_functions(model, full=True)
         return "full"
@@ -225,7 +225,7 @@ def use_compiled(compiled, model):
         return False
     if compiled == "auto":
         fns = model.functions
-        if model.n_z or fns.compile_failed or fns.not_compiled:
+        if model.n_algebraic or fns.compile_failed or fns.not_compiled:
             return False
         if fns.auto_plan is None:
             try:
@@ -246,7 +246,7 @@ def use_compiled(compiled, model):
         except CompileError as err:
             return _compiler_failed(fns, err, CompilerFallbackWarning)
         return "full" if full else True
-    if compiled and model.n_z:
+    if compiled and model.n_algebraic:
         raise ValueError("compiled=True needs formulation='eliminated' (no algebraic states)")
     if compiled:
         compiled_functions(model)
@@ -312,7 +312,7 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
         return cache[key]
     jfo = getattr(model, "mass_conserving", False)
     order = None
-    if compiled or (model.n_z == 0 and model.film == "fd"):
+    if compiled or (model.n_algebraic == 0 and model.film == "fd"):
         # the right-hand side with its exact Jacobian as custom_jacobian: the chain rule through
         # the films (implicit-function Jacobians for eliminated pressures, the film outputs' chain
         # rule for JFO contents), so that IDAS need not differentiate the whole graph (for the JFO
@@ -334,18 +334,18 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
         tau = off + (s1 + s2 * sig) * sig
         rhs = (s1 + 2 * s2 * sig) * ca.substitute(model.rhs, model.t_sym, tau)
         dae = {"x": model.x_sym, "p": pe, "t": sig, "ode": rhs}
-        if model.n_z:
+        if model.n_algebraic:
             dae["z"] = model.z_sym
             dae["alg"] = ca.substitute(model.alg, model.t_sym, tau)
     grid = [float(k) for k in range(1, n_out + 1)]
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_z),
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps, "calc_ic": bool(model.n_algebraic),
             "print_stats": bool(verbose), "verbose": False, "max_order": 5,
             # a non-finite right-hand side (a film force of a film driven through zero thickness)
             # stops IDAS at once (IDA_RES_FAIL): as a recoverable failure IDAS cut its step again and
             # again for minutes (9,935 "daeF failed: Inf detected" in 172 steps, 240 s)
             "regularity_check": True,
             # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
-            "linear_solver": "lapacklu" if model.n_z == 0 and not jfo else "csparse"}
+            "linear_solver": "lapacklu" if model.n_algebraic == 0 and not jfo else "csparse"}
     if jfo:
         # IDAS's Jacobian is the MX Jacobian of the right-hand side, whose call carries the
         # chain-rule Jacobian (custom_jacobian): in one batch of directional derivatives it is
@@ -569,7 +569,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     else:
         settings["start"] = "x0 given"
     x0 = np.asarray(x0, float)
-    z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
+    z0 = consistent_pressures(model, x0, p) if model.n_algebraic else np.zeros(0)
     bounds, mids, n_per = output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run)
     settings.update(chunk_revs=chunk_revs, n_chunks=len(bounds) - 1, outputs_per_chunk=n_per,
                     output_speed_floor=OUTPUT_SPEED_FLOOR, max_steps=max_steps)
@@ -669,7 +669,7 @@ def _open_resume(model, resume, settings, p, compiled, n_per):
 
 def _stored_initial_state(resume, model):
     from .store import RunStore
-    if model.n_z:
+    if model.n_algebraic:
         raise ValueError("resume needs formulation='eliminated' (the store keeps no film pressures)")
     path = os.path.join(resume, "run.h5") if os.path.isdir(resume) else resume
     st = RunStore.open(path)
@@ -690,11 +690,7 @@ def consistent_pressures(model, x, p, tau=0.0):
     steady solve at its current kinematics (exact for Gumbel; for Swift-Stieber the smoothed
     system's solution, which IDAS's initial-condition calculation then refines)."""
     U = np.asarray(model.f_film_inputs(x, tau, p))
-    parts = []
-    for k, film in enumerate(model.films):
-        parts.append(film.solve_pressure(U[:, k], exact=False) if not film.cavitation.linear
-                     else film.solve_pressure(U[:, k]))
-    return np.concatenate(parts)
+    return np.concatenate([film.initial_algebraic(U[:, k]) for k, film in enumerate(model.films)])
 
 
 #: IDAS's messages (printed by CasADi) and what they mean for this model
@@ -846,7 +842,7 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
             timers["integrator"] = timers.get("integrator", 0.0) + c1 - c0
             _add_stats(sol, F)
             xf = np.asarray(res["xf"])
-            if model.n_z:
+            if model.n_algebraic:
                 z = np.asarray(res["zf"])[:, -1]
             if not np.all(np.isfinite(xf)):
                 flush(k)
@@ -896,7 +892,7 @@ def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max
             break
         _add_stats(sol, F1)
         xj = np.asarray(res["xf"])[:, -1]
-        if model.n_z:
+        if model.n_algebraic:
             z = np.asarray(res["zf"])[:, -1]
         if not np.all(np.isfinite(xj)):
             tau_fail = tj

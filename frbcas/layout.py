@@ -661,13 +661,13 @@ CONTENT_RATE_UNIT = 1e-3
 
 
 def content_group(model):
-    """The ``"content"`` state group of a model with JFO films : per bearing
-    the fields ``inner`` and ``outer``, one entry per content node of each JFO film (0 for a film
-    of another model), in units of the node's concentric volume.  Its rates are the content rates
-    the model records while it builds the films' outputs (``TurbochargerModel._content_outputs``);
-    the steady solve takes them with the feed holes frozen (``model.rhs_steady``)."""
-    sizes = tuple(tuple(f.jfo["n_content"] if getattr(f, "mass_conserving", False) else 0
-                        for f in (b.inner, b.outer)) for b in model.bearings)
+    """The ``"content"`` state group: the films' own differential states (the JFO contents of
+    :mod:`frbcas.jfo`), per bearing the fields ``inner`` and ``outer``, ``film.n_states`` entries
+    per film (:class:`frbcas.filmkind.FilmKind`; 0 for a film without states), for JFO films in
+    units of the node's concentric volume.  Its rates are those of each film's
+    :meth:`~frbcas.filmkind.FilmKind.dae_part` (``model.content_rates``); the steady solve takes
+    their steady counterparts (``model.rhs_steady``)."""
+    sizes = tuple(tuple(int(f.n_states) for f in (b.inner, b.outer)) for b in model.bearings)
 
     def rates(ctx):
         return ca.vertcat(*[model.content_rates[(b, t)] for b, t, _ in model.content_films])

@@ -147,7 +147,7 @@ class AutonomousModel:
             raise ValueError(f"holes must be one of {self.HOLE_MODES}, got {holes!r}")
         if not (isinstance(n_average, (int, np.integer)) and 1 <= n_average <= 64):
             raise ValueError(f"n_average must be an integer in [1, 64], got {n_average!r}")
-        if model.n_z:
+        if model.n_algebraic:
             raise ValueError("limit cycles need the eliminated formulation (formulation='eliminated')")
         if getattr(model, "mass_conserving", False):
             raise ValueError("limit cycles need a linear (Gumbel) cavitation model: the JFO film contents "

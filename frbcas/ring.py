@@ -40,6 +40,7 @@ import numpy as np
 from .cavitation import smooth_pos
 from .config import BearingConfig, OilConfig
 from .film import FilmGeometry, FilmModel
+from .filmkind import FilmKind
 from .grid import feed_from_spec
 
 #: width (Pa) of the smooth max() that keeps the inner feed pressure at or above p_cav
@@ -128,12 +129,20 @@ class FloatingRingBearing:
 
     @classmethod
     def build(cls, bearing: BearingConfig, oil: OilConfig, *, grid=None, film: str = "fd",
-              cavitation: str = "gumbel", inner_grid=None, outer_grid=None):
+              cavitation: str = "gumbel", inner_grid=None, outer_grid=None, factory=None):
         """Build the two films.  ``film`` is ``"fd"`` (finite differences), ``"short"`` or ``"map"``
-        (:class:`frbcas.filmmap.MapFilm`: the Gumbel FD film tabulated once per geometry)."""
+        (:class:`frbcas.filmmap.MapFilm`: the Gumbel FD film tabulated once per geometry);
+        ``factory(bearing, oil, which, geometry)`` builds films of a kind of one's own
+        (:class:`frbcas.filmkind.FilmKind`) instead."""
         gi = film_geometry(bearing, "inner")
         go = film_geometry(bearing, "outer")
-        if film == "fd":
+        if factory is not None:
+            inner, outer = factory(bearing, oil, "inner", gi), factory(bearing, oil, "outer", go)
+            for which, f in (("inner", inner), ("outer", outer)):
+                if not isinstance(f, FilmKind):
+                    raise TypeError(f"film_factory returned a {type(f).__name__} for the {which} film of "
+                                    f"{bearing.name!r}: it must implement frbcas.filmkind.FilmKind")
+        elif film == "fd":
             inner = FilmModel(gi, inner_grid or grid, cavitation=_inner_cavitation(bearing, oil, cavitation))
             outer = FilmModel(go, outer_grid or grid, cavitation=cavitation)
         elif film == "short":
@@ -228,7 +237,7 @@ class FloatingRingBearing:
         Ro, Lo, co, mu_o = (g[BIDX[k]] for k in ("outer_radius", "outer_length", "outer_clearance", "outer_mu"))
         p_cav = self.oil.cavitation_pressure_Pa
         # ring bore radius = journal radius + inner clearance
-        if getattr(self.inner, "mass_conserving", False):
+        if getattr(self.inner, "mass_conserving", False):   # a film attribute: its feed model
             # JFO: the holes deliver p_s less the centrifugal change; below p_cav the hole starves the
             # film by its flow balance (frbcas.jfo), not by a clipped pressure
             p_in = p_supply - centrifugal_pressure_drop(g[BIDX["feed_density"]], omega_r, Ro, Ri + ci)

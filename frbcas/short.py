@@ -143,6 +143,7 @@ import numpy as np
 from . import scaling
 from .cavitation import fb_delta, get_model, smooth_pos
 from .film import FilmGeometry, FilmOutputs, check_inputs, newton_load, pack_inputs
+from .filmkind import EliminatedFilm
 from .grid import Groove, Holes, NoFeed
 from .reynolds import grid_frame_kinematics, IDX, INPUTS, N_INPUTS
 
@@ -164,7 +165,7 @@ class _Segment:
     mult: float          # multiplicity (two identical lands of a centred groove)
 
 
-class ShortBearingFilm:
+class ShortBearingFilm(EliminatedFilm):
     """Analytic short-bearing film, Gumbel cavitation, same interface as FilmModel.
 
     Parameters
@@ -192,6 +193,11 @@ class ShortBearingFilm:
     groove_depth:
         ``"deep"`` (no shear in a feed groove) or its depth in m (Couette shear mu U / (h + depth)).
     """
+
+    #: the film interface (:mod:`frbcas.filmkind`): the SX form, no unknowns; invariant to the
+    #: grid-frame angle (the closed form has no feed holes in the grid frame)
+    kind = "short"
+    frame_dependent = False
 
     def __init__(self, geometry: FilmGeometry, *, n_theta: int = 72, n_z: int = 6, cavitation: str = "gumbel",
                  shear: str = "full", side_flow: str = "outflow", hole_feed: str = "ignore",

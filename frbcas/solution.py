@@ -104,18 +104,18 @@ class TransientSolution:
         f = self._fmap.get((which, n))
         tau = np.asarray(t) * self.model.scales.omega
         P = np.tile(self.p[:, None], (1, n))
-        if self._compiled and self.model.n_z == 0 and not (which == "series" and self.model.functions.outputs_vm):
+        if self._compiled and self.model.n_algebraic == 0 and not (which == "series" and self.model.functions.outputs_vm):
             if f is None:
                 f = self._fmap[(which, n)] = self.model.functions.compiled_outputs(which).map(n)
             return np.asarray(f(X.T, tau, P)).T
-        if self.model.n_z == 0:
+        if self.model.n_algebraic == 0:
             if f is None:
                 f = self._fmap[(which, n)] = self.model.functions.outputs(which).map(n)
             return np.asarray(f(np.asarray(X).T, tau, P)).T
         if f is None:
             base = self.model.f_series if which == "series" else self.model.f_out
             f = self._fmap[(which, n)] = base.map(n)
-        z = np.zeros((self.model.n_z, n))
+        z = np.zeros((self.model.n_algebraic, n))
         return np.asarray(f(np.asarray(X).T, z, tau, P)).T
 
     def append(self, t, X, Y=None):

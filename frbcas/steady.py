@@ -25,6 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .reynolds import IDX
 from .ring import BIDX
 
 
@@ -107,17 +108,17 @@ JFO_RING_SPEED_START = 0.85
 
 
 def initial_content(model, x, p) -> np.ndarray:
-    """JFO film contents of ``x`` from each film's own steady solve at the kinematics of ``x`` (the
-    feed holes frozen, as in the equilibrium)."""
+    """The films' own states of ``x`` (the JFO contents) from each film's steady solve at the
+    kinematics of ``x`` (:meth:`frbcas.filmkind.FilmKind.initial_states`; the feed holes frozen, as
+    in the equilibrium)."""
     x = np.array(x, float)
     U = np.asarray(model.f_film_inputs(x, 0.0, p))
-    films = [f for b in model.bearings for f in (b.inner, b.outer)]
+    films = model.films
     for (bname, tag, film), sl in zip(model.content_films, model.content_slices):
         k = films.index(film)
         u = U[:, k].copy()
-        u[7] = 0.0                      # omega_frame: holes frozen
-        s = film.solve_pressure(u)
-        x[sl] = s * np.asarray(film.jfo["f_volume"](u)[1]).ravel()
+        u[IDX["omega_frame"]] = 0.0     # holes frozen
+        x[sl] = film.initial_states(u)
     return x
 
 
@@ -132,7 +133,7 @@ def equilibrium(model, p=None, *, x0=None, phi=0.0, tol=1e-10, max_iter=80) -> E
     floor of the residual; ``Equilibrium.residual`` says where it ended).
     """
     p = model.default_parameters(unbalance_scale=0.0) if p is None else np.asarray(p, float)
-    if model.n_z:
+    if model.n_algebraic:
         raise ValueError("equilibrium() works on the eliminated formulation (formulation='eliminated')")
     if x0 is not None:
         return _newton(model, p, np.array(x0, float), phi, tol, max_iter)

@@ -83,7 +83,7 @@ import scipy.linalg as sla
 from . import scaling
 from .config import Turbocharger
 from . import layout as _layout
-from .deprecation import moved
+from .deprecation import moved, warn_deprecated
 from .film import OUT, OUTPUTS
 from .reynolds import IDX as _UIDX
 from .functions import ModelFunctions, wants_loop_form
@@ -200,6 +200,18 @@ def fixed_interface_modes(K: np.ndarray, M: np.ndarray, n_modes: int, names: lis
     return w2, phi
 
 
+@dataclass(frozen=True, eq=False)
+class SXForm:
+    """The coupled model as one SX graph (:attr:`TurbochargerModel.sx_form`)."""
+
+    rhs: ca.SX                  #: scaled right-hand side d x / d tau
+    rhs_steady: ca.SX           #: the equilibrium's right-hand side (the films' own states at their steady rates)
+    film_output_values: ca.SX   #: every film's outputs, stacked as ``film_output_sym``
+    f_rhs: ca.Function          #: (x, z, t, p) -> (ode, alg)
+    f_out: ca.Function          #: (x, z, t, p) -> every named output
+    f_series: ca.Function       #: (x, z, t, p) -> the time-series outputs
+
+
 #: Treatments of the inner films' feed holes (``TurbochargerModel(holes=...)``, :data:`frbcas.options.HOLES`).
 HOLE_MODES = ("rotating", "frozen", "averaged")
 
@@ -256,12 +268,20 @@ class TurbochargerModel:
     groups:
         Further state groups (:class:`frbcas.layout.StateGroup` with a ``rates`` hook) appended
         after those of :func:`frbcas.layout.physics_groups`.
+    film_factory:
+        A film kind of one's own: ``film_factory(bearing, oil, which, geometry)`` (a
+        :class:`frbcas.config.BearingConfig`, the :class:`frbcas.config.OilConfig`, ``"inner"`` or
+        ``"outer"`` and the film's :class:`frbcas.film.FilmGeometry`) returns a film implementing
+        :class:`frbcas.filmkind.FilmKind`; the options must then leave the film kind, the
+        cavitation model and the grids at their defaults (they describe the package's own kinds).
+        The model calls every film through :meth:`~frbcas.filmkind.FilmKind.dae_part` only
+        (docs: theory/film-interface).
     """
 
     def __init__(self, tc: Turbocharger, options: ModelOptions | None = None, *, film=_UNSET, grid=_UNSET,
                  reduction=_UNSET, n_modes=_UNSET, formulation=_UNSET, cavitation=_UNSET, inner_grid=_UNSET,
                  outer_grid=_UNSET, holes=_UNSET, hole_phi0=_UNSET, n_average=_UNSET, film_form=_UNSET,
-                 thermal=_UNSET, groups=()):
+                 thermal=_UNSET, groups=(), film_factory=None):
         given = {k: v for k, v in dict(film=film, grid=grid, reduction=reduction, n_modes=n_modes,
                                        formulation=formulation, cavitation=cavitation, inner_grid=inner_grid,
                                        outer_grid=outer_grid, holes=holes, hole_phi0=hole_phi0, n_average=n_average,
@@ -287,13 +307,23 @@ class TurbochargerModel:
         self.formulation = opts.formulation
         self.cavitation = opts.cavitation   # a name (manifests); the model object: options.cavitation_model
         cavitation = opts.cavitation_model
-        self.mass_conserving = bool(cavitation.mass_conserving)
         n_modes = opts.n_modes_resolved
         self.inner_grid, self.outer_grid = opts.grids
         self.grid = (self.inner_grid, self.outer_grid)
+        if film_factory is not None:
+            own = {k: getattr(opts, k) for k in ("film", "cavitation", "formulation", "inner_grid", "outer_grid")}
+            if own != {"film": "fd", "cavitation": "gumbel", "formulation": "eliminated", "inner_grid": None,
+                       "outer_grid": None}:
+                raise OptionsError("film_factory builds the films: film, cavitation, formulation and the grids must "
+                                   f"stay at their defaults, got {own}", ("film_factory",))
         self.bearings = [FloatingRingBearing.build(b, tc.oil, film=self.film, cavitation=cavitation,
-                                                   inner_grid=self.inner_grid, outer_grid=self.outer_grid)
+                                                   inner_grid=self.inner_grid, outer_grid=self.outer_grid,
+                                                   factory=film_factory)
                          for b in tc.bearings]
+        #: every film, bearing by bearing (inner, outer)
+        self.films = [f for b in self.bearings for f in (b.inner, b.outer)]
+        if film_factory is not None:
+            self.film = self.films[0].kind
         # ---- rotor reduction
         bdofs = [d for b in tc.bearings for d in self.rotor.bearing_dofs[b.name]]
         if self.reduction == "craig-bampton":
@@ -309,9 +339,10 @@ class TurbochargerModel:
         self.thermal = ThermalModel(tc, self.bearings) if tc.thermal.active else None
         self.layout = StateLayout(self.n_q, self.bearing_names, (RING, *physics_groups(self), *self.extra_groups))
         self.parameters = ParameterLayout(self.bearing_names)
-        # JFO film contents (frbcas.jfo): (bearing, "inner"/"outer", film) and their state slices
+        # the films' own differential states (e.g. the JFO contents of frbcas.jfo), the state group
+        # "content": (bearing, "inner"/"outer", film) and their state slices
         self.content_films = [(b.name, tag, f) for b in self.bearings for tag, f in (("inner", b.inner), ("outer", b.outer))
-                              if getattr(f, "mass_conserving", False)]
+                              if f.n_states > 0]
         self.content_slices = [self.layout.field_slice("content", b, tag) for b, tag, _ in self.content_films]
         for g in self.layout.groups[1:]:
             if g.rates is None:
@@ -321,9 +352,27 @@ class TurbochargerModel:
         # (a runtime parameter), so that configurations that differ only in their speed build the
         # same graph and share their compiled code
         self.scales = MechanicalScales(length=c_ref, omega=scaling.DEFAULT_OMEGA_REF)
+        #: the form in which every film enters the model (:data:`frbcas.filmkind.FORMS`), from the
+        #: options: the algebraic formulation, else ``film_form`` ("auto": the loop form where every film
+        #: offers it and the SX form would be large, :func:`frbcas.functions.wants_loop_form`)
+        self.film_form = self._film_form(opts)
         #: whether the model's functions evaluate the films in loop form (:attr:`lazy_elimination`)
-        gumbel_fd = self.film == "fd" and self.formulation == "eliminated" and self.cavitation == "gumbel"
-        self.loop_form = gumbel_fd and (opts.film_form == "loop" or (opts.film_form == "auto" and wants_loop_form(self)))
+        self.loop_form = self.film_form == "loop"
+        self._build()
+
+    def _film_form(self, opts) -> str:
+        if opts.formulation == "algebraic":
+            return "algebraic"
+        if opts.film_form != "auto":
+            return opts.film_form
+        common = set.intersection(*(set(f.forms) for f in self.films))
+        return "loop" if "loop" in common and wants_loop_form(self) else "sx"
+
+    @property
+    def mass_conserving(self) -> bool:
+        """True when films own differential states (the JFO contents, :mod:`frbcas.jfo`): the
+        state group ``"content"``, the equilibrium through :attr:`rhs_steady`."""
+        return any(f.n_states > 0 for f in self.films)
         self._build()
 
     # ------------------------------------------------------------------ feed holes
@@ -337,7 +386,7 @@ class TurbochargerModel:
         phi0 = self.hole_phi0 if phi0 is None else float(phi0)
         n_average = self.n_average if n_average is None else int(n_average)
         nh = self.tc.bearings[k].ring.feed_holes
-        if holes == "rotating" or self.film == "short" or nh == 0:
+        if holes == "rotating" or not self.bearings[k].inner.frame_dependent or nh == 0:
             return [(u_in, 1.0)]
         n = 1 if holes == "frozen" else n_average
         out = []
@@ -355,6 +404,11 @@ class TurbochargerModel:
         if len(var) == 1 and var[0][0] is u_in:
             return f(u_in)
         return sum(wj * f(uj) for uj, wj in var)
+
+    def film_variants(self, j: int, u):
+        """The input variants ``[(u_j, w_j)]`` of film ``j`` (of :attr:`films`): the feed-hole
+        variants of :meth:`hole_variants` for an inner film, ``[(u, 1)]`` for an outer film."""
+        return self.hole_variants(j // 2, u) if j % 2 == 0 else [(u, 1.0)]
 
     # ------------------------------------------------------------------ layout
     @property
@@ -455,9 +509,11 @@ class TurbochargerModel:
         alg = []
         zsyms = []
         outs = []
-        if self.mass_conserving:
-            # JFO: content rates of every film (scaled time) and their steady form, by (bearing, film)
-            self.content_rates, self.content_rates_steady = {}, {}
+        #: what every film adds to the DAE (:class:`frbcas.filmkind.FilmPart`), in the order of :attr:`films`
+        self.film_parts = []
+        # the films' own state rates (scaled time) and their steady counterparts, by (bearing, film)
+        self.content_rates, self.content_rates_steady = {}, {}
+        state_slices = {(b, t): sl for (b, t, _), sl in zip(self.content_films, self.content_slices)}
         ring_rates = []
         kin = []   # per bearing: journal and ring (X, Y, VX, VY) and the film output placeholders
         film_u, film_y, film_val = [], [], []  # film inputs, placeholder outputs, actual outputs
@@ -475,20 +531,20 @@ class TurbochargerModel:
                     geo = grp.bearing_parameters(xs, k, geo)
             u_in, u_out = brg.film_inputs((Xj, Yj, Vxj, Vyj), (Xr, Yr, Vxr, Vyr), omega, Om_r, phi_r,
                                           p[_PIDX["supply_pressure"]], geo=geo)
-            if self.mass_conserving:
-                v_in, v_out = (self._content_outputs(xs, brg.name, tag, u_f)
-                               for tag, u_f in (("inner", u_in), ("outer", u_out)))
-            elif self.lazy_elimination:
-                v_in = v_out = None   # the SX elimination on first use (_substitute_films)
-            elif self.formulation == "eliminated":
-                v_in, v_out = self._eliminated_outputs(k, u_in, u_out)
-            else:
-                Pi = ca.SX.sym(f"P_{brg.name}_inner", brg.inner.grid.n_free)
-                Po = ca.SX.sym(f"P_{brg.name}_outer", brg.outer.grid.n_free)
-                zsyms += [Pi, Po]
-                alg += [brg.inner.symbolic_residual(Pi, u_in), brg.outer.symbolic_residual(Po, u_out)]
-                v_in = brg.inner.f_outputs_smooth(Pi, u_in)
-                v_out = brg.outer.f_outputs_smooth(Po, u_out)
+            vals = []
+            for j, (tag, film, u_f) in enumerate((("inner", brg.inner, u_in), ("outer", brg.outer, u_out))):
+                sl = state_slices.get((brg.name, tag))
+                part = film.dae_part(u_f, form=self.film_form, states=xs[sl] if sl is not None else ca.SX(0, 1),
+                                     omega_scale=sc.omega, name=f"{brg.name}_{tag}")
+                self.film_parts.append(part)
+                zsyms.append(part.algebraic)
+                alg.append(part.residuals)
+                if part.n_states:
+                    self.content_rates[(brg.name, tag)] = part.rates
+                    self.content_rates_steady[(brg.name, tag)] = part.steady_rates
+                # None: the loop form, whose SX expression is built on first use (sx_form)
+                vals.append(None if part.outputs is None else part.outputs_at(u_f, self.film_variants(2 * k + j, u_f)))
+            v_in, v_out = vals
             # the mechanics is written with placeholder film outputs, substituted at the end, so
             # that the model also exists as "mechanics given film outputs" (film_inputs / rhs_given_films)
             o_in = ca.SX.sym(f"y_{brg.name}_inner", len(OUTPUTS))
@@ -526,11 +582,13 @@ class TurbochargerModel:
             r_g = ca.SX(grp.rates(ctx))
             check_rates(grp, lay, r_g)
             rhs = ca.vertcat(rhs, r_g)
-        if self.mass_conserving:
-            # the steady solve's content rates: the feed holes frozen (see _content_outputs)
+        #: the right-hand side of the equilibrium given the film outputs: the films' own states with
+        #: their steady rates (the grid frame held still, :attr:`frbcas.filmkind.FilmPart.steady_rates`)
+        self.rhs_steady_given_films = rhs
+        if self.content_films:
             sl = lay.group_slice("content")
-            self.rhs_steady = ca.vertcat(rhs[:sl.start], *[self.content_rates_steady[(b, t)]
-                                                           for b, t, _ in self.content_films], rhs[sl.stop:])
+            self.rhs_steady_given_films = ca.vertcat(rhs[:sl.start], *[self.content_rates_steady[(b, t)]
+                                                                       for b, t, _ in self.content_films], rhs[sl.stop:])
         z = ca.vertcat(*zsyms) if zsyms else ca.SX(0, 1)
         algv = ca.vertcat(*alg) if alg else ca.SX(0, 1)
         # named outputs (SI)
@@ -565,7 +623,6 @@ class TurbochargerModel:
         self.f_film_inputs = ca.Function("frb_film_inputs", [xs, ts, p], [U], ["x", "t", "p"], ["u"])
         self.f_rhs_given_films = ca.Function("frb_rhs_given_films", [xs, ts, p, Y], [rhs], ["x", "t", "p", "y_films"],
                                              ["ode"])
-        self.films = [f for b in self.bearings for f in (b.inner, b.outer)]
         # the model before the substitution of the film outputs (the JFO Jacobian's chain rule,
         # frbcas.functions): rhs(x) = rhs_given_films(x, Y(x)), Y(x) = film_output_values
         self.film_output_sym = Y
@@ -583,78 +640,81 @@ class TurbochargerModel:
                                                  ["x", "t", "p", "y_films"], ["y"])
         self.f_series_given_films = ca.Function("frb_series_given_films", [xs, ts, p, Y],
                                                 [ca.vertcat(*[ovals[i] for i in idx])], ["x", "t", "p", "y_films"], ["y"])
-        self.n_z = z.numel()
-        #: the pieces of the SX form not yet substituted (film inputs and outputs, outputs given the
-        #: films, series indices); None once the SX form is built (:meth:`_substitute_films`)
-        self.sx_form_parts = (film_u, film_val, ovals, idx)
-        if not self.lazy_elimination:
-            self._substitute_films()
+        #: the number of algebraic unknowns (the films' own, e.g. the pressures of the algebraic formulation)
+        self.n_algebraic = int(z.numel())
+        self._sx_parts = (film_u, film_val, ovals, idx)
+        if not self.loop_form:
+            self.sx_form   # noqa: B018  (built now: every film's SX outputs are in the graph already)
 
     @property
     def lazy_elimination(self) -> bool:
-        """True for FD films with eliminated (Gumbel) pressures in loop form
-        (:func:`frbcas.functions.wants_loop_form`, the default grids): the transient, the
-        equilibrium and the compiled code use the loop form of the films
-        (:attr:`frbcas.film.FilmModel.f_outputs_loop`, :mod:`frbcas.functions`), and the SX form of
-        the model (:attr:`rhs`, :attr:`f_rhs`, :attr:`f_out`, :attr:`f_series`,
-        :attr:`film_output_values`, each film's banded LDL^T written into the graph) is built on
-        first use."""
+        """The same as :attr:`loop_form`: the films in loop form, the SX form (:attr:`sx_form`) built
+        on first use."""
         return self.loop_form
 
-    #: attributes of the SX form that a lazily eliminated model builds on first use
-    _SX_FORM = ("rhs", "f_rhs", "f_out", "f_series", "film_output_values")
+    @property
+    def n_z(self) -> int:
+        """Deprecated name of :attr:`n_algebraic` (a grid's ``n_z`` is its axial node count)."""
+        warn_deprecated("TurbochargerModel.n_z", "TurbochargerModel.n_algebraic")
+        return self.n_algebraic
 
-    def __getattr__(self, name):
-        # only called for attributes not set: the SX form of a lazily eliminated model
-        if name in TurbochargerModel._SX_FORM and self.__dict__.get("sx_form_parts") is not None:
-            self._substitute_films()
-            return self.__dict__[name]
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    @property
+    def n_differential(self) -> int:
+        """The number of differential states, :attr:`n_x` (the model's scaled state)."""
+        return self.n_x
 
-    def _eliminated_outputs(self, k, u_in, u_out):
-        """SX outputs of the inner and outer film of bearing ``k`` with the pressures eliminated
-        (``film.symbolic_outputs``: the banded LDL^T in the graph), the inner film as the weighted
-        sum over the feed-hole angles of :meth:`hole_variants`."""
-        brg = self.bearings[k]
-        return self.hole_weighted(k, u_in, brg.inner.symbolic_outputs), brg.outer.symbolic_outputs(u_out)
-
-    def _substitute_films(self):
-        """The SX form: the film outputs substituted into the right-hand side and the outputs."""
-        film_u, film_val, ovals, idx = self.sx_form_parts
-        if self.lazy_elimination:
-            film_val = [v for k in range(len(self.bearings))
-                        for v in self._eliminated_outputs(k, film_u[2 * k], film_u[2 * k + 1])]
+    @cached_property
+    def sx_form(self) -> "SXForm":
+        """The model as one SX graph (:class:`SXForm`): every film's SX outputs substituted for the
+        placeholders of the mechanics.  Built with the model unless the films are in loop form
+        (:attr:`loop_form`, the default grids), then on first use: each film's elimination written
+        into the graph (the banded LDL^T of :func:`frbcas.reynolds.banded_ldl_solve`), differentiable
+        by CasADi's AD to any order (linearisation checks, the NLPs, the export)."""
+        film_u, film_val, ovals, idx = self._sx_parts
+        film_val = [v if v is not None else part.outputs_at(film_u[j], self.film_variants(j, film_u[j]))
+                    for j, (v, part) in enumerate(zip(film_val, self.film_parts))]
         xs, ts, p, z, Y = self.x_sym, self.t_sym, self.p_sym, self.z_sym, self.film_output_sym
         Yval = ca.vertcat(*film_val)
-        self.film_output_values = Yval
         rhs = ca.substitute(self.rhs_given_films, Y, Yval)
-        if self.mass_conserving:
-            self.rhs_steady_given_films = self.rhs_steady
-            self.rhs_steady = ca.substitute(self.rhs_steady, Y, Yval)
+        rhs_steady = ca.substitute(self.rhs_steady_given_films, Y, Yval) if self.content_films else rhs
         ovals = ca.substitute(ovals, [Y], [Yval])
-        self.rhs = rhs
-        self.f_rhs = ca.Function("frb_rhs", [xs, z, ts, p], [rhs, self.alg], ["x", "z", "t", "p"], ["ode", "alg"])
-        self.f_out = ca.Function("frb_outputs", [xs, z, ts, p], [ca.vertcat(*ovals)], ["x", "z", "t", "p"], ["y"])
-        self.f_series = ca.Function("frb_series", [xs, z, ts, p], [ca.vertcat(*[ovals[i] for i in idx])],
-                                    ["x", "z", "t", "p"], ["y"])
-        self.sx_form_parts = None
+        return SXForm(
+            rhs=rhs, rhs_steady=rhs_steady, film_output_values=Yval,
+            f_rhs=ca.Function("frb_rhs", [xs, z, ts, p], [rhs, self.alg], ["x", "z", "t", "p"], ["ode", "alg"]),
+            f_out=ca.Function("frb_outputs", [xs, z, ts, p], [ca.vertcat(*ovals)], ["x", "z", "t", "p"], ["y"]),
+            f_series=ca.Function("frb_series", [xs, z, ts, p], [ca.vertcat(*[ovals[i] for i in idx])],
+                                 ["x", "z", "t", "p"], ["y"]))
 
-    def _content_outputs(self, xs, bearing: str, tag: str, u):
-        """Film outputs of a JFO film from its content states; records the content rates (scaled
-        time, returned by the ``"content"`` group's rates hook, :func:`frbcas.layout.content_group`)
-        and their steady counterpart, in which the film's grid frame does not turn: the steady
-        solve freezes the feed holes at their angle (quasi-static, as for the pressures), so the
-        film is steady relative to the load with the wedge speed of the fixed frame."""
-        k = [(b, t) for (b, t, _) in self.content_films].index((bearing, tag))
-        film = self.content_films[k][2]
-        y = xs[self.content_slices[k]]
-        w = ca.DM(film.jfo_params)
-        rate, s = film.jfo["f_rate_y"](y, u, w)
-        to_scaled = 0.5 * film.omega_ref / self.scales.omega        # d/dtau_J -> d/dtau (model time)
-        self.content_rates[(bearing, tag)] = to_scaled * rate
-        u_st = ca.vertcat(u[:7], 0.0, u[8:])
-        self.content_rates_steady[(bearing, tag)] = film.jfo["f_rate_y"](y, u_st, w)[0]
-        return film.jfo["f_outputs"](s, u, w)
+    @property
+    def rhs(self) -> ca.SX:
+        """The scaled right-hand side d x / d tau (x, z, t, p), SX (:attr:`sx_form`)."""
+        return self.sx_form.rhs
+
+    @property
+    def rhs_steady(self) -> ca.SX:
+        """The right-hand side of the equilibrium: :attr:`rhs` with the films' own states at their
+        steady rates (:attr:`sx_form`)."""
+        return self.sx_form.rhs_steady
+
+    @property
+    def film_output_values(self) -> ca.SX:
+        """Every film's SX outputs stacked as :attr:`film_output_sym` (:attr:`sx_form`)."""
+        return self.sx_form.film_output_values
+
+    @property
+    def f_rhs(self) -> ca.Function:
+        """Function (x, z, t, p) -> (ode, alg) of the SX form."""
+        return self.sx_form.f_rhs
+
+    @property
+    def f_out(self) -> ca.Function:
+        """Function (x, z, t, p) -> every named output (:attr:`output_names`) of the SX form."""
+        return self.sx_form.f_out
+
+    @property
+    def f_series(self) -> ca.Function:
+        """Function (x, z, t, p) -> the time-series outputs (:attr:`series_names`) of the SX form."""
+        return self.sx_form.f_series
 
     # ------------------------------------------------------------------ helpers
     def scale_state(self, x_si: np.ndarray) -> np.ndarray:
@@ -676,7 +736,7 @@ class TurbochargerModel:
         thermal model and sizes -- every option of :attr:`options` that changes what is built."""
         films = f"{self.film} films" + (f" {self.grid_tag}" + (" (inner/outer)" if "/" in self.grid_tag else "")
                                         if self.film == "fd" else "")
-        if self.film == "fd" and self.formulation == "eliminated" and self.cavitation == "gumbel":
+        if all("loop" in f.forms for f in self.films) and self.film_form != "algebraic":
             films += " in loop form" if self.loop_form else " in SX form"
         thermal = self.tc.thermal.model
         return (f"{self.tc.name}: {self.rotor.kind} rotor ({self.reduction}, {self.n_q} coordinates), "
@@ -684,4 +744,4 @@ class TurbochargerModel:
                 + (f", feed holes {self.holes}" + (f" ({self.n_average} angles)" if self.holes == "averaged" else "")
                    if self.holes != "rotating" else "")
                 + (f", {thermal} thermal model" if thermal != "isothermal" else ", isothermal films")
-                + f", {self.n_x} states" + (f" + {self.n_z} algebraic" if self.n_z else ""))
+                + f", {self.n_x} states" + (f" + {self.n_algebraic} algebraic" if self.n_algebraic else ""))
