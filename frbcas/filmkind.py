@@ -138,11 +138,8 @@ class FilmKind(Protocol):
         """Steady outputs at ``u`` (a :class:`frbcas.film.FilmOutputs` with named outputs)."""
 
     def symbolic_outputs(self, u):
-        """SX outputs for SX inputs of a film without unknowns of its own (the SX form)."""
-
-    @property
-    def f_value_and_jacobian(self):
-        """Function u -> (outputs, d outputs / d u), exact."""
+        """SX outputs for SX inputs of a film without unknowns of its own (the SX form; such a film
+        also offers ``f_value_and_jacobian``, the Function u -> (outputs, d outputs / d u), exact)."""
 
     def solve_load(self, load_x: float, load_y: float, **kw):
         """The position at which the film carries a given load."""

@@ -85,6 +85,7 @@ from .config import Turbocharger
 from . import layout as _layout
 from .deprecation import moved, warn_deprecated
 from .film import OUT, OUTPUTS
+from .grid import FilmGrid
 from .reynolds import IDX as _UIDX
 from .functions import ModelFunctions, wants_loop_form
 from .thermal import ThermalModel
@@ -734,8 +735,9 @@ class TurbochargerModel:
     def describe(self) -> str:
         """The model in one line: rotor, films (kind, grids, form), pressures, cavitation, feed holes,
         thermal model and sizes -- every option of :attr:`options` that changes what is built."""
+        gridded = all(isinstance(getattr(f, "grid", None), FilmGrid) for f in self.films)
         films = f"{self.film} films" + (f" {self.grid_tag}" + (" (inner/outer)" if "/" in self.grid_tag else "")
-                                        if self.film == "fd" else "")
+                                        if gridded else "")
         if all("loop" in f.forms for f in self.films) and self.film_form != "algebraic":
             films += " in loop form" if self.loop_form else " in SX form"
         thermal = self.tc.thermal.model
