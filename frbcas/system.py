@@ -15,14 +15,18 @@ State (all scaled by :class:`MechanicalScales`, see :mod:`frbcas.scaling`):
 Film pressures are **eliminated** inside the force evaluation: every film's linear (Gumbel)
 Reynolds system is solved within the right-hand side, so IDAS sees only the mechanical states.
 The model is written with placeholder film outputs (``f_film_inputs``: state -> film inputs,
-``f_rhs_given_films``: state and film outputs -> rates), and the films come in one of two forms:
+``f_rhs_given_films``: state and film outputs -> rates).  Every film enters through one call of its
+:meth:`~frbcas.filmkind.FilmKind.dae_part` (:mod:`frbcas.filmkind`, docs theory/film-interface):
+its outputs, its own algebraic unknowns and residuals, its own differential states and their rates
+(``model.film_parts``); the model has no branch on the film kind.  Eliminated films come in one of
+two forms (``model.film_form``):
 
 * the **loop form** (:attr:`frbcas.film.FilmModel.f_outputs_loop`): the discretisation on MX
   vectors and CasADi's sparse LDL^T, called from MX Functions film inputs (SX) -> films (loop
   form) -> mechanics (SX) (:mod:`frbcas.functions`); CasADi's code generator writes it as C loops,
   so it compiles in seconds at any grid.  The exact Jacobian is the chain rule through the films
   with their implicit-function Jacobians (:attr:`frbcas.functions.ModelFunctions.implicit_jacobian`);
-* the **SX form** (:attr:`rhs`, :attr:`f_rhs`, :attr:`f_out`): each film's banded LDL^T written into
+* the **SX form** (:attr:`TurbochargerModel.sx_form`: ``rhs``, ``f_rhs``, ``f_out``): each film's banded LDL^T written into
   one SX graph (:func:`frbcas.reynolds.banded_ldl_solve`), differentiable by CasADi's AD to any
   order (linearisation checks, the NLPs of :mod:`frbcas.optimise`, :mod:`frbcas.export`).
 
