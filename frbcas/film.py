@@ -449,6 +449,7 @@ class FilmModel:
     # ---------------------------------------------------------------- the film interface (frbcas.filmkind)
     kind = "fd"
     frame_dependent = True
+    jacobian_by_ad = False      # compiled code: the implicit-function Jacobian (frbcas.functions)
 
     @property
     def forms(self) -> tuple:

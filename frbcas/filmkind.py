@@ -130,6 +130,7 @@ class FilmKind(Protocol):
     n_states: int             #: differential states the film owns in the DAE (0: none)
     frame_dependent: bool     #: whether the outputs depend on the grid-frame angle u["phi"] (feed holes)
     band_work: int            #: the size of its SX elimination (:func:`frbcas.functions.band_work`); 0 if none
+    jacobian_by_ad: bool      #: compiled code differentiates the model's SX graph of this film by AD (small closed forms)
 
     def inputs(self, **kw):
         """The input vector ``u`` from keywords (names of INPUTS), the geometry as defaults."""
@@ -177,6 +178,7 @@ class EliminatedFilm:
     n_states = 0
     band_work = 0
     frame_dependent = True
+    jacobian_by_ad = False
 
     def dae_part(self, u, *, form: str = "sx", states=None, omega_scale=None, name: str = "film") -> FilmPart:
         check_form(self, form)

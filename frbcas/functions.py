@@ -354,13 +354,13 @@ class ModelFunctions:
     def jacobian_code(self):
         """``(kind, Function, flags)`` of the exact state Jacobian as compiled code: for
         short-bearing films (SX) ``"ad"``, CasADi's AD Jacobian of the SX right-hand side as the
-        vector of its structural nonzeros, (tau_rel, x, [p, tau0]) -> nz; for FD films
+        vector of its structural nonzeros, (tau_rel, x, [p, tau0]) -> nz (films whose
+        ``jacobian_by_ad`` says so, :mod:`frbcas.filmkind`); for FD films
         ``"implicit"``, the chain rule through the films with their implicit-function Jacobians
         (:attr:`implicit_jacobian`, densified; AD through the pressure elimination took over
         10 min to compile).  The sparsity of the AD Jacobian is :attr:`jacobian_sparsity`."""
-        from .short import ShortBearingFilm
         model = self.model
-        if all(isinstance(f, ShortBearingFilm) for f in model.films) and not self.loop_form:
+        if all(getattr(f, "jacobian_by_ad", False) for f in model.films) and not self.loop_form:
             tau, pe, rhs = self._ode_sx[2]
             Jx = ca.jacobian(rhs, model.x_sym)
             self._jacobian_sparsity = Jx.sparsity()

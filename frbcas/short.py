@@ -198,6 +198,8 @@ class ShortBearingFilm(EliminatedFilm):
     #: grid-frame angle (the closed form has no feed holes in the grid frame)
     kind = "short"
     frame_dependent = False
+    #: the compiled Jacobian is CasADi's AD of the SX right-hand side (small straight-line code)
+    jacobian_by_ad = True
 
     def __init__(self, geometry: FilmGeometry, *, n_theta: int = 72, n_z: int = 6, cavitation: str = "gumbel",
                  shear: str = "full", side_flow: str = "outflow", hole_feed: str = "ignore",
