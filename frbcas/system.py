@@ -659,7 +659,10 @@ class TurbochargerModel:
 
     @property
     def n_z(self) -> int:
-        """Deprecated name of :attr:`n_algebraic` (a grid's ``n_z`` is its axial node count)."""
+        """Deprecated name of :attr:`n_algebraic` (a grid's ``n_z`` is its axial node count).
+
+        :meta private:
+        """
         warn_deprecated("TurbochargerModel.n_z", "TurbochargerModel.n_algebraic")
         return self.n_algebraic
 

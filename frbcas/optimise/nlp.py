@@ -50,7 +50,7 @@ class SteadyNLP:
         lay = m.layout
         ui, ri = np.array(lay.steady_unknowns()), np.array(lay.steady_residuals())
         self.unknowns, self.residual_rows = ui, ri
-        nw, nz = ui.size, m.n_z
+        nw, nz = ui.size, m.n_algebraic
         self.n_w, self.n_z = nw, nz
         w = ca.SX.sym("w", nw)
         x = ca.SX.zeros(m.n_x)
