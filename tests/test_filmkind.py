@@ -337,6 +337,65 @@ def test_a_film_kind_of_ones_own_plugs_into_the_model(toy_model):
         assert np.allclose(J[:, j], col, rtol=1e-6, atol=1e-6 * max(np.max(np.abs(J)), 1.0)), j
 
 
+class LaggedToyFilm(ToyFilm):
+    """A toy kind with differential states of its own: the spring-damper force of :class:`ToyFilm`
+    reached through a first-order lag of time constant :attr:`LAG` (its two states, the lagged force
+    in units of :attr:`UNIT`), the other outputs instantaneous."""
+
+    kind = "toy-lag"
+    n_states = 2
+    LAG = 2e-4      # s
+    UNIT = 10.0     # N
+
+    def dae_part(self, u, *, form="sx", states=None, omega_scale=None, name="film"):
+        check_form(self, form)
+        y = ToyFilm.symbolic_outputs(self, u)
+        rates = (y[0:2] / self.UNIT - states) / (self.LAG * omega_scale)   # d/dtau, tau = omega_scale t
+        out = ca.vertcat(states * self.UNIT, y[2:])
+        return FilmPart(outputs=out, states=states, rates=rates)
+
+    def initial_states(self, u):
+        return np.asarray(self.f_outputs(u)).ravel()[:2] / self.UNIT
+
+
+def test_a_film_kind_with_states_of_its_own_plugs_into_the_model():
+    """The lagged toy kind: its states sit in the model's state group "content", their rates are the
+    film part's, the equilibrium's start holds its steady states (zero steady rates), and the
+    chain-rule Jacobian through the film outputs (frbcas.functions.film_chain_jacobian) matches
+    central differences."""
+    from frbcas.steady import initial_guess
+    from frbcas.system import TurbochargerModel
+    m = TurbochargerModel(TC, thermal="isothermal", film_factory=lambda b, oil, which, geo: LaggedToyFilm(geo))
+    sl = m.layout.group_slice("content")
+    assert m.mass_conserving and sl.stop - sl.start == 2 * len(m.films) and m.n_algebraic == 0
+    p = m.default_parameters()
+    x = np.array(initial_guess(m, p), float)
+    U = np.asarray(m.f_film_inputs(x, 0.0, p))
+    f_rhs = ca.Function("r", [m.x_sym, m.t_sym, m.p_sym], [m.rhs, m.rhs_steady])
+    # the start: every film's states at its steady value, so the content rates vanish (round-off)
+    target = np.concatenate([f.initial_states(U[:, k]) for k, f in enumerate(m.films)])
+    assert np.allclose(x[sl], target, rtol=1e-14, atol=0)
+    r, r_st = (np.asarray(v).ravel() for v in f_rhs(x, 0.0, p))
+    assert np.max(np.abs(r[sl])) <= 1e-12 * np.max(np.abs(target)) / (LaggedToyFilm.LAG * m.scales.omega)
+    assert np.max(np.abs(r_st[sl])) <= 1e-12 * np.max(np.abs(target)) / (LaggedToyFilm.LAG * m.scales.omega)
+    # away from it: the rates are the lag law, the forces on the mechanics the lagged ones
+    rng = np.random.default_rng(4)
+    x[sl] = target * (1 + 0.2 * rng.standard_normal(target.size))
+    x[m.layout.q] += 0.05 * rng.standard_normal(m.n_q)
+    U = np.asarray(m.f_film_inputs(x, 0.0, p))
+    inst = np.concatenate([np.asarray(f.f_outputs(U[:, k])).ravel()[:2] / f.UNIT for k, f in enumerate(m.films)])
+    r = np.asarray(m.functions.rhs(x, 0.0, p)).ravel()
+    assert np.allclose(r[sl], (inst - x[sl]) / (LaggedToyFilm.LAG * m.scales.omega), rtol=1e-12, atol=0)
+    # the exact Jacobian (the films' states: the chain rule through the film outputs) against
+    # central differences (step 1e-6 on scaled states of order 1; polynomial toy: truncation ~1e-12)
+    J = np.asarray(m.functions.state_jacobian(x, 0.0, p))
+    for j in range(m.n_x):
+        e = np.zeros(m.n_x)
+        e[j] = 1e-6
+        col = (np.asarray(m.functions.rhs(x + e, 0.0, p)).ravel() - np.asarray(m.functions.rhs(x - e, 0.0, p)).ravel()) / 2e-6
+        assert np.allclose(J[:, j], col, rtol=1e-6, atol=1e-6 * max(np.max(np.abs(J)), 1.0)), j
+
+
 def test_the_factory_is_checked(toy_model):
     from frbcas.options import OptionsError
     from frbcas.system import TurbochargerModel
