@@ -487,6 +487,9 @@ class FilmModel:
         * ``form="loop"`` (Gumbel): the same outputs in loop form (:attr:`f_outputs_loop`, its
           Jacobian :attr:`f_value_and_jacobian_loop`), the SX expression left to the model's
           :attr:`~frbcas.system.TurbochargerModel.sx_form`.
+
+        Both eliminated forms carry both Jacobians (the model's functions take the loop one in
+        loop form).
         """
         from .filmkind import FilmPart, check_form
         check_form(self, form)
@@ -506,13 +509,10 @@ class FilmModel:
         if form == "algebraic":
             P = ca.SX.sym(f"P_{name}", self.grid.n_free)
             return FilmPart(outputs=self.f_outputs_smooth(P, u), algebraic=P, residuals=self.symbolic_residual(P, u))
-        if form == "loop":
-            return FilmPart(outputs=None, output_function=self.symbolic_outputs,
-                            loop_function=lambda: self.f_outputs_loop,
-                            jacobian_function=lambda: self.f_value_and_jacobian_loop)
-        return FilmPart(outputs=self.symbolic_outputs(u), output_function=self.symbolic_outputs,
-                        loop_function=lambda: self.f_outputs_loop,
-                        jacobian_function=lambda: self.f_value_and_jacobian)
+        return FilmPart(outputs=None if form == "loop" else self.symbolic_outputs(u),
+                        output_function=self.symbolic_outputs, loop_function=lambda: self.f_outputs_loop,
+                        jacobian_function=lambda: self.f_value_and_jacobian,
+                        loop_jacobian_function=lambda: self.f_value_and_jacobian_loop)
 
     def initial_states(self, u) -> np.ndarray:
         """The JFO contents of the steady film at ``u`` (s times each node's concentric volume);

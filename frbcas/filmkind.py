@@ -55,10 +55,11 @@ class FilmPart:
         The film's differential states (the SX slice of the model's state handed to
         :meth:`FilmKind.dae_part`), their rates in the model's scaled time, and the rates the
         equilibrium sets to zero (the film's grid frame held still, feed holes frozen).
-    loop_function, jacobian_function:
-        Zero-argument callables returning the loop form ``u -> outputs`` (MX) and the exact
+    loop_function, jacobian_function, loop_jacobian_function:
+        Zero-argument callables returning the loop form ``u -> outputs`` (MX), the exact
         ``u -> (outputs, d outputs / d u)`` (``None`` where the film has own unknowns or states:
-        the model differentiates those through the graph); built on first use and cached by the film.
+        the model differentiates those through the graph) and the same in loop form (``None``
+        without a loop form); built on first use and cached by the film.
     """
 
     outputs: ca.SX | None
@@ -70,6 +71,7 @@ class FilmPart:
     steady_rates: ca.SX = None
     loop_function: Callable[[], ca.Function] | None = None
     jacobian_function: Callable[[], ca.Function] | None = None
+    loop_jacobian_function: Callable[[], ca.Function] | None = None
 
     def __post_init__(self):
         for name in ("algebraic", "residuals", "states", "rates", "steady_rates"):
@@ -105,6 +107,11 @@ class FilmPart:
     def value_and_jacobian(self) -> ca.Function | None:
         """Function u -> (outputs, d outputs / d u), exact (``None`` for films with own unknowns)."""
         return None if self.jacobian_function is None else self.jacobian_function()
+
+    @property
+    def loop_value_and_jacobian(self) -> ca.Function | None:
+        """:attr:`value_and_jacobian` in loop form (MX; ``None`` without a loop form)."""
+        return None if self.loop_jacobian_function is None else self.loop_jacobian_function()
 
     def outputs_at(self, u, variants) -> ca.SX:
         """The outputs as the weighted sum over the input variants ``[(u_j, w_j)]`` of the inputs

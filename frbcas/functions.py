@@ -231,7 +231,7 @@ class ModelFunctions:
             # the hole angle is set to a constant there, so its column of dU/dx is not used)
             uk = Um[:, k]
             var = model.hole_variants(k // 2, uk) if k % 2 == 0 else [(uk, 1.0)]
-            fvj = part.value_and_jacobian
+            fvj = part.loop_value_and_jacobian if self.loop_form else part.value_and_jacobian
             if fvj is None:
                 raise ValueError(f"the implicit-function Jacobian needs films without unknowns of their own; "
                                  f"film {k} ({model.films[k].describe()}) has some")

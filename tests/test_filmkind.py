@@ -201,7 +201,7 @@ def test_every_film_kind_honours_the_contract(name):
         # differences (truncation O(h^2) ~ 1e-12 of the scale, round-off ~ 1e-16 / 1e-6: 1e-6 relative
         # is a thousandfold margin over both; the map's cubic spline is C2, so the same holds there)
         f = part.loop if form == "loop" else ca.Function("f", [usym], [part.outputs])
-        vj = part.value_and_jacobian
+        vj = part.loop_value_and_jacobian if form == "loop" else part.value_and_jacobian
         y, J = (np.asarray(v) for v in vj(u0))
         # the Jacobian's values are the outputs (round-off: the implicit-function form factorises
         # the same matrix by another LDL^T)
@@ -279,7 +279,7 @@ def test_forms_of_the_fd_film_agree_and_unoffered_forms_are_refused():
     y_sx = np.asarray(ca.Function("f", [us], [sx.outputs])(u0)).ravel()
     y_loop = np.asarray(loop.loop(u0)).ravel()
     assert np.allclose(y_loop, y_sx, rtol=1e-10, atol=1e-12 * np.max(np.abs(y_sx)))
-    J_sx, J_loop = np.asarray(sx.value_and_jacobian(u0)[1]), np.asarray(loop.value_and_jacobian(u0)[1])
+    J_sx, J_loop = np.asarray(sx.value_and_jacobian(u0)[1]), np.asarray(loop.loop_value_and_jacobian(u0)[1])
     assert np.allclose(J_loop[SMOOTH], J_sx[SMOOTH], rtol=1e-8, atol=1e-10 * np.max(np.abs(J_sx[SMOOTH])))
     with pytest.raises(ValueError, match=r"offers the forms 'algebraic', not 'sx'"):
         FilmModel(G_OUT, (24, 7), cavitation="reynolds").dae_part(us, form="sx")
