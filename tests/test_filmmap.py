@@ -354,9 +354,13 @@ def test_every_film_kind_implements_the_interface(maps):
 @pytest.mark.slow
 def test_map_transient_against_fd_on_the_source_grids():
     """The default transient (110,000 rpm, 10 revolutions of the growing whirl from the
-    equilibrium, rtol 1e-5) on map films against FD films on the maps' source grids (80x21 inner,
-    128x17 outer): the orbit difference no larger than the FD run's own change from rtol 1e-5 to
-    1e-7, the maximum eccentricities and the largest film powers within 0.3 %."""
+    equilibrium) on map films against FD films on the maps' source grids (80x21 inner, 128x17
+    outer).  The model error of the maps -- both runs integrated tightly (rtol 1e-8), so that the
+    difference is that of the films, not of the two runs' step sequences -- is no larger than the
+    FD run's own integration error at the default tolerance (its change from rtol 1e-5 to 1e-7);
+    at the default tolerance the maps' run is as far from the FD run as the two runs' integration
+    errors (each of the order of the FD run's own change: the orbit difference within 4x it); the
+    maximum eccentricities and the largest film powers within 0.3 %."""
     from frbcas.integrate import simulate
     from frbcas.steady import equilibrium
     from frbcas.system import TurbochargerModel
@@ -365,16 +369,21 @@ def test_map_transient_against_fd_on_the_source_grids():
     fd = TurbochargerModel(TC, grid=(fm.INNER_SOURCE_GRID, fm.OUTER_SOURCE_GRID))
     p = fd.default_parameters()
     kw = dict(revolutions=10, outputs_per_rev=24, progress=False)
-    sm = simulate(mm, x0=equilibrium(mm, p).x, rtol=1e-5, atol=1e-5, **kw)
+    xm = equilibrium(mm, p).x
+    sm = simulate(mm, x0=xm, rtol=1e-5, atol=1e-5, **kw)
+    sm8 = simulate(mm, x0=xm, rtol=1e-8, atol=1e-8, **kw)
     x0 = equilibrium(fd, p).x
     sf = simulate(fd, x0=x0, rtol=1e-5, atol=1e-5, compiled=True, **kw)
     sf7 = simulate(fd, x0=x0, rtol=1e-7, atol=1e-7, compiled=True, **kw)
+    sf8 = simulate(fd, x0=x0, rtol=1e-8, atol=1e-8, compiled=True, **kw)
     cols = [f"{b}_journal_{a}_m" for b in fd.bearing_names for a in ("x", "y")]
     track = lambda s: np.column_stack([s[c] for c in cols])      # noqa: E731
     c = fd.scales.length
-    d_map = np.max(np.abs(track(sm) - track(sf))) / c
+    d_model = np.max(np.abs(track(sm8) - track(sf8))) / c
     d_tol = np.max(np.abs(track(sf7) - track(sf))) / c
-    assert d_map <= d_tol, (d_map, d_tol)
+    d_default = np.max(np.abs(track(sm) - track(sf))) / c
+    assert d_model <= d_tol, (d_model, d_tol)
+    assert d_default <= 4 * d_tol, (d_default, d_tol)
     for b in fd.bearing_names:
         for n in (f"{b}_eps_inner", f"{b}_eps_outer", f"{b}_power_inner_W", f"{b}_power_outer_W"):
             assert abs(np.max(sm[n]) / np.max(sf[n]) - 1) < 3e-3, n
