@@ -12,9 +12,12 @@ The main entry points, on a coarse grid (a few seconds):
 >>> model.n_bearings, model.grid_tag
 (2, '16x5')
 >>> eq = frbcas.equilibrium(model)                          # static equilibrium at 110,000 rpm
->>> 0.1 < eq.outputs["compressor_ring_speed_ratio"] < 0.5
+>>> 0.1 < eq["compressor_ring_speed_ratio"] < 0.5           # a named output (result protocol)
 True
->>> sol = frbcas.simulate(model, revolutions=2, compiled=False)   # IDAS from the equilibrium
+>>> eq.unit("compressor_power_outer_W")
+'W'
+>>> solver = frbcas.IDASSolver(rtol=1e-5, compiled=False)   # the integrator and its options
+>>> sol = frbcas.simulate(model, solver=solver, revolutions=2)   # IDAS from the equilibrium
 >>> abs(float(sol.t[-1]) - 2 * 60 / 110e3) < 1e-12       # two revolutions, in s
 True
 >>> bool((sol["turbine_hmin_outer_m"] > 0).all())           # a named output, SI (m)
@@ -28,11 +31,12 @@ from .film import FilmGeometry, FilmModel  # noqa: E402
 from .grid import FilmGrid, Groove, Holes, NoFeed  # noqa: E402
 from .options import ModelOptions, OptionsError  # noqa: E402
 from .plain import plain_bearing_characteristics  # noqa: E402
+from .solvers import IDASSolver, NewmarkSolver  # noqa: E402
 
 __all__ = [
     "__version__", "ConfigError", "Turbocharger", "load_preset", "FilmGeometry", "FilmModel",
     "FilmGrid", "Groove", "Holes", "NoFeed", "plain_bearing_characteristics", "ModelOptions", "OptionsError",
-    "TurbochargerModel", "simulate", "equilibrium", "linearise",
+    "TurbochargerModel", "simulate", "equilibrium", "linearise", "IDASSolver", "NewmarkSolver", "load_result",
 ]
 
 
@@ -47,4 +51,7 @@ def __getattr__(name):
     if name in ("equilibrium", "linearise"):
         from . import steady
         return getattr(steady, name)
+    if name == "load_result":
+        from .result import load
+        return load
     raise AttributeError(f"module 'frbcas' has no attribute {name!r}")

@@ -43,11 +43,12 @@ from .layout import PIDX, speed_schedule
 from .newmark import run_newmark
 from . import steady as _steady
 from .solution import TransientSolution
+from .solvers import IDASSolver, NewmarkSolver, Solver
 
 __all__ = ["simulate", "TransientError", "FilmBreakdownError", "use_compiled", "compiled_functions",
            "compiled_outputs", "state_jacobian", "rhs_instructions", "output_chunks", "output_angle",
            "consistent_pressures", "LargeModelNotCompiled", "AUTO_COMPILE_BUDGET_S", "MODEL_CFLAGS",
-           "IDAS_OPTIONS", "auto_compile_plan", "describe_compilation", "compilation_record"]
+           "IDASSolver", "NewmarkSolver", "auto_compile_plan", "describe_compilation", "compilation_record"]
 
 
 class _SigintFlag:
@@ -287,26 +288,16 @@ def state_jacobian(model) -> ca.Function:
     return model.functions.state_jacobian
 
 
-#: further options of CasADi's IDAS plugin for every transient (tuning; empty by default)
-IDAS_OPTIONS: dict = {}
-
-#: IDAS options of a JFO model (thousands of film contents as states): the Newton iteration
-#: matrix is sparse (film stencils, dense only in the few mechanical rows and columns).  IDAS
-#: integrates the states in a fill-reducing order (:attr:`frbcas.functions.ModelFunctions.content_order`),
-#: in which CasADi's csparse LU (no ordering of its own) factorises it about 2x faster than MUMPS
-#: (which orders it anew at every factorisation and prints a banner when it is released;
-#: measured by scripts/bench_cavitation.py); where the CasADi build lacks the solver named
-#: here, csparse (with a warning, :func:`_idas_function`).
-JFO_IDAS_OPTIONS: dict = {"linear_solver": "csparse"}
-
-
-def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=False):
+def _idas_function(model, n_out, solver: IDASSolver, compiled=False):
     """IDAS integrator over one chunk in the chunk-local time sigma in [0, n_out] with outputs at
     sigma = 1 .. n_out; parameters [p, tau0, s1, s2]: the model time is
     tau = tau0 + s1 sigma + s2 sigma^2 (s1 > 0, s1 + 2 s2 n_out > 0), so
-    dx/dsigma = (s1 + 2 s2 sigma) f(tau(sigma), x).  Built once per (n_out, tolerances), cached."""
-    key = ("idas", n_out, rtol, atol, max_steps, compiled, verbose, tuple(sorted(IDAS_OPTIONS.items())),
-           tuple(sorted(JFO_IDAS_OPTIONS.items())))
+    dx/dsigma = (s1 + 2 s2 sigma) f(tau(sigma), x).  The options are the solver's
+    (:class:`frbcas.solvers.IDASSolver`; its linear solver chosen from the model,
+    :meth:`~frbcas.solvers.IDASSolver.linear_solver_for`); ``compiled`` is the resolved
+    compilation (:func:`use_compiled`).  Built once per (n_out, solver, compilation), cached."""
+    key = ("idas", n_out, solver.key(), compiled)
+    rtol, atol, max_steps, verbose = solver.rtol, solver.atol, solver.max_steps, solver.verbose
     cache = model.functions.integrators
     if key in cache:
         return cache[key]
@@ -344,20 +335,16 @@ def _idas_function(model, n_out, rtol, atol, max_steps, compiled=False, verbose=
             # stops IDAS at once (IDA_RES_FAIL): as a recoverable failure IDAS cut its step again and
             # again for minutes (9,935 "daeF failed: Inf detected" in 172 steps, 240 s)
             "regularity_check": True,
-            # dense LU: the iteration matrix has 36 rows; faster than sparse factorisations here
-            "linear_solver": "lapacklu" if model.n_z == 0 and not jfo else "csparse"}
+            # chosen from the model unless given: a dense LU for a few dozen states, csparse for the
+            # JFO contents and the algebraic pressures (IDASSolver.linear_solver_for)
+            "linear_solver": solver.linear_solver_for(model)}
     if jfo:
         # IDAS's Jacobian is the MX Jacobian of the right-hand side, whose call carries the
         # chain-rule Jacobian (custom_jacobian): in one batch of directional derivatives it is
         # evaluated once (6 ms at the default grids); in CasADi's default batches of 64 directions
         # it was evaluated once per batch (57 ms); results identical (measured)
         opts["common_options"] = {"helper_options": {"max_num_dir": model.n_x}}
-        opts.update(JFO_IDAS_OPTIONS)
-        if not ca.has_linsol(opts["linear_solver"]):
-            warnings.warn(f"IDAS linear solver {opts['linear_solver']!r} is not in this CasADi build: the JFO "
-                          "transient uses csparse (several times slower)", RuntimeWarning, stacklevel=3)
-            opts["linear_solver"] = "csparse"
-    opts.update(IDAS_OPTIONS)
+    opts.update(solver.idas_options)
     F = ca.integrator("frb_idas", "idas", dae, 0.0, grid, opts)
     if order is not None:
         F = _PermutedIntegrator(F, order)
@@ -450,16 +437,60 @@ def output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run):
     return times[0::2], times[1::2], n
 
 
-def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=None, integrator="idas",
-             rtol=1e-5, atol=1e-5, outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05,
-             x0=None, progress=False, out_dir=None, max_steps=20000, newmark_steps_per_rev=64,
-             newmark_iteration="fixed-point", gravity=None, unbalance_scale=1.0,
-             supply_pressure=None, tc=None, compiled="auto", resume=None,
-             verbose=False, csv="auto", store_flush_s=None) -> TransientSolution:
+#: the keywords of simulate() before the solver objects, and what replaces each (they keep working
+#: for one release with a DeprecationWarning)
+DEPRECATED_SIMULATE_KEYWORDS = {
+    "integrator": "solver=IDASSolver(...) or solver=NewmarkSolver(...)",
+    "rtol": "solver=IDASSolver(rtol=...)", "atol": "solver=IDASSolver(atol=...)",
+    "max_steps": "solver=IDASSolver(max_steps=...)", "verbose": "solver=IDASSolver(verbose=...)",
+    "compiled": "solver=IDASSolver(compiled=...) (or NewmarkSolver(compiled=...))",
+    "newmark_steps_per_rev": "solver=NewmarkSolver(steps_per_rev=...)",
+    "newmark_iteration": "solver=NewmarkSolver(iteration=...)",
+}
+
+
+def solver_from_keywords(old: dict) -> Solver:
+    """The solver object that the deprecated keywords of :func:`simulate` (``integrator``,
+    ``rtol``, ``atol``, ``max_steps``, ``compiled``, ``newmark_steps_per_rev``,
+    ``newmark_iteration``, ``verbose``) describe, with one DeprecationWarning naming the
+    replacements; an unknown keyword raises TypeError."""
+    unknown = sorted(set(old) - set(DEPRECATED_SIMULATE_KEYWORDS))
+    if unknown:
+        raise TypeError(f"simulate() got unexpected keyword argument(s) {', '.join(map(repr, unknown))}")
+    integrator = old.get("integrator", "idas")
+    if integrator not in ("idas", "newmark"):
+        raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
+    # the options of the other integrator were ignored before: still ignored, and said so
+    ignored = sorted(set(old) & ({"rtol", "atol", "max_steps", "verbose"} if integrator == "newmark"
+                                 else {"newmark_steps_per_rev", "newmark_iteration"}))
+    warnings.warn("simulate(" + ", ".join(f"{k}=" for k in old) + ") is deprecated: the solver's options go in a "
+                  "solver object, " + "; ".join(f"{k}= -> {DEPRECATED_SIMULATE_KEYWORDS[k]}" for k in old)
+                  + (f" ({', '.join(ignored)} ignored by integrator={integrator!r})" if ignored else ""),
+                  DeprecationWarning, stacklevel=3)
+    if integrator == "newmark":
+        return NewmarkSolver(steps_per_rev=old.get("newmark_steps_per_rev", 64),
+                             iteration=old.get("newmark_iteration", "fixed-point"),
+                             compiled=old.get("compiled", "auto"))
+    return IDASSolver(rtol=old.get("rtol", 1e-5), atol=old.get("atol", 1e-5), max_steps=old.get("max_steps", 20000),
+                      compiled=old.get("compiled", "auto"), verbose=old.get("verbose", False))
+
+
+def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None, duration=None, revolutions=None,
+             outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05, x0=None, progress=False, out_dir=None,
+             gravity=None, unbalance_scale=1.0, supply_pressure=None, tc=None, resume=None, csv="auto",
+             store_flush_s=None, **deprecated) -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
     ----------
+    solver:
+        The time integrator with its options: :class:`frbcas.solvers.IDASSolver` (default
+        ``IDASSolver()``: tolerances 1e-5 on the scaled states, ``compiled="auto"``, the linear
+        solver chosen from the model) or :class:`frbcas.solvers.NewmarkSolver`.  The keywords
+        that held these options before (:data:`DEPRECATED_SIMULATE_KEYWORDS`: ``integrator``,
+        ``rtol``, ``atol``, ``max_steps``, ``compiled``, ``newmark_steps_per_rev``,
+        ``newmark_iteration``, ``verbose``) still work for this release with a
+        DeprecationWarning (:func:`solver_from_keywords`); not together with ``solver``.
     speed_rpm / runup:
         Constant speed (default: the configured one) or ``(rpm_start, rpm_end, seconds)``.
     duration / revolutions:
@@ -482,24 +513,8 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         continue it to its requested end with the same settings (which must be given again, as
         ``scripts/run_transient.py --resume`` does); the rows after its last complete chunk are
         recomputed.  The result equals the uninterrupted run bit for bit.
-    verbose:
-        Let IDAS print its statistics and messages to the console (default: captured and
-        translated into the exception's message).
-    integrator:
-        ``"idas"`` or ``"newmark"``.
-    rtol, atol:
-        IDAS tolerances on the scaled states (displacements in units of the smallest clearance).
     breakdown_fraction:
         Stop when any film's minimum thickness falls below this fraction of its clearance.
-    compiled:
-        ``"auto"`` (default: when a C compiler is available), ``True`` or ``False``: compile the
-        model's right-hand side and outputs to C (:func:`compiled_functions`; a few seconds once,
-        cached on disk), 2-3x faster; ``"full"`` also compiles the exact Jacobian (about 40 s once
-        for short-bearing films; for FD films about 1.5 min in the SX form, where it makes the
-        Jacobian 2x cheaper, and 16-40 s in the loop form of the default grids, where it was
-        measured no faster than the virtual machine).  The compiled right-hand side equals the uncompiled one to
-        round-off; trajectories agree within the integration tolerance (floating-point differences
-        change IDAS's step choices).
     gravity, unbalance_scale, supply_pressure:
         Override the configured gravity (m/s^2) and supply pressure (Pa); scale the unbalances.
     tc:
@@ -511,6 +526,15 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         run starts from :func:`frbcas.steady.initial_guess` with a ``RuntimeWarning``; the start
         used is recorded in ``settings["start"]`` (and so in ``summary.json``).
     """
+    if deprecated:
+        if solver is not None:
+            raise TypeError("simulate(): give the solver's options in the solver object, not beside it ("
+                            + ", ".join(f"{k}=" for k in deprecated) + f" with solver={solver!r})")
+        solver = solver_from_keywords(deprecated)
+    elif solver is None:
+        solver = IDASSolver()
+    elif not isinstance(solver, Solver):
+        raise TypeError(f"solver must be an IDASSolver or NewmarkSolver (frbcas.solvers), got {solver!r}")
     if not 0 < breakdown_fraction < 1:
         raise ValueError(f"breakdown_fraction must be in (0, 1), got {breakdown_fraction!r}")
     if csv not in ("auto", True, False):
@@ -532,19 +556,20 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
         raise ValueError(f"duration must be > 0 s, got {duration!r}")
     if outputs_per_rev < 4:
         raise ValueError(f"outputs_per_rev must be >= 4, got {outputs_per_rev!r}")
-    if integrator not in ("idas", "newmark"):
-        raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
-    if resume is not None and integrator != "idas":
-        raise ValueError("resume is implemented for integrator='idas'")
+    if resume is not None and not isinstance(solver, IDASSolver):
+        raise ValueError(f"resume is implemented for solver=IDASSolver(...), got {solver!r}")
     if not (isinstance(chunk_revs, (int, float)) and chunk_revs > 0):
         raise ValueError(f"chunk_revs must be > 0 revolutions, got {chunk_revs!r}")
     store_flush_s = STORE_FLUSH_S if store_flush_s is None else store_flush_s
     if not (isinstance(store_flush_s, (int, float)) and 0.0 <= store_flush_s <= 3600.0):
         raise ValueError(f"store_flush_s must be in [0, 3600] s, got {store_flush_s!r}")
-    compiled = use_compiled(compiled, model)
-    settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=integrator, rtol=rtol,
-                    atol=atol, outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
-                    model=model.describe(), compiled=compiled)
+    compiled = use_compiled(solver.compiled, model)
+    # the solver's settings (recorded and checked on resume) and, for readers of earlier stores,
+    # the keys that held them before
+    settings = dict(speed_rpm=speed_rpm, runup=runup, duration_s=duration, integrator=solver.kind,
+                    rtol=getattr(solver, "rtol", 1e-5), atol=getattr(solver, "atol", 1e-5),
+                    outputs_per_rev=outputs_per_rev, breakdown_fraction=breakdown_fraction,
+                    model=model.describe(), compiled=compiled, solver=solver.settings(model))
     settings["films"] = sorted({f.describe() for f in model.films})
     settings["compilation"] = compilation_record(model)
     if resume is not None and x0 is None:
@@ -572,7 +597,7 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     z0 = consistent_pressures(model, x0, p) if model.n_z else np.zeros(0)
     bounds, mids, n_per = output_chunks(p, duration, outputs_per_rev, chunk_revs, omega_run)
     settings.update(chunk_revs=chunk_revs, n_chunks=len(bounds) - 1, outputs_per_chunk=n_per,
-                    output_speed_floor=OUTPUT_SPEED_FLOOR, max_steps=max_steps)
+                    output_speed_floor=OUTPUT_SPEED_FLOOR, max_steps=getattr(solver, "max_steps", None))
     store_path = os.path.join(out_dir, "run.h5") if out_dir is not None else None
     if resume is not None:
         sol, start_chunk = _open_resume(model, resume, settings, p, compiled, n_per)
@@ -594,15 +619,16 @@ def simulate(model, *, speed_rpm=None, runup=None, duration=None, revolutions=No
     try:
         with _SigintFlag() as sigint:
             try:
-                if integrator == "idas":
-                    _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps,
-                              breakdown_fraction, bar, compiled, verbose, sigint, store_flush_s)
+                if isinstance(solver, IDASSolver):
+                    _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, solver,
+                              breakdown_fraction, bar, compiled, sigint, store_flush_s)
                 else:
                     dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
                     n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
                     dtau = duration * omega_ref / n_total  # the last output falls on the requested end time
-                    run_newmark(model, sol, x0, p, n_total, dtau, newmark_steps_per_rev, breakdown_fraction, bar,
-                                newmark_iteration, out_dir, outputs_per_rev=outputs_per_rev)
+                    run_newmark(model, sol, x0, p, n_total, dtau, solver.steps_per_rev, breakdown_fraction, bar,
+                                solver.iteration, out_dir, gamma=solver.gamma, beta=solver.beta,
+                                max_iter=solver.max_iter, outputs_per_rev=outputs_per_rev)
             except KeyboardInterrupt:
                 t_end = float(sol.t[-1])
                 raise TransientError(f"interrupted (Ctrl-C) at t = {t_end * 1e3:.4f} ms; results kept up to there"
@@ -641,14 +667,16 @@ def _resume_hint(out_dir):
 
 #: settings that must agree between a stored run and its resumption
 RESUME_KEYS = ("speed_rpm", "runup", "duration_s", "integrator", "rtol", "atol", "outputs_per_rev",
-               "breakdown_fraction", "model", "films", "compiled", "chunk_revs", "n_chunks", "outputs_per_chunk")
+               "breakdown_fraction", "model", "films", "compiled", "chunk_revs", "n_chunks", "outputs_per_chunk",
+               "solver")
 
 
 def _open_resume(model, resume, settings, p, compiled, n_per):
     path = os.path.join(resume, "run.h5") if os.path.isdir(resume) else resume
     sol = TransientSolution.open(model, path, mode="a")
     old = sol.settings
-    diff = [k for k in RESUME_KEYS if _norm(old.get(k)) != _norm(settings.get(k))]
+    # a store written before the solver objects has no "solver" record: its legacy keys are checked
+    diff = [k for k in RESUME_KEYS if (k in old or k != "solver") and _norm(old.get(k)) != _norm(settings.get(k))]
     if diff or not np.array_equal(np.asarray(sol.p), np.asarray(p)):
         sol.store.close()
         what = ", ".join(f"{k}: stored {old.get(k)!r}, now {settings.get(k)!r}" for k in diff) or "parameter vector"
@@ -706,9 +734,9 @@ _IDAS_REASONS = (
     ("error test failed", "the local error test failed repeatedly at the smallest step",
      "a tighter --rtol (e.g. 1e-6) or a shorter --duration to look at the state before the stop"),
     ("mxstep", "IDAS took max_steps internal steps between two output points",
-     "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
+     "raise max_steps (simulate(..., solver=IDASSolver(max_steps=...))), more --points-per-rev, or a looser --rtol"),
     ("too much work", "IDAS took max_steps internal steps between two output points",
-     "raise max_steps (simulate(max_steps=...)), more --points-per-rev, or a looser --rtol"),
+     "raise max_steps (simulate(..., solver=IDASSolver(max_steps=...))), more --points-per-rev, or a looser --rtol"),
     ("too much accuracy", "the tolerances are below what round-off allows", "a looser --rtol (>= 1e-10)"),
     ("failed unrecoverably", "the right-hand side became non-finite (Inf/NaN film forces: an implicit step drove a "
      "film through zero thickness -- the film collapsed)",
@@ -799,14 +827,15 @@ OUTPUT_BATCH_ROWS = 4096
 STORE_FLUSH_S = 2.0
 
 
-def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, atol, max_steps, fraction, bar,
-              compiled=False, verbose=False, sigint=None, store_flush_s=STORE_FLUSH_S):
+def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, solver, fraction, bar,
+              compiled=False, sigint=None, store_flush_s=STORE_FLUSH_S):
     """Chunks ``start_chunk`` .. of the schedule ``bounds`` / ``mids`` (s), ``n_per`` outputs each;
     their rows go to the store in batches of about :data:`OUTPUT_BATCH_ROWS`."""
     omega_ref = model.scales.omega
     x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
-    F = _idas_function(model, n_per, rtol, atol, max_steps, compiled, verbose)
+    verbose = solver.verbose
+    F = _idas_function(model, n_per, solver, compiled)
     # wall time of the run's parts (s): the integrator calls, the outputs, the store
     timers = sol.settings.setdefault("timers_s", {})
     clock = _time.perf_counter
@@ -840,8 +869,7 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
                 res, _ = _call(F, verbose, x0=x, z0=z, p=np.r_[p, tau0, s1, s2])
             except RuntimeError as err:
                 flush(k)
-                _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction,
-                                   compiled, verbose, err)
+                _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, solver, fraction, compiled, err)
             c1 = clock()
             timers["integrator"] = timers.get("integrator", 0.0) + c1 - c0
             _add_stats(sol, F)
@@ -872,8 +900,7 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, rtol, ato
         raise
 
 
-def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max_steps, fraction, compiled,
-                       verbose, err):
+def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, solver, fraction, compiled, err):
     """IDAS failed inside a chunk: integrate the chunk again one output point at a time (an
     integrator with one output, built on failure only) to keep every point before the failure,
     then raise TransientError with IDAS's message in ms / rpm.  Raises KeyboardInterrupt when
@@ -882,7 +909,8 @@ def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max
     if "KeyboardInterrupt" in text or "nterrupt" in text:
         raise KeyboardInterrupt
     omega_ref = model.scales.omega
-    F1 = _idas_function(model, 1, rtol, atol, max_steps, compiled, verbose)
+    verbose = solver.verbose
+    F1 = _idas_function(model, 1, solver, compiled)
     kept, fail_text, tau_fail, fail_map = 0, text, tau0, (s1, s2)
     xj = x.copy()
     for j in range(n_per):
@@ -903,7 +931,7 @@ def _salvage_and_raise(model, sol, x, z, p, tau0, s1, s2, n_per, rtol, atol, max
             break
         accept_rows(model, sol, xj[None, :], np.array([(tj + sj1 + sj2) / omega_ref]), fraction)
         kept += 1
-    where, reason, hint = _translate_idas(fail_text, tau_fail, fail_map, omega_ref, p, max_steps)
+    where, reason, hint = _translate_idas(fail_text, tau_fail, fail_map, omega_ref, p, solver.max_steps)
     if not where:
         t = tau_fail / omega_ref
         where = f" after t = {t * 1e3:.4f} ms ({speed_schedule(t, p)[0] * 60 / (2 * math.pi):,.0f} rpm)"

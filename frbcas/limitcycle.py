@@ -54,7 +54,10 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+import warnings
+
 from . import scaling
+from .result import Result
 from .film import OUT, OUTPUTS
 from .reynolds import IDX as UIDX
 from .layout import PIDX
@@ -413,8 +416,12 @@ def _collocation_coefficients(d: int):
 
 
 @dataclass
-class Orbit:
-    """A periodic orbit: collocation unknowns, period, parameters, and what it was found with."""
+class Orbit(Result):
+    """A periodic orbit: collocation unknowns, period, parameters, and what it was found with.
+
+    The result protocol (:class:`frbcas.result.Result`): ``orbit[name]`` is a named output of the
+    model at every collocation point (along the phase ``orbit.times`` in [0, 1), dimension
+    ``"phase"``); the period, speed and Floquet multipliers are in :meth:`result_attrs`."""
 
     coll: "Collocation"
     w: np.ndarray               # [states (n_y x N(d+1)) column-major, T]
@@ -457,8 +464,32 @@ class Orbit:
     def y0(self) -> np.ndarray:
         return self.states[:, 0]
 
+    kind = "orbit"
+    dim = "phase"
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.coll.auto.output_names)
+
+    def _value(self, name):
+        return np.asarray(self.coll.auto.output(self.states, self.p, name), float).ravel()
+
+    def coords(self) -> dict:
+        return {"phase": np.asarray(self.times, float)}
+
+    def result_attrs(self) -> dict:
+        mult = None if self.multipliers is None else np.asarray(self.multipliers)
+        return {"period_s": self.period_s, "frequency_hz": self.frequency_hz, "speed_rpm": self.speed_rpm,
+                "whirl_ratio": self.whirl_ratio, "newton_iterations": int(self.newton_iterations),
+                "residual": float(self.residual), "p": np.asarray(self.p, float).tolist(),
+                "multipliers_abs": None if mult is None else np.abs(mult).tolist(),
+                "model": self.coll.auto.model.describe()}
+
     def output(self, name) -> np.ndarray:
-        return self.coll.auto.output(self.states, self.p, name)
+        """Deprecated: ``orbit[name]`` (the result protocol)."""
+        warnings.warn("Orbit.output(name) is deprecated: use orbit[name] (the result protocol, frbcas.result)",
+                      DeprecationWarning, stacklevel=2)
+        return self._value(name)
 
     def dense(self, n=400):
         """States at n equally spaced phases (Lagrange interpolation in each interval): (s, Y)."""
@@ -478,14 +509,14 @@ class Orbit:
 
     def amplitude(self, name: str) -> float:
         """Largest value over the orbit of output ``name`` (at the collocation points)."""
-        return float(np.max(self.output(name)))
+        return float(np.max(self[name]))
 
     def min_film(self) -> tuple[float, str]:
         """Smallest film thickness over the orbit and all films (m) and the film's name."""
         best = (np.inf, "")
         for n in self.coll.auto.output_names:
             if "_hmin_" in n:
-                v = float(np.min(self.output(n)))
+                v = float(np.min(self._value(n)))
                 if v < best[0]:
                     best = (v, n.replace("_hmin", "").replace("_m", ""))
         return best

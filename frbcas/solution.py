@@ -15,6 +15,7 @@ import numpy as np
 
 from . import layout as _layout
 from .deprecation import moved
+from .result import Result
 from .store import RunStore
 
 
@@ -27,13 +28,15 @@ __getattr__ = moved(__name__, {"BEARING_COLUMNS": "frbcas.layout"})
 CSV_MAX_ROWS = 10_000
 
 
-class TransientSolution:
+class TransientSolution(Result):
     """Time history of a transient with named outputs (SI), kept in a :class:`frbcas.store.RunStore`
     (an HDF5 file ``run.h5`` in the run's folder, or in memory) and read lazily.
 
     ``t`` (s), ``x`` (scaled states, one row per output time) and ``y`` (outputs named by
     ``model.output_names``).  ``sol["compressor_journal_x_m"]`` returns one output, read from the
-    store alone.  The time-series outputs (``model.series_names``) are evaluated and stored as the
+    store alone; the result protocol (:class:`frbcas.result.Result`: ``sol.names``,
+    ``sol.unit(name)``, ``sol.to_xarray()`` along ``t``, ``sol.save("run_result.h5")``) reads every
+    output.  The time-series outputs (``model.series_names``) are evaluated and stored as the
     run goes; the others (flows, mean and peak pressures, forces, torques ...) on first access, for
     every row, block by block into the store.  Memory stays bounded by the columns asked for.
     """
@@ -162,13 +165,25 @@ class TransientSolution:
         """An in-memory, read-only :class:`SolutionView` of the time-series columns ``names``."""
         return SolutionView(self, names)
 
-    def __getitem__(self, name):
+    kind = "transient"
+    dim = "t"
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.model.output_names)
+
+    def _value(self, name):
         if name in self.model.series_names:
             return self.store.column("series", self.model.series_names.index(name))
-        if name not in self.model.output_names:
-            raise KeyError(f"no output {name!r}; outputs: {', '.join(self.model.output_names)}")
         self._ensure_outputs()
         return self.store.column("outputs", self.model.output_names.index(name))
+
+    def coords(self) -> dict:
+        return {"t": np.asarray(self.t, float)}
+
+    def result_attrs(self) -> dict:
+        return {"settings": self.settings, "status": self.status, "message": self.message,
+                "p": self.p.tolist(), "model": self.model.describe(), "solver_steps": self.solver_steps}
 
     @property
     def output_names(self):
@@ -318,7 +333,10 @@ class TransientSolution:
         os.replace(tmp, path)
 
     def save(self, out_dir, csv="auto"):
-        """Write ``summary.json`` and, by ``csv``, ``timeseries.csv`` into ``out_dir`` (from the
+        """Write the run: to a result file when ``out_dir`` ends in ``.h5``, ``.hdf5`` or ``.json``
+        (the result protocol, :meth:`frbcas.result.Result.save`: every named output along ``t``,
+        read back by :func:`frbcas.result.load`); else, as the run's folder, ``summary.json`` and,
+        by ``csv``, ``timeseries.csv`` into ``out_dir`` (from the
         store; the store itself, ``run.h5``, is written as the run goes when the run has an output
         folder, and is the run's complete record).  ``csv``: ``"auto"`` writes the CSV for runs of
         at most :data:`CSV_MAX_ROWS` output rows (a long run-up's CSV would cost time in proportion
@@ -326,6 +344,8 @@ class TransientSolution:
         False never; the summary says which (``timeseries_csv``)."""
         if csv not in ("auto", True, False):
             raise ValueError(f"csv must be 'auto', True or False, got {csv!r}")
+        if os.path.splitext(os.fspath(out_dir))[1].lower() in (".h5", ".hdf5", ".json"):
+            return Result.save(self, out_dir)
         os.makedirs(out_dir, exist_ok=True)
         path = os.path.join(out_dir, "timeseries.csv")
         if csv is True or (csv == "auto" and self.n_rows <= CSV_MAX_ROWS):

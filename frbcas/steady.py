@@ -19,12 +19,14 @@ once per model in ``model.functions.steady`` (:mod:`frbcas.functions`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .result import Result
 from .ring import BIDX
 
 
@@ -33,17 +35,45 @@ class EquilibriumError(RuntimeError):
 
 
 @dataclass
-class Equilibrium:
+class Equilibrium(Result):
+    """A static equilibrium: the scaled state ``x`` at the parameters ``p``, with the result
+    protocol (:class:`frbcas.result.Result`) over the model's named outputs (scalars, SI):
+    ``eq["compressor_ring_speed_ratio"]``, ``eq.names``, ``eq.unit(name)``, ``dict(eq)``,
+    ``eq.save(path)``, ``eq.to_xarray()``, ``eq.to_pandas()``."""
+
     model: object
     x: np.ndarray           # scaled state at equilibrium (velocities zero)
     p: np.ndarray
     iterations: int
     residual: float
+    #: the named outputs, evaluated once on first access
+    output_values: np.ndarray | None = field(default=None, repr=False, compare=False)
+
+    kind = "equilibrium"
+    dim = None
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.model.output_names)
+
+    def _values(self) -> np.ndarray:
+        if self.output_values is None:
+            self.output_values = np.asarray(self.model.functions.outputs("all")(self.x, 0.0, self.p)).ravel()
+        return self.output_values
+
+    def _value(self, name):
+        return float(self._values()[self.model.output_names.index(name)])
+
+    def result_attrs(self) -> dict:
+        return {"model": self.model.describe(), "iterations": int(self.iterations), "residual": float(self.residual),
+                "p": np.asarray(self.p, float).tolist(), "x_scaled": np.asarray(self.x, float).tolist()}
 
     @property
     def outputs(self) -> dict:
-        y = np.asarray(self.model.functions.outputs("all")(self.x, 0.0, self.p)).ravel()
-        return dict(zip(self.model.output_names, map(float, y)))
+        """Deprecated: every named output as a dict -- ``dict(eq)``, or ``eq[name]`` for one."""
+        warnings.warn("Equilibrium.outputs is deprecated: use eq[name] for one output or dict(eq) for all "
+                      "(the result protocol, frbcas.result)", DeprecationWarning, stacklevel=2)
+        return dict(self)
 
 
 def _unknown_index(model):

@@ -171,7 +171,7 @@ def whirl_shortcut_check(model, auto, p, rpm, coll):
                 max_state_diff=float(np.max(np.abs(orb.states - Yc))),
                 eps_frame={n: float(e_cw[auto.output_names.index(n)]) for n in eps_names},
                 eps_collocation={n: orb.amplitude(n) for n in eps_names},
-                eps_collocation_min={n: float(np.min(orb.output(n))) for n in eps_names},
+                eps_collocation_min={n: float(np.min(orb[n])) for n in eps_names},
                 film=auto.whirl_film(orb.y0 - yeq), stable=bool(orb.stable()),
                 trivial_multiplier_error=float(np.min(np.abs(mu - 1))), cvodes_return_error=ret)
 

@@ -241,7 +241,7 @@ def plot(path, prob, ws, res, model):
             s, Y = o.dense(300)
             L = model.scales.length * 1e6
             ax[0].plot(Y[ix] * L, Y[iy] * L, ls, label=f"{lab} {o.speed_rpm:.0f} rpm")
-            h = np.min([np.interp(s, o.times, o.output(n)) for n in auto.output_names if "_hmin_" in n], axis=0)
+            h = np.min([np.interp(s, o.times, o[n]) for n in auto.output_names if "_hmin_" in n], axis=0)
             ax[1].plot(s, 1e6 * h, ls, label=f"{lab} {o.speed_rpm:.0f} rpm")
             if thermal:
                 from frbcas.thermal import TEMPERATURE_SCALE_C

@@ -361,9 +361,10 @@ def test_jacobian_evaluation_does_not_evaluate_the_right_hand_side(model):
     (frb_ode_c) at every Jacobian evaluation as well."""
     import re
     from frbcas.integrate import _idas_function, use_compiled
+    from frbcas.solvers import IDASSolver
     for compiled in ("full", True):
         use_compiled(compiled, model)
-        jf = _idas_function(model, 16, 1e-5, 1e-5, 20000, compiled).get_function("jacF")
+        jf = _idas_function(model, 16, IDASSolver(), compiled).get_function("jacF")
         text = " ".join(str(jf.instruction_MX(k)) for k in range(jf.n_instructions()))
         assert re.search(r"frb_ode_jac_x_(nz|implicit)\(", text), compiled   # the Jacobian itself
         assert not re.search(r"(?<!jac_)frb_ode_c\(", text), compiled
