@@ -73,7 +73,7 @@ for r in RATIOS:
     rows.append(row)
     print(f"C_o/C_i = {r:.2f}: status {row['status']}, C_o = {row['compressor_outer_clearance_m'] * 1e6:.1f} um; "
           + "; ".join(f"{b} power {row[f'{b}_power_W']:.0f} W, flow {row[f'{b}_flow_m3s'] * 6e4:.3f} L/min, "
-                      f"hmin outer {row[f'{b}_outer_hmin_m'] * 1e6:.1f} um, "
+                      f"hmin outer {row[f'{b}_hmin_outer_m'] * 1e6:.1f} um, "
                       f"ring ratio {row[f'{b}_ring_speed_ratio']:.3f}"
                       for b in ("compressor", "turbine")))
 
@@ -93,8 +93,8 @@ for b, c in (("compressor", "tab:blue"), ("turbine", "tab:red")):
     x = [r["clearance_ratio"] for r in rows]
     axes[0, 0].plot(x, [r[f"{b}_power_W"] for r in rows], "o-", color=c, label=b)
     axes[0, 1].plot(x, [r[f"{b}_flow_m3s"] * 6e4 for r in rows], "o-", color=c)
-    axes[1, 0].plot(x, [r[f"{b}_outer_hmin_m"] * 1e6 for r in rows], "o-", color=c)
-    axes[1, 0].plot(x, [r[f"{b}_inner_hmin_m"] * 1e6 for r in rows], "s--", color=c, mfc="none")
+    axes[1, 0].plot(x, [r[f"{b}_hmin_outer_m"] * 1e6 for r in rows], "o-", color=c)
+    axes[1, 0].plot(x, [r[f"{b}_hmin_inner_m"] * 1e6 for r in rows], "s--", color=c, mfc="none")
     axes[1, 1].plot(x, [r[f"{b}_ring_speed_ratio"] for r in rows], "o-", color=c)
 for ax, lab in zip(axes.flat, ("friction power, both films (W)", "oil flow through the bearing (L/min)",
                                "minimum film thickness (um)\nsolid outer, dashed inner", "ring speed ratio")):
@@ -114,7 +114,7 @@ key = {"ratios": [float(r) for r in RATIOS]}
 for b in ("compressor", "turbine"):
     key[f"{b}_power_W"] = [r[f"{b}_power_W"] for r in rows]
     key[f"{b}_flow_m3s"] = [r[f"{b}_flow_m3s"] for r in rows]
-    key[f"{b}_outer_hmin_m"] = [r[f"{b}_outer_hmin_m"] for r in rows]
+    key[f"{b}_hmin_outer_m"] = [r[f"{b}_hmin_outer_m"] for r in rows]
     key[f"{b}_ring_speed_ratio"] = [r[f"{b}_ring_speed_ratio"] for r in rows]
     print(f"{b}: from C_o/C_i {RATIOS[0]} to {RATIOS[-1]} the friction changes by "
           f"{100 * (last[f'{b}_power_W'] / first[f'{b}_power_W'] - 1):+.0f} %, the oil flow by "

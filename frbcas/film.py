@@ -37,6 +37,7 @@ from . import scaling
 from .cavitation import CavitationModel, get_model
 from .grid import Feed, FilmGrid, NoFeed
 from .reynolds import IDX, INPUTS, N_INPUTS, OUT, OUTPUTS, discretise, film_integrals
+from .filmresult import FilmResult
 
 # The rows of the output vector of FilmModel.f_outputs (SI units) are frbcas.reynolds.OUTPUTS (the
 # order of frbcas.reynolds.film_integrals); OUTPUTS and OUT are imported here for every caller.
@@ -697,7 +698,7 @@ def _compiled_solver(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     return compile_function(f)
 
 
-class FilmOutputs:
+class FilmOutputs(FilmResult):
     """Named access to a film output vector (:data:`OUTPUTS`), shared by every film type."""
 
     u: np.ndarray

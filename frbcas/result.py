@@ -49,7 +49,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["Result", "ResultTable", "load", "unit_of", "meaning_of", "canonical_name", "UNITS", "QUANTITIES",
+__all__ = ["Result", "ResultTable", "NamedRow", "load", "unit_of", "meaning_of", "canonical_name", "UNITS", "QUANTITIES",
            "LEGACY_FILM_QUANTITIES", "names_table", "equal"]
 
 #: SI unit of a name by its suffix: (suffix, unit as written in files and xarray attributes (UDUNITS
@@ -57,10 +57,10 @@ __all__ = ["Result", "ResultTable", "load", "unit_of", "meaning_of", "canonical_
 UNITS = (
     ("_kgm3", "kg/m3", "kg/m³"), ("_kgm2", "kg m2", "kg m²"), ("_m3s", "m3/s", "m³/s"), ("_m3", "m3", "m³"),
     ("_Pas", "Pa s", "Pa s"), ("_Pa", "Pa", "Pa"), ("_mm2s", "mm2/s", "mm²/s"), ("_rpm", "rpm", "rpm"),
-    ("_deg", "degree", "deg"), ("_rad", "rad", "rad"), ("_1K", "1/K", "1/K"), ("_1s", "1/s", "1/s"),
+    ("_Lmin", "L/min", "L/min"), ("_um", "um", "µm"), ("_deg", "degree", "deg"), ("_rad", "rad", "rad"), ("_1K", "1/K", "1/K"), ("_1s", "1/s", "1/s"),
     ("_kg", "kg", "kg"), ("_m", "m", "m"), ("_s", "s", "s"), ("_C", "degC", "°C"), ("_K", "K", "K"),
     ("_W", "W", "W"), ("_N", "N", "N"), ("_Nm", "N m", "N m"), ("_Jkg", "J/(kg K)", "J/(kg K)"),
-    ("_WmK", "W/(m K)", "W/(m K)"), ("_mps2", "m/s2", "m/s²"), ("_Hz", "Hz", "Hz"), ("_hz", "Hz", "Hz"),
+    ("_WmK", "W/(m K)", "W/(m K)"), ("_mps2", "m/s2", "m/s²"), ("_mps", "m/s", "m/s"), ("_rads", "rad/s", "rad/s"), ("_Hz", "Hz", "Hz"), ("_hz", "Hz", "Hz"),
 )
 _BY_LENGTH = sorted(UNITS, key=lambda u: -len(u[0]))
 #: names that are not quantities with a unit (text columns and flags)
@@ -156,6 +156,28 @@ def canonical_name(name: str, warn: bool = True) -> tuple[str, bool]:
         warnings.warn(f"the output name {name!r} is deprecated: it is {new!r} (one name per quantity: "
                       "{bearing}_{quantity}_{film}_{unit})", DeprecationWarning, stacklevel=3)
     return new, True
+
+
+class NamedRow(dict):
+    """A row of named values (a study's row): a dict that also reads the earlier names of its
+    columns (:func:`canonical_name`) with a DeprecationWarning."""
+
+    def __missing__(self, name):
+        new, legacy = canonical_name(name, warn=False) if isinstance(name, str) else (name, False)
+        if legacy and new in self:
+            canonical_name(name)   # the warning
+            return self[new]
+        raise KeyError(name)
+
+    def __contains__(self, name):
+        return dict.__contains__(self, name) or (isinstance(name, str) and dict.__contains__(
+            self, canonical_name(name, warn=False)[0]))
+
+    def get(self, name, default=None):
+        try:
+            return self[name]
+        except KeyError:
+            return default
 
 
 def names_table(names) -> list[tuple[str, str, str]]:

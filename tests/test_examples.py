@@ -119,7 +119,7 @@ def test_parameter_study(tmp_path):
     assert (out / "clearance_ratio.csv").is_file()
     r = np.array(key["ratios"])
     for b in ("compressor", "turbine"):
-        flow, hmin = np.array(key[f"{b}_flow_m3s"]), np.array(key[f"{b}_outer_hmin_m"])
+        flow, hmin = np.array(key[f"{b}_flow_m3s"]), np.array(key[f"{b}_hmin_outer_m"])
         assert np.all(np.diff(flow) > 0), "the oil flow grows with the outer clearance"
         assert np.all(np.diff(hmin) > 0)
         assert np.all(hmin < r * 18.5e-6), "a film is thinner than its clearance"
@@ -147,7 +147,7 @@ def test_jfo_cavitation(tmp_path):
         for f in ("inner", "outer"):
             for m in ("gumbel", "jfo"):
                 assert 0.0 <= key[f"{m}_{b}_{f}_cavitated"] < 1.0
-            g, j = key[f"gumbel_{b}_{f}_power_W"], key[f"jfo_{b}_{f}_power_W"]
+            g, j = key[f"gumbel_{b}_power_{f}_W"], key[f"jfo_{b}_power_{f}_W"]
             assert j == pytest.approx(g, rel=0.02)
         for m in ("gumbel", "jfo"):
             assert 0 < key[f"{m}_{b}_transient_ring_speed_ratio"] < 1

@@ -104,11 +104,11 @@ def test_working_point_row_is_complete_and_consistent(model, tc):
     for b in model.bearing_names:
         for f in study.FILMS:
             # Gumbel films conserve mass: supply inflow = side leakage (discrete balance, round-off)
-            q = row[f"{b}_{f}_flow_m3s"]
-            assert q == pytest.approx(row[f"{b}_{f}_side0_flow_m3s"] + row[f"{b}_{f}_side1_flow_m3s"],
+            q = row[f"{b}_flow_supply_{f}_m3s"]
+            assert q == pytest.approx(row[f"{b}_flow_side0_{f}_m3s"] + row[f"{b}_flow_side1_{f}_m3s"],
                                       rel=1e-9, abs=1e-15)
-            assert 0 < row[f"{b}_{f}_hmin_m"] <= row[f"{b}_outer_clearance_m"] if f == "outer" else True
-            assert row[f"{b}_{f}_power_W"] > 0
+            assert 0 < row[f"{b}_hmin_{f}_m"] <= row[f"{b}_outer_clearance_m"] if f == "outer" else True
+            assert row[f"{b}_power_{f}_W"] > 0
         assert 0 < row[f"{b}_ring_speed_ratio"] < 1
     # the Table 1 rotor whirls (FRB oil whirl): the margin is reported as it is, sub-synchronous
     assert row["max_real_1s"] > 0 and row["stable"] == 0.0
@@ -119,7 +119,7 @@ def test_friction_power_grows_with_speed(model, tc):
     rows = [study.working_point(model, tc, s) for s in (40e3, 80e3, 120e3)]
     assert all(r["status"] == "ok" for r in rows)
     for b in model.bearing_names:
-        for key in (f"{b}_inner_power_W", f"{b}_outer_power_W", f"{b}_power_W"):
+        for key in (f"{b}_power_inner_W", f"{b}_power_outer_W", f"{b}_power_W"):
             p = [r[key] for r in rows]
             assert p[0] < p[1] < p[2], key
         # Petroff: loss ~ mu Omega^2 at fixed viscosity and ring speed ratio, so doubling the speed
@@ -132,12 +132,12 @@ def test_oil_flow_grows_with_supply_pressure(model, tc):
     rows = [study.working_point(model, tc, 60e3, supply_pressure=ps) for ps in (2e5, 3e5, 4e5)]
     for b in model.bearing_names:
         for f in study.FILMS:
-            q = [r[f"{b}_{f}_flow_m3s"] for r in rows]
+            q = [r[f"{b}_flow_supply_{f}_m3s"] for r in rows]
             assert q[0] < q[1] < q[2], (b, f)
         # the outer film is pressure fed from a groove: its side flow is the Poiseuille flow, linear
         # in p_s (the hydrodynamic pressure adds a part nearly independent of p_s): within 10% of
         # proportional
-        qo = [r[f"{b}_outer_flow_m3s"] for r in rows]
+        qo = [r[f"{b}_flow_supply_outer_m3s"] for r in rows]
         assert qo[2] / qo[0] == pytest.approx(2.0, rel=0.1)
 
 
@@ -145,7 +145,7 @@ def test_oil_flow_grows_with_clearance(model, tc):
     crs = (1.8, 2.2, 2.6)
     rows = [study.working_point(model, study.design_variant(tc, clearance_ratio=c), 110e3) for c in crs]
     for b in model.bearing_names:
-        q = [r[f"{b}_outer_flow_m3s"] for r in rows]
+        q = [r[f"{b}_flow_supply_outer_m3s"] for r in rows]
         assert q[0] < q[1] < q[2]
         tot = [r[f"{b}_flow_m3s"] for r in rows]
         assert tot[0] < tot[1] < tot[2]
@@ -172,14 +172,15 @@ def test_steady_and_transient_average_agree_for_small_unbalance(tc):
     tr = study.working_point(m, damped, 30e3, mode="transient", unbalance_scale=0.1, revolutions=40,
                              average_fraction=0.5)
     assert tr["status"] == "ok", tr["reason"]
-    tol = {"flow_m3s": 1e-3, "power_W": 1e-3, "hmin_m": 3e-3, "pmean_Pa": 3e-2}
+    tol = {"flow_supply": 1e-3, "power": 1e-3, "hmin": 3e-3, "pmean": 3e-2}
     for b in m.bearing_names:
         for f in study.FILMS:
             for q, rel in tol.items():
-                assert tr[f"{b}_{f}_{q}"] == pytest.approx(st[f"{b}_{f}_{q}"], rel=rel), (b, f, q)
+                c = study.film_column(b, q, f)
+                assert tr[c] == pytest.approx(st[c], rel=rel), (b, f, q)
         assert tr[f"{b}_ring_speed_ratio"] == pytest.approx(st[f"{b}_ring_speed_ratio"], rel=1e-3)
     # and the unbalance is really acting: the orbit makes the film thinner at some instant
-    assert any(tr[f"{b}_outer_hmin_min_m"] < tr[f"{b}_outer_hmin_m"] for b in m.bearing_names)
+    assert any(tr[f"{b}_hmin_min_outer_m"] < tr[f"{b}_hmin_outer_m"] for b in m.bearing_names)
 
 
 # ------------------------------------------------------------------------------------------ study

@@ -4,10 +4,12 @@ the working characteristics at every speed, the report and the JSON record."""
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..result import Result
 from ..system import grid_tag
 from .space import format_value
 
@@ -17,7 +19,14 @@ class OptimisationError(RuntimeError):
 
 
 @dataclass
-class OptimisationResult:
+class OptimisationResult(Result):
+    """The optimum of an optimisation and its working points.  The result protocol
+    (:class:`frbcas.result.Result`) reads the working characteristics at every speed of the
+    problem (dimension ``"speed_rpm"``; the model's named outputs, ``friction_total_W``,
+    ``flow_total_m3s``, ``equilibrium_residual``) and the objective (``objective_W``, a scalar),
+    with the optimal design variables as coordinates; the constraints with their prices, the
+    start, the status and the timings are its settings (:meth:`result_attrs`)."""
+
     design: dict                 # design variable -> optimal value
     objective_W: float           # weighted friction power at the optimum
     constraints: list            # dicts: name, speed, value, limit, margin, active, multiplier, price
@@ -34,11 +43,42 @@ class OptimisationResult:
     start: dict
     bound_multipliers: dict      # design variable -> price of its bound (W per unit)
 
+    kind = "optimisation"
+    dim = "speed_rpm"
+
     @property
     def active(self):
         return [c for c in self.constraints if c["active"]]
 
+    #: entries of a working point that are not named outputs (the scaled state, a start vector)
+    _NOT_OUTPUTS = ("speed_rpm", "state_scaled")
+
+    @property
+    def names(self) -> list[str]:
+        keys = dict.fromkeys(k for pt in self.points for k in pt if k not in self._NOT_OUTPUTS)
+        return list(keys) + ["objective_W"]
+
+    def _value(self, name):
+        if name == "objective_W":
+            return float(self.objective_W)
+        return np.asarray([float(pt.get(name, float("nan"))) for pt in self.points])
+
+    def coords(self) -> dict:
+        speeds = np.asarray([float(pt["speed_rpm"]) for pt in self.points])
+        return {"speed_rpm": speeds, **{k: float(v) for k, v in self.design.items()}}
+
+    def result_attrs(self) -> dict:
+        d = asdict(self)
+        for k in ("points", "design", "objective_W"):
+            d.pop(k)
+        return d
+
     def to_dict(self):
+        """Deprecated: ``dataclasses.asdict(result)``, or the result protocol (``result[name]``,
+        ``result.save(path)``, :func:`result_json` for the JSON record)."""
+        warnings.warn("OptimisationResult.to_dict() is deprecated: use the result protocol (result[name], "
+                      "result.save(path), result.to_xarray()) or frbcas.optimise.result_json for the JSON record",
+                      DeprecationWarning, stacklevel=2)
         return asdict(self)
 
     def summary(self) -> str:
@@ -114,7 +154,7 @@ def result_json(result: OptimisationResult, problem, extra=None) -> dict:
             "design_variables": {n: [lo, hi] for n, lo, hi in zip(space.names, space.lower, space.upper)},
             "objective": "weighted mean total friction power of both bearings (inner + outer films), W",
         },
-        **result.to_dict(),
+        **asdict(result),
     }
     if extra:
         d.update(extra)

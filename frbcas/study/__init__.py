@@ -61,7 +61,7 @@ from __future__ import annotations
 from ..design import RATIO_COLUMN, RATIO_LABEL, RATIOS, design_ratios, design_variant
 from .curves import plot_ratio_curves, plot_speed_curves, ratio_curve, speed_curve, write_summary
 from .paper import CLAIMS, SIGNIFICANT_CHANGE, Claim, comparison_markdown, computed_ratios, trend
-from .plan import (DEFAULT_CURVE_SPEEDS_RPM, DEFAULT_RANGES, FILM_QUANTITIES, FILMS, INPUT_COLUMNS, MODES,
+from .plan import (DEFAULT_CURVE_SPEEDS_RPM, DEFAULT_RANGES, FILM_QUANTITIES, FILMS, INPUT_COLUMNS, MODES, film_column,
                    PAPER_CLEARANCE_BAND, PAPER_LENGTH_BAND, STABILITY_COLUMNS, TAIL_COLUMNS, WORKING_SPEED_RPM,
                    StudyPoint, columns, ratio_values, study_points)
 from .point import (START_OFFSET, ModelSpec, PointOptions, cached_model, evaluate_point, start_state,
@@ -73,7 +73,7 @@ from .runner import (StudyResult, check_csv, format_cell, make_pool, read_csv, r
 _fmt, _row_key, _run_pool, _worker_init = format_cell, row_key, run_pool, worker_init
 
 __all__ = [
-    "CLAIMS", "DEFAULT_CURVE_SPEEDS_RPM", "DEFAULT_RANGES", "FILMS", "FILM_QUANTITIES", "INPUT_COLUMNS", "MODES",
+    "CLAIMS", "DEFAULT_CURVE_SPEEDS_RPM", "DEFAULT_RANGES", "FILMS", "FILM_QUANTITIES", "INPUT_COLUMNS", "MODES", "film_column",
     "PAPER_CLEARANCE_BAND", "PAPER_LENGTH_BAND", "RATIOS", "RATIO_COLUMN", "RATIO_LABEL", "SIGNIFICANT_CHANGE",
     "STABILITY_COLUMNS", "START_OFFSET", "TAIL_COLUMNS", "WORKING_SPEED_RPM", "Claim", "ModelSpec", "PointOptions",
     "StudyPoint", "StudyResult", "cached_model", "check_csv", "columns", "comparison_markdown", "computed_ratios",

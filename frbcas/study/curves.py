@@ -91,26 +91,26 @@ def plot_speed_curves(rows, base, path, bearing="compressor", mode="steady"):
     ax = ax.ravel()
     c = _bcolour(b)
     ax[0].plot(n, _col(cur, f"{b}_flow_m3s", 6e4), color="k", ms=4, label="bearing total (both films)", **_QSTYLE["total"])
-    ax[0].plot(n, _col(cur, f"{b}_outer_flow_m3s", 6e4), color=c, ms=4, label="outer film", **_QSTYLE["outer"])
-    ax[0].plot(n, _col(cur, f"{b}_inner_flow_m3s", 6e4), color=c, ms=4, label="inner film", **_QSTYLE["inner"])
+    ax[0].plot(n, _col(cur, f"{b}_flow_supply_outer_m3s", 6e4), color=c, ms=4, label="outer film", **_QSTYLE["outer"])
+    ax[0].plot(n, _col(cur, f"{b}_flow_supply_inner_m3s", 6e4), color=c, ms=4, label="inner film", **_QSTYLE["inner"])
     ax[0].set_ylabel("oil flow (L/min)")
     ax[0].set_title("(a) oil flow out of the bearing")
     ax[1].plot(n, _col(cur, f"{b}_power_W"), color="k", ms=4, **_QSTYLE["total"])
-    ax[1].plot(n, _col(cur, f"{b}_outer_power_W"), color=c, ms=4, **_QSTYLE["outer"])
-    ax[1].plot(n, _col(cur, f"{b}_inner_power_W"), color=c, ms=4, **_QSTYLE["inner"])
+    ax[1].plot(n, _col(cur, f"{b}_power_outer_W"), color=c, ms=4, **_QSTYLE["outer"])
+    ax[1].plot(n, _col(cur, f"{b}_power_inner_W"), color=c, ms=4, **_QSTYLE["inner"])
     ax[1].set_ylabel("friction loss (W)")
     ax[1].set_title("(b) friction loss")
-    key = "hmin_min_m" if mode == "transient" else "hmin_m"
+    key = "hmin_min" if mode == "transient" else "hmin"
     for f in ("outer", "inner"):
-        ax[2].plot(n, _col(cur, f"{b}_{f}_{key}", 1e6), color=c, ms=4, **_QSTYLE[f])
+        ax[2].plot(n, _col(cur, f"{b}_{key}_{f}_m", 1e6), color=c, ms=4, **_QSTYLE[f])
     ax[2].set_ylabel(f"minimum film thickness ({_UM})")
     ax[2].set_title("(c) minimum film thickness" + (" (minimum over the orbit)" if mode == "transient" else ""))
-    y = _col(cur, f"{b}_outer_pmean_Pa", 1e-3)
+    y = _col(cur, f"{b}_pmean_outer_Pa", 1e-3)
     ax[3].plot(n, y, color=c, ms=4, **_QSTYLE["outer"])
     _flat_axis(ax[3], y, "kPa")
     ax[3].set_ylabel("mean pressure (kPa)")
     ax[3].set_title("(d) total average pressure, outer film")
-    y = _col(cur, f"{b}_inner_pmean_Pa", 1e-3)
+    y = _col(cur, f"{b}_pmean_inner_Pa", 1e-3)
     ax[4].plot(n, y, color=c, ms=4, **_QSTYLE["inner"])
     _flat_axis(ax[4], y, "kPa")
     ax[4].set_ylabel("mean pressure (kPa)")
@@ -163,7 +163,7 @@ def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="stead
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(4, 3, figsize=(12.5, 11.5), sharey="row")
-    key = "hmin_min_m" if mode == "transient" else "hmin_m"
+    key = "hmin_min" if mode == "transient" else "hmin"
     for j, ratio in enumerate(RATIOS):
         cur = ratio_curve(rows, base, ratio, speed_rpm, mode)
         col = RATIO_COLUMN[ratio]
@@ -171,13 +171,13 @@ def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="stead
         swept = len(cur) >= 2
         for k, b in enumerate(bearings):
             c = _bcolour(b, k)
-            ax[0, j].plot(x, _col(cur, f"{b}_outer_flow_m3s", 6e4), color=c, ms=4, **_QSTYLE["outer"])
+            ax[0, j].plot(x, _col(cur, f"{b}_flow_supply_outer_m3s", 6e4), color=c, ms=4, **_QSTYLE["outer"])
             ax[0, j].plot(x, _col(cur, f"{b}_flow_m3s", 6e4), color=c, ms=4, **_QSTYLE["total"])
-            ax[1, j].plot(x, _col(cur, f"{b}_outer_power_W"), color=c, ms=4, **_QSTYLE["outer"])
-            ax[1, j].plot(x, _col(cur, f"{b}_inner_power_W"), color=c, ms=4, **_QSTYLE["inner"])
+            ax[1, j].plot(x, _col(cur, f"{b}_power_outer_W"), color=c, ms=4, **_QSTYLE["outer"])
+            ax[1, j].plot(x, _col(cur, f"{b}_power_inner_W"), color=c, ms=4, **_QSTYLE["inner"])
             ax[1, j].plot(x, _col(cur, f"{b}_power_W"), color=c, ms=4, **_QSTYLE["total"])
-            ax[2, j].plot(x, _col(cur, f"{b}_outer_{key}", 1e6), color=c, ms=4, **_QSTYLE["outer"])
-            ax[2, j].plot(x, _col(cur, f"{b}_inner_{key}", 1e6), color=c, ms=4, **_QSTYLE["inner"])
+            ax[2, j].plot(x, _col(cur, f"{b}_{key}_outer_m", 1e6), color=c, ms=4, **_QSTYLE["outer"])
+            ax[2, j].plot(x, _col(cur, f"{b}_{key}_inner_m", 1e6), color=c, ms=4, **_QSTYLE["inner"])
         ax[3, j].plot(x, _col(cur, "max_real_1s"), "-o", color="k", ms=4)
         ax[3, j].axhline(0, color="k", lw=0.6)
         for i in range(4):
@@ -216,10 +216,10 @@ def plot_ratio_curves(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="stead
 
 def write_summary(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="steady", bearing="compressor"):
     """A small CSV of the ratio sweeps' key characteristics (the figure data in readable units)."""
-    cols = ["ratio", "value", "status", f"{bearing}_flow_Lmin", f"{bearing}_outer_flow_Lmin", f"{bearing}_power_W",
-            f"{bearing}_outer_power_W", f"{bearing}_inner_power_W", f"{bearing}_outer_hmin_um",
-            f"{bearing}_inner_hmin_um", f"{bearing}_ring_speed_ratio", "max_real_1s", "whirl_ratio"]
-    hkey = "hmin_min_m" if mode == "transient" else "hmin_m"
+    cols = ["ratio", "value", "status", f"{bearing}_flow_Lmin", f"{bearing}_flow_supply_outer_Lmin", f"{bearing}_power_W",
+            f"{bearing}_power_outer_W", f"{bearing}_power_inner_W", f"{bearing}_hmin_outer_um",
+            f"{bearing}_hmin_inner_um", f"{bearing}_ring_speed_ratio", "max_real_1s", "whirl_ratio"]
+    hkey = "hmin_min" if mode == "transient" else "hmin"
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
@@ -227,7 +227,7 @@ def write_summary(rows, base, path, speed_rpm=WORKING_SPEED_RPM, mode="steady", 
             for r in ratio_curve(rows, base, ratio, speed_rpm, mode):
                 b = bearing
                 w.writerow([ratio, f"{r[RATIO_COLUMN[ratio]]:.4g}", r["status"]] + [
-                    f"{v:.5g}" for v in (r[f"{b}_flow_m3s"] * 6e4, r[f"{b}_outer_flow_m3s"] * 6e4, r[f"{b}_power_W"],
-                                         r[f"{b}_outer_power_W"], r[f"{b}_inner_power_W"],
-                                         r[f"{b}_outer_{hkey}"] * 1e6, r[f"{b}_inner_{hkey}"] * 1e6,
+                    f"{v:.5g}" for v in (r[f"{b}_flow_m3s"] * 6e4, r[f"{b}_flow_supply_outer_m3s"] * 6e4, r[f"{b}_power_W"],
+                                         r[f"{b}_power_outer_W"], r[f"{b}_power_inner_W"],
+                                         r[f"{b}_{hkey}_outer_m"] * 1e6, r[f"{b}_{hkey}_inner_m"] * 1e6,
                                          r[f"{b}_ring_speed_ratio"], r["max_real_1s"], r["whirl_ratio"])])

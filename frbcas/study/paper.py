@@ -28,35 +28,35 @@ class Claim:
 CLAIMS = (
     Claim("D-friction", "the total friction loss is increased as the diameter ratio is increased", "diameter",
           "{b}_power_W", +1, "total friction loss"),
-    Claim("D-flow", "Also, the oil mass flow in FRBs gets more.", "diameter", "{b}_outer_flow_m3s", +1,
+    Claim("D-flow", "Also, the oil mass flow in FRBs gets more.", "diameter", "{b}_flow_supply_outer_m3s", +1,
           "outer-film oil flow"),
     Claim("D-hmin", "The higher the diameter ratio, the more the minimum thickness of outer oilfilm.", "diameter",
-          "{b}_outer_hmin_m", +1, "outer minimum film thickness"),
+          "{b}_hmin_outer_m", +1, "outer minimum film thickness"),
     Claim("D-inner", "The bearing damage can be occurred in the field between the shaft and inner bearing when the "
-          "diameter ratio is too high.", "diameter", "{b}_inner_hmin_m", -1, "inner minimum film thickness"),
+          "diameter ratio is too high.", "diameter", "{b}_hmin_inner_m", -1, "inner minimum film thickness"),
     Claim("D-stability", "the high diameter ratio is good at the point of view of the rotor stability", "diameter",
           "max_real_1s", -1, "largest real part of the eigenvalues"),
     Claim("L-flow", "the oil mass flow passing the FRB decreases when the length ratio increases", "length",
-          "{b}_outer_flow_m3s", -1, "outer-film oil flow"),
+          "{b}_flow_supply_outer_m3s", -1, "outer-film oil flow"),
     Claim("L-friction", "This is described as the increase friction force on the FRB surface.", "length",
           "{b}_power_W", +1, "total friction loss"),
     Claim("L-stability", "This increase of friction force causes the improvement of rotor stabilization", "length",
           "max_real_1s", -1, "largest real part of the eigenvalues"),
     Claim("L-hmin", "the minimum thickness of outer oilfilm increases when the length ratio increases", "length",
-          "{b}_outer_hmin_m", +1, "outer minimum film thickness"),
+          "{b}_hmin_outer_m", +1, "outer minimum film thickness"),
     Claim("L-inner", "So the bearing damage can be occurred between the shaft and inner bearing.", "length",
-          "{b}_inner_hmin_m", -1, "inner minimum film thickness"),
+          "{b}_hmin_inner_m", -1, "inner minimum film thickness"),
     Claim("C-friction", "the friction loss [in the outer oilfilm gap] gets larger according to the increase of "
           "clearance ratio. This is because the loss gets bigger according to the increase of the clearance.",
-          "clearance", "{b}_outer_power_W", +1, "outer-film friction loss"),
+          "clearance", "{b}_power_outer_W", +1, "outer-film friction loss"),
     Claim("C-stability", "The large clearance ratio improves the rotor stabilization", "clearance", "max_real_1s", -1,
           "largest real part of the eigenvalues"),
     Claim("C-flow", "The larger the clearance ratio, the more the oil mass flow passing the FRB.", "clearance",
-          "{b}_outer_flow_m3s", +1, "outer-film oil flow"),
-    Claim("C-hmin", "The thickness of minimum oilfilm thickness gets smaller.", "clearance", "{b}_outer_hmin_m", -1,
+          "{b}_flow_supply_outer_m3s", +1, "outer-film oil flow"),
+    Claim("C-hmin", "The thickness of minimum oilfilm thickness gets smaller.", "clearance", "{b}_hmin_outer_m", -1,
           "outer minimum film thickness"),
     Claim("C-inner", "... so it makes the movement of the bearing ring to the outer oilfilm easy and can reduce the "
-          "damage between the shaft and the inner bearing.", "clearance", "{b}_inner_hmin_m", +1,
+          "damage between the shaft and the inner bearing.", "clearance", "{b}_hmin_inner_m", +1,
           "inner minimum film thickness"),
 )
 
@@ -121,19 +121,19 @@ def _explain(claim, b, st, tr, rows, base, speed):
     k = claim.key
     parts = [part("ring speed ratio", f"{b}_ring_speed_ratio", fmt=".3f")]
     if k.endswith("hmin"):
-        parts += [part("outer eccentricity ratio", f"{b}_outer_eps", fmt=".3g"),
+        parts += [part("outer eccentricity ratio", f"{b}_eps_outer", fmt=".3g"),
                   part("outer clearance", f"{b}_outer_clearance_m")]
     elif k.endswith("inner"):
-        parts += [part("inner eccentricity ratio (static)", f"{b}_inner_eps", fmt=".3g"),
-                  part("inner eccentricity ratio, largest over the orbit", f"{b}_inner_eps_max", mode="transient",
+        parts += [part("inner eccentricity ratio (static)", f"{b}_eps_inner", fmt=".3g"),
+                  part("inner eccentricity ratio, largest over the orbit", f"{b}_eps_max_inner", mode="transient",
                        fmt=".3g")]
     elif k.endswith("friction"):
-        parts += [part("inner-film loss", f"{b}_inner_power_W", "power"),
-                  part("outer-film loss", f"{b}_outer_power_W", "power"),
+        parts += [part("inner-film loss", f"{b}_power_inner_W", "power"),
+                  part("outer-film loss", f"{b}_power_outer_W", "power"),
                   part("total loss", f"{b}_power_W", "power")]
         # Petroff scaling of the outer loss from the computed ring speeds and the swept geometry
         rs, co = get(f"{b}_ring_speed_ratio"), get(f"{b}_outer_clearance_m")
-        po = get(f"{b}_outer_power_W")
+        po = get(f"{b}_power_outer_W")
         if k == "C-friction" and rs is not None and co is not None and po is not None:
             pred = (rs["y"][-1] / rs["y"][0]) ** 2 * (co["y"][0] / co["y"][-1])
             parts.append(f"Petroff's outer loss mu (Omega_r R_o)^2 2 pi R_o L_o / C_o with the computed ring speeds "
@@ -143,7 +143,7 @@ def _explain(claim, b, st, tr, rows, base, speed):
         parts += [part("least-stable whirl ratio", "whirl_ratio", fmt=".3f"),
                   part("its growth rate", "max_real_1s", "max_real")]
     elif k.endswith("flow"):
-        parts += [part("outer supply flow", f"{b}_outer_flow_m3s", "flow"),
+        parts += [part("outer supply flow", f"{b}_flow_supply_outer_m3s", "flow"),
                   part("outer clearance", f"{b}_outer_clearance_m")]
     parts = [p for p in parts if p]
     return ("Computed over the same sweep: " + "; ".join(parts) + ".") if parts else ""
@@ -234,9 +234,9 @@ def _conclusion(L, steady_rows, base, b, speed_rpm, studied):
           "| characteristic | " + " | ".join(RATIO_LABEL[r] for r in studied) + " | largest |",
           "|---|" + "---|" * len(studied) + "---|"]
     votes = []
-    for q, lab in ((f"{b}_flow_m3s", "bearing oil flow"), (f"{b}_outer_flow_m3s", "outer-film oil flow"),
-                   (f"{b}_power_W", "total friction loss"), (f"{b}_outer_power_W", "outer-film friction loss"),
-                   (f"{b}_outer_hmin_m", "outer minimum film thickness"),
+    for q, lab in ((f"{b}_flow_m3s", "bearing oil flow"), (f"{b}_flow_supply_outer_m3s", "outer-film oil flow"),
+                   (f"{b}_power_W", "total friction loss"), (f"{b}_power_outer_W", "outer-film friction loss"),
+                   (f"{b}_hmin_outer_m", "outer minimum film thickness"),
                    (f"{b}_ring_speed_ratio", "ring speed ratio")):
         ts = {r: trend(steady_rows, base, r, q, speed_rpm, "steady") for r in studied}
         el = {r: (abs(t["elasticity"]) if t else float("nan")) for r, t in ts.items()}
@@ -262,7 +262,7 @@ def _other_statements(L, steady_rows, base, transient_rows, b, speed_rpm):
     at = [r for r in speed_curve(steady_rows, base, "steady") if same_value(r["speed_rpm"], speed_rpm) and r["status"] == "ok"]
     if at:
         r0 = at[0]
-        share = r0[f"{b}_inner_power_W"] / r0[f"{b}_power_W"]
+        share = r0[f"{b}_power_inner_W"] / r0[f"{b}_power_W"]
         L += ["", "## Other statements", "",
               f"* \"The inner oilfilm gap is mainly related to temperature raise of oil by the fluid dynamical "
               f"friction\": the inner film dissipates {share:.0%} of the {b} bearing's "
@@ -304,7 +304,7 @@ def _other_statements(L, steady_rows, base, transient_rows, b, speed_rpm):
         n = np.array([r["speed_rpm"] for r in ok])
         pw = np.array([r[f"{b}_power_W"] for r in ok])
         slope = np.polyfit(np.log(n), np.log(pw), 1)[0]
-        qi = np.array([r[f"{b}_inner_flow_m3s"] for r in ok])
+        qi = np.array([r[f"{b}_flow_supply_inner_m3s"] for r in ok])
         if f"{b}_T_inner_C" in ok[0] and np.isfinite(ok[0][f"{b}_T_inner_C"]):
             temps = (f"the film temperatures come from the lumped energy balance: inner film "
                      f"{ok[0][f'{b}_T_inner_C']:.0f} -> {ok[-1][f'{b}_T_inner_C']:.0f} C, outer film "

@@ -33,10 +33,22 @@ MODES = ("steady", "transient")
 INPUT_COLUMNS = ("mode", "diameter_ratio", "length_ratio", "clearance_ratio", "speed_rpm", "supply_pressure_Pa",
                  "unbalance_scale")
 FILMS = ("inner", "outer")
-FILM_QUANTITIES = ("flow_m3s", "side0_flow_m3s", "side1_flow_m3s", "power_W", "hmin_m", "hmin_min_m", "pmean_Pa",
-                   "pmax_Pa", "eps", "eps_max")
+#: the film columns of a row, (quantity, unit suffix): the column of bearing b and film f is
+#: ``{b}_{quantity}_{f}{unit}`` (:func:`film_column`), the model's name of the quantity
+#: (``compressor_power_outer_W``; one name per quantity, :mod:`frbcas.result`); ``hmin_min`` and
+#: ``eps_max`` are the smallest film and largest eccentricity over the averaging window
+FILM_QUANTITIES = (("flow_supply", "_m3s"), ("flow_side0", "_m3s"), ("flow_side1", "_m3s"), ("power", "_W"),
+                   ("hmin", "_m"), ("hmin_min", "_m"), ("pmean", "_Pa"), ("pmax", "_Pa"), ("eps", ""), ("eps_max", ""))
 STABILITY_COLUMNS = ("max_real_1s", "whirl_ratio", "damping_ratio", "stable")
 TAIL_COLUMNS = ("newton_iterations", "film", "status", "reason")
+
+
+def film_column(bearing: str, quantity: str, film: str) -> str:
+    """The column of a film quantity: ``{bearing}_{quantity}_{film}{unit}`` (the unit of
+    :data:`FILM_QUANTITIES`), e.g. ``film_column("compressor", "power", "outer")`` is
+    ``"compressor_power_outer_W"``."""
+    unit = dict(FILM_QUANTITIES)[quantity]
+    return f"{bearing}_{quantity}_{film}{unit}"
 
 
 def columns(bearing_names: Sequence[str], thermal: bool = False) -> list[str]:
@@ -47,7 +59,7 @@ def columns(bearing_names: Sequence[str], thermal: bool = False) -> list[str]:
         cols += [f"{b}_ring_outer_diameter_m", f"{b}_outer_length_m", f"{b}_outer_clearance_m", f"{b}_ring_mass_kg"]
     for b in bearing_names:
         for f in FILMS:
-            cols += [f"{b}_{f}_{q}" for q in FILM_QUANTITIES]
+            cols += [film_column(b, q, f) for q, _ in FILM_QUANTITIES]
         cols += [f"{b}_flow_m3s", f"{b}_power_W", f"{b}_ring_speed_ratio"]
         if thermal:
             cols += [f"{b}_{c}" for c in THERMAL_COLUMNS]

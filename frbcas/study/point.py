@@ -12,9 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Turbocharger
+from ..result import NamedRow
 from ..thermal import THERMAL_COLUMNS
 from ..design import design_ratios, design_variant, finite_positive
-from .plan import FILMS, INPUT_COLUMNS, MODES, StudyPoint, columns
+from .plan import FILMS, INPUT_COLUMNS, MODES, StudyPoint, columns, film_column
 
 #: starting state of every equilibrium: rings centred horizontally, displaced downward by this
 #: fraction of their outer clearance.  The concentric position is a non-differentiable point of
@@ -37,7 +38,7 @@ def start_state(model, p, offset: float = START_OFFSET) -> np.ndarray:
 
 
 def _nan_row(model, base: dict) -> dict:
-    row = {c: float("nan") for c in columns(model.bearing_names, thermal=model.thermal is not None)}
+    row = NamedRow((c, float("nan")) for c in columns(model.bearing_names, thermal=model.thermal is not None))
     row.update(base)
     return row
 
@@ -46,19 +47,15 @@ def _fill_characteristics(row, model, get_mean, get_min, get_max):
     """Fill the film / bearing columns from accessors of the named model outputs."""
     for b in model.bearing_names:
         for f in FILMS:
-            q0, q1 = get_mean(f"{b}_flow_side0_{f}_m3s"), get_mean(f"{b}_flow_side1_{f}_m3s")
-            row[f"{b}_{f}_flow_m3s"] = get_mean(f"{b}_flow_supply_{f}_m3s")
-            row[f"{b}_{f}_side0_flow_m3s"] = q0
-            row[f"{b}_{f}_side1_flow_m3s"] = q1
-            row[f"{b}_{f}_power_W"] = get_mean(f"{b}_power_{f}_W")
-            row[f"{b}_{f}_hmin_m"] = get_mean(f"{b}_hmin_{f}_m")
-            row[f"{b}_{f}_hmin_min_m"] = get_min(f"{b}_hmin_{f}_m")
-            row[f"{b}_{f}_pmean_Pa"] = get_mean(f"{b}_pmean_{f}_Pa")
-            row[f"{b}_{f}_pmax_Pa"] = get_max(f"{b}_pmax_{f}_Pa")
-            row[f"{b}_{f}_eps"] = get_mean(f"{b}_eps_{f}")
-            row[f"{b}_{f}_eps_max"] = get_max(f"{b}_eps_{f}")
-        row[f"{b}_flow_m3s"] = row[f"{b}_inner_flow_m3s"] + row[f"{b}_outer_flow_m3s"]
-        row[f"{b}_power_W"] = row[f"{b}_inner_power_W"] + row[f"{b}_outer_power_W"]
+            # the model's names (one name per quantity); the window's extremes as quantities of their own
+            for q in ("flow_supply", "flow_side0", "flow_side1", "power", "hmin", "pmean", "eps"):
+                name = film_column(b, q, f)
+                row[name] = get_mean(name)
+            row[film_column(b, "hmin_min", f)] = get_min(film_column(b, "hmin", f))
+            row[film_column(b, "pmax", f)] = get_max(film_column(b, "pmax", f))
+            row[film_column(b, "eps_max", f)] = get_max(film_column(b, "eps", f))
+        row[f"{b}_flow_m3s"] = sum(row[film_column(b, "flow_supply", f)] for f in FILMS)
+        row[f"{b}_power_W"] = sum(row[film_column(b, "power", f)] for f in FILMS)
         row[f"{b}_ring_speed_ratio"] = get_mean(f"{b}_ring_speed_ratio")
         if model.thermal is not None:
             for c in THERMAL_COLUMNS:
@@ -136,7 +133,7 @@ def working_point(model, tc_variant: Turbocharger | None, speed_rpm: float, mode
     except (np.linalg.LinAlgError, RuntimeError) as err:
         row.update(status="linearisation_failed", reason=str(err))
     if mode == "steady":
-        o = eq.outputs
+        o = dict(eq)
         _fill_characteristics(row, model, o.__getitem__, o.__getitem__, o.__getitem__)
         return row
     duration = revolutions * 60.0 / float(speed_rpm)

@@ -9,12 +9,14 @@ import os
 import sys
 import threading
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
+from ..result import NamedRow, Result, canonical_name
 from .plan import INPUT_COLUMNS, StudyPoint, sort_key, columns
 from .point import ModelSpec, PointOptions, cached_model, evaluate_point, start_state
 
@@ -58,11 +60,29 @@ def _parse(col: str, s: str):
     return float(s)
 
 
+def _header_names(header, path) -> list[str]:
+    """The columns of a study CSV under their one names: a CSV written before the rename (film
+    columns ``{bearing}_{film}_{quantity}``, :data:`frbcas.result.LEGACY_FILM_QUANTITIES`) is read
+    with one DeprecationWarning (it is rewritten with the new names when a study resumes it)."""
+    new = [canonical_name(c, warn=False)[0] for c in header]
+    if new != list(header):
+        warnings.warn(f"{str(path)!r} has the study's earlier column names ({{bearing}}_{{film}}_{{quantity}}): read "
+                      "under the one names {bearing}_{quantity}_{film}_{unit} (e.g. "
+                      f"{next(c for c in header if canonical_name(c, warn=False)[1])!r} -> "
+                      f"{next(n for c, n in zip(header, new) if c != n)!r})", DeprecationWarning, stacklevel=3)
+    return new
+
+
 def read_csv(path) -> list[dict]:
-    """Rows of a study CSV (numbers as floats)."""
+    """Rows of a study CSV (numbers as floats; :class:`frbcas.result.NamedRow`, which also reads
+    the earlier column names with a DeprecationWarning)."""
     with open(path, newline="") as fh:
-        r = csv.DictReader(fh)
-        return [{k: _parse(k, v) for k, v in row.items()} for row in r]
+        r = csv.reader(fh)
+        header = next(r, None)
+        if header is None:
+            return []
+        names = _header_names(header, path)
+        return [NamedRow((k, _parse(k, v)) for k, v in zip(names, row)) for row in r if row]
 
 
 def write_csv(path, rows: list[dict], cols: list[str]) -> None:
@@ -87,7 +107,13 @@ def row_key(row) -> tuple:
 
 
 @dataclass
-class StudyResult:
+class StudyResult(Result):
+    """A study's table: its rows (one per point; :class:`frbcas.result.NamedRow`) and how it
+    ran.  The result protocol (:class:`frbcas.result.Result`) reads it by column along the
+    dimension ``"point"``, with the point's inputs (:data:`frbcas.study.plan.INPUT_COLUMNS`: mode,
+    design ratios, speed, supply pressure, unbalance) as coordinates: ``result["compressor_power_outer_W"]``
+    is an array with one value per row."""
+
     rows: list
     computed: int
     skipped: int
@@ -95,6 +121,34 @@ class StudyResult:
     csv_path: Path | None = None
     failures: list = field(default_factory=list)
     interrupted: bool = False
+
+    kind = "study"
+    dim = "point"
+
+    @property
+    def names(self) -> list[str]:
+        seen = dict.fromkeys(k for r in self.rows for k in r)
+        return [k for k in seen if k not in INPUT_COLUMNS]
+
+    def _column(self, name):
+        vals = [r.get(name, float("nan")) for r in self.rows]
+        if any(isinstance(v, str) for v in vals):
+            return np.asarray([str(v) for v in vals], dtype=object)
+        return np.asarray(vals, float)
+
+    def _value(self, name):
+        return self._column(name)
+
+    def coords(self) -> dict:
+        out = {"point": np.arange(len(self.rows), dtype=float)}
+        if self.rows:
+            out.update({c: self._column(c) for c in INPUT_COLUMNS if c in self.rows[0]})
+        return out
+
+    def result_attrs(self) -> dict:
+        return {"computed": self.computed, "skipped": self.skipped, "wall_time_s": self.wall_time_s,
+                "csv_path": None if self.csv_path is None else str(self.csv_path), "failures": len(self.failures),
+                "interrupted": self.interrupted}
 
 
 def check_csv(spec: ModelSpec, csv_path) -> dict:
@@ -106,7 +160,7 @@ def check_csv(spec: ModelSpec, csv_path) -> dict:
     if csv_path is not None and Path(csv_path).exists() and Path(csv_path).stat().st_size > 0:
         with open(csv_path, newline="") as fh:
             header = next(csv.reader(fh), [])
-        if header != cols:
+        if _header_names(header, csv_path) != cols:
             raise ValueError(f"csv_path = {str(csv_path)!r}: holds a study with other columns; use another output file")
         for row in read_csv(csv_path):
             if row["film"] != film_tag:
