@@ -16,7 +16,7 @@ The *static equilibrium* (:func:`frbcas.equilibrium`) is the rest position of jo
 under gravity with the rings spinning freely at the speed where the inner-film drive torque
 balances the outer-film drag (no unbalance).  It is solved by Newton's method on the coupled
 residuals of rotor, rings and all four films (16 x 5 FD grid per film here).  Its named outputs,
-``eq.outputs[...]``, are the film characteristics a bearing designer looks at:
+``eq[...]``, are the film characteristics a bearing designer looks at:
 
 * eccentricity ratio ``B_eps_F`` and minimum film thickness ``B_hmin_F_m`` (film ``F`` of
   bearing ``B``): how close the surfaces come;
@@ -98,12 +98,12 @@ for name, tc in designs.items():
     b = tc.bearings[0]
     model = frbcas.TurbochargerModel(tc, grid=(16, 5))
     eq = frbcas.equilibrium(model)          # the configured 110,000 rpm, gravity, no unbalance
-    results[name] = eq.outputs
+    results[name] = dict(eq)
     print(f"\n{name}: C_i = {b.inner_film.clearance_m * 1e6:.1f} um, C_o = {b.outer_film.clearance_m * 1e6:.1f} um, "
           f"{tc.operation.speed_rpm:.0f} rpm; equilibrium in {eq.iterations} Newton iterations")
     print(f"  {'':34s}" + "".join(f"{bn:>12s}" for bn in model.bearing_names))
     for q, label, f in QUANTITIES:
-        print(f"  {label:34s}" + "".join(f"{eq.outputs[f'{bn}_{q}'] * f:12.4g}" for bn in model.bearing_names))
+        print(f"  {label:34s}" + "".join(f"{eq[f'{bn}_{q}'] * f:12.4g}" for bn in model.bearing_names))
 
 # 3. the figure: every quantity of the compressor bearing, custom relative to Table 1
 bearing = "turbine"        # the more heavily loaded bearing

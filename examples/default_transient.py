@@ -66,7 +66,7 @@ eq = frbcas.equilibrium(model, model.default_parameters(unbalance_scale=0.0))
 sol = frbcas.simulate(model, duration=0.08, outputs_per_rev=16)
 print(f"{sol.revolutions:.0f} shaft revolutions simulated in {sol.wall_time:.1f} s of integration")
 
-plots.orbits(sol, str(OUT / "orbits.png"), fraction=0.3, equilibrium=eq.outputs)
+plots.orbits(sol, str(OUT / "orbits.png"), fraction=0.3, equilibrium=dict(eq))
 plots.spectrum(sol, str(OUT / "spectrum.png"), fraction=0.5)
 plots.histories(sol, str(OUT / "histories.png"))
 

@@ -74,7 +74,7 @@ for name in ("gumbel", "jfo"):
     print(model.describe())
     p = model.default_parameters(unbalance_scale=0.0)            # 110,000 rpm, no unbalance
     eq = frbcas.equilibrium(model, p, x0=start_state(model, p))
-    o = eq.outputs
+    o = dict(eq)
     # every film on its own at the equilibrium's kinematics (film inputs of the coupled model's
     # state; the feed holes frozen, as in the equilibrium)
     U = np.asarray(model.f_film_inputs(eq.x, 0.0, eq.p))

@@ -136,6 +136,7 @@ def coupled_grid_study(tc, grids, *, transient_grids=(), extra=(), duration=0.08
     grid specs (e.g. an (inner, outer) pair such as the default) evaluated for both parts and
     compared with the estimates (``GridStudy.extra``), not used in them."""
     from .integrate import TransientError, simulate
+    from .solvers import IDASSolver
     from .steady import equilibrium
     from .system import TurbochargerModel
 
@@ -159,12 +160,12 @@ def coupled_grid_study(tc, grids, *, transient_grids=(), extra=(), duration=0.08
         eq = equilibrium(model)
         st.seconds[("build+equilibrium", g)] = time.time() - t0
         if is_extra:
-            o = eq.outputs
+            o = dict(eq)
             for b in names:
                 for q in EQ_QUANTITIES:
                     st.extra[(f"{b}_{q}", grid_tag(g))] = float(o[f"{b}_{q}"])
         elif g in grids:
-            o = eq.outputs
+            o = dict(eq)
             for b in names:
                 for q in EQ_QUANTITIES:
                     key = f"{b}_{q}"
@@ -173,7 +174,7 @@ def coupled_grid_study(tc, grids, *, transient_grids=(), extra=(), duration=0.08
         if is_extra or g in transient_grids:
             t1 = time.time()
             try:
-                sol = simulate(model, duration=duration, x0=eq.x, rtol=rtol, progress=False)
+                sol = simulate(model, solver=IDASSolver(rtol=rtol), duration=duration, x0=eq.x, progress=False)
                 t_break = float("nan")
             except TransientError as err:
                 if err.reason != "film_breakdown" or err.solution is None:

@@ -478,7 +478,7 @@ def solver_from_keywords(old: dict) -> Solver:
 def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None, duration=None, revolutions=None,
              outputs_per_rev=16, chunk_revs=16, breakdown_fraction=0.05, x0=None, progress=False, out_dir=None,
              gravity=None, unbalance_scale=1.0, supply_pressure=None, tc=None, resume=None, csv="auto",
-             store_flush_s=None, **deprecated) -> TransientSolution:
+             store_flush_s=None, output_batch_rows=None, **deprecated) -> TransientSolution:
     """Simulate the turbocharger.
 
     Parameters
@@ -508,6 +508,10 @@ def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None,
     store_flush_s:
         The longest wall time (s) between two store transactions (default :data:`STORE_FLUSH_S`;
         0: one per chunk): the work a crash can lose.
+    output_batch_rows:
+        Output rows gathered from IDAS chunks before one store transaction (default
+        :data:`OUTPUT_BATCH_ROWS`; 1: one per chunk, as before batching).  The numbers do not depend
+        on it (the chunks are the same); the cost of the store does.
     resume:
         Folder (or ``run.h5``) of a stored run that stopped early (Ctrl-C, crash, solver failure):
         continue it to its requested end with the same settings (which must be given again, as
@@ -563,6 +567,10 @@ def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None,
     store_flush_s = STORE_FLUSH_S if store_flush_s is None else store_flush_s
     if not (isinstance(store_flush_s, (int, float)) and 0.0 <= store_flush_s <= 3600.0):
         raise ValueError(f"store_flush_s must be in [0, 3600] s, got {store_flush_s!r}")
+    output_batch_rows = OUTPUT_BATCH_ROWS if output_batch_rows is None else output_batch_rows
+    if isinstance(output_batch_rows, bool) or not isinstance(output_batch_rows, int) or \
+            not 1 <= output_batch_rows <= 10 ** 7:
+        raise ValueError(f"output_batch_rows must be an integer in [1, 10000000], got {output_batch_rows!r}")
     compiled = use_compiled(solver.compiled, model)
     # the solver's settings (recorded and checked on resume) and, for readers of earlier stores,
     # the keys that held them before
@@ -621,7 +629,7 @@ def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None,
             try:
                 if isinstance(solver, IDASSolver):
                     _run_idas(model, sol, x_start, z0, p, bounds, mids, n_per, start_chunk, solver,
-                              breakdown_fraction, bar, compiled, sigint, store_flush_s)
+                              breakdown_fraction, bar, compiled, sigint, store_flush_s, output_batch_rows)
                 else:
                     dtau = 2 * math.pi / outputs_per_rev * omega_ref / omega_run
                     n_total = max(1, int(math.ceil(duration * omega_ref / dtau - 1e-9)))
@@ -828,9 +836,9 @@ STORE_FLUSH_S = 2.0
 
 
 def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, solver, fraction, bar,
-              compiled=False, sigint=None, store_flush_s=STORE_FLUSH_S):
+              compiled=False, sigint=None, store_flush_s=STORE_FLUSH_S, batch_rows=OUTPUT_BATCH_ROWS):
     """Chunks ``start_chunk`` .. of the schedule ``bounds`` / ``mids`` (s), ``n_per`` outputs each;
-    their rows go to the store in batches of about :data:`OUTPUT_BATCH_ROWS`."""
+    their rows go to the store in batches of about ``batch_rows`` (:data:`OUTPUT_BATCH_ROWS`)."""
     omega_ref = model.scales.omega
     x = np.asarray(x0, float).copy()
     z = np.asarray(z0, float).copy()
@@ -888,7 +896,7 @@ def _run_idas(model, sol, x0, z0, p, bounds, mids, n_per, start_chunk, solver, f
             c2 = clock()
             timers["other"] = timers.get("other", 0.0) + c2 - c1
             stop = sigint is not None and sigint.flag and k + 1 < n_chunks
-            if (stop or k + 1 == n_chunks or sum(len(q[1]) for q in pending) >= OUTPUT_BATCH_ROWS
+            if (stop or k + 1 == n_chunks or sum(len(q[1]) for q in pending) >= batch_rows
                     or clock() - last_flush[0] >= store_flush_s):
                 flush(k + 1)
             if bar is not None:

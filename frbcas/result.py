@@ -32,7 +32,7 @@ read, with a DeprecationWarning, for one release (:func:`canonical_name`).
 
 >>> unit_of("compressor_power_outer_W"), unit_of("turbine_flow_supply_inner_m3s"), unit_of("turbine_eps_outer")
 ('W', 'm3/s', '1')
->>> canonical_name("compressor_outer_power_W")
+>>> canonical_name("compressor_outer_power_W", warn=False)
 ('compressor_power_outer_W', True)
 >>> t = ResultTable("example", {"speed_rpm": [5e4, 8e4]}, {"compressor_power_outer_W": [110.0, 240.0]})
 >>> t["compressor_power_outer_W"].tolist(), t.unit("compressor_power_outer_W"), t.dim
@@ -59,7 +59,7 @@ UNITS = (
     ("_Pas", "Pa s", "Pa s"), ("_Pa", "Pa", "Pa"), ("_mm2s", "mm2/s", "mm²/s"), ("_rpm", "rpm", "rpm"),
     ("_Lmin", "L/min", "L/min"), ("_um", "um", "µm"), ("_deg", "degree", "deg"), ("_rad", "rad", "rad"), ("_1K", "1/K", "1/K"), ("_1s", "1/s", "1/s"),
     ("_kg", "kg", "kg"), ("_m", "m", "m"), ("_s", "s", "s"), ("_C", "degC", "°C"), ("_K", "K", "K"),
-    ("_W", "W", "W"), ("_N", "N", "N"), ("_Nm", "N m", "N m"), ("_Jkg", "J/(kg K)", "J/(kg K)"),
+    ("_W", "W", "W"), ("_N", "N", "N"), ("_Nm", "N m", "N m"), ("_Jkg", "J/(kg K)", "J/(kg K)"), ("_JK", "J/K", "J/K"),
     ("_WmK", "W/(m K)", "W/(m K)"), ("_mps2", "m/s2", "m/s²"), ("_mps", "m/s", "m/s"), ("_rads", "rad/s", "rad/s"), ("_Hz", "Hz", "Hz"), ("_hz", "Hz", "Hz"),
 )
 _BY_LENGTH = sorted(UNITS, key=lambda u: -len(u[0]))
@@ -111,7 +111,9 @@ QUANTITIES = {
     "outer_clearance": "outer film clearance", "ring_mass": "ring mass", "friction_total": "total friction power",
     "flow_total": "total oil flow", "equilibrium_residual": "largest residual of the equilibrium",
     "objective": "weighted friction power (the optimisation's objective)", "t": "time",
-    "phase": "phase of the orbit in [0, 1)", "load": "load capacity of the film", "attitude": "attitude angle",
+    "phase": "phase of the orbit in [0, 1)", "theta_pmax": "angle of the peak pressure (fixed frame)",
+    "flow_cavity": "oil flow through the cavitated region", "cavitation_fraction": "share of the land area cavitated",
+    "T_ring_bore": "ring bore temperature", "T_ring_rim": "ring rim temperature", "C": "heat capacity of the film's oil", "load": "load capacity of the film", "attitude": "attitude angle",
     "load_x": "film force, horizontal", "load_y": "film force, vertical", "mode": "steady or transient",
     "film": "film model and grid", "status": "ok or why the point failed", "reason": "the failure's message",
 }

@@ -119,14 +119,17 @@ class Solver:
 
     def options(self) -> dict:
         """The options as given to the constructor (after validation)."""
-        return {k: _thaw(v) if k == "idas_options" else v for k, v in self._opts}
+        return {k: {a: _thaw(b) for a, b in v} if k == "idas_options" else v for k, v in self._opts}
 
     def replace(self, **changes) -> "Solver":
         """A copy with some options changed (validated again)."""
         opts = self.options()
         extra = opts.pop("idas_options", None)
-        if extra is not None:   # IDASSolver: its plugin options merge with the changed ones
+        if extra is not None:   # IDASSolver: a change of a plugin option replaces it
             extra = dict(extra, **changes.pop("idas_options", {}))
+            for k in list(changes):
+                if k not in opts:
+                    extra[k] = changes.pop(k)
             opts.update(changes)
             return type(self)(**opts, **extra)
         opts.update(changes)
@@ -137,7 +140,7 @@ class Solver:
             raise AttributeError(name)
         for k, v in object.__getattribute__(self, "_opts"):
             if k == name:
-                return _thaw(v) if k == "idas_options" else v
+                return {a: _thaw(b) for a, b in v} if k == "idas_options" else v
         raise AttributeError(f"{type(self).__name__} has no option {name!r}")
 
     def __eq__(self, other):

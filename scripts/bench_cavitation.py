@@ -32,7 +32,8 @@ import time
 
 import numpy as np
 
-from frbcas import cli, integrate
+from frbcas.solvers import IDASSolver
+from frbcas import cli
 from frbcas.cavitation import JFO, TURBOCHARGER_JFO_SMOOTHING
 from frbcas.config import load_preset
 from frbcas.integrate import simulate
@@ -43,15 +44,16 @@ from frbcas.system import TurbochargerModel, normalise_grid
 from frbcas.timing import per_call
 
 
-def run(model, revs, outputs_per_rev, x0=None, repeat=1):
-    """(equilibrium or None, the fastest of ``repeat`` timed runs)."""
+def run(model, revs, outputs_per_rev, x0=None, repeat=1, solver=IDASSolver()):
+    """(equilibrium or None, the fastest of ``repeat`` timed runs with ``solver``, default
+    ``IDASSolver()``: ``compiled="auto"``, the linear solver chosen from the model)."""
     eq = equilibrium(model) if x0 is None else None
     x0 = eq.x if eq is not None else x0
     # the same run once to build the integrator (cached per output count: its construction is
     # not the run, as in bench_transient)
-    simulate(model, revolutions=revs, x0=x0, outputs_per_rev=outputs_per_rev, chunk_revs=revs, compiled="auto")
-    runs = [simulate(model, revolutions=revs, x0=x0, outputs_per_rev=outputs_per_rev, chunk_revs=revs,
-                     compiled="auto") for _ in range(repeat)]
+    simulate(model, solver=solver, revolutions=revs, x0=x0, outputs_per_rev=outputs_per_rev, chunk_revs=revs)
+    runs = [simulate(model, solver=solver, revolutions=revs, x0=x0, outputs_per_rev=outputs_per_rev,
+                     chunk_revs=revs) for _ in range(repeat)]
     return eq, min(runs, key=lambda s: s.wall_time)
 
 
@@ -160,9 +162,9 @@ def main(argv=None):
     per_solver = {}
     sol = None
     for ls in args.linear_solvers.split(","):
-        integrate.JFO_IDAS_OPTIONS = {"linear_solver": ls}
         t0 = time.perf_counter()
-        _, s = run(jm, args.revs, args.outputs_per_rev, x0=eq.x, repeat=args.repeat)
+        _, s = run(jm, args.revs, args.outputs_per_rev, x0=eq.x, repeat=args.repeat,
+                   solver=IDASSolver(linear_solver=ls))
         per_solver[ls] = {"revs_per_s": args.revs / s.wall_time, "steps": s.solver_steps,
                           "setup_and_run_s": time.perf_counter() - t0}
         print(f"jfo ({ls}): {s.solver_steps} steps, {s.wall_time:.2f} s for {args.revs:g} revs", flush=True)
@@ -184,8 +186,7 @@ def main(argv=None):
     # change IDAS's steps, so this run is not the timed one)
     fm = TurbochargerModel(tc, inner_grid=gi, outer_grid=go, cavitation=JFO(smoothing=TURBOCHARGER_JFO_SMOOTHING),
                            groups=(film_flow_group(),))
-    integrate.JFO_IDAS_OPTIONS = {"linear_solver": best}
-    fsol = simulate(fm, revolutions=args.revs, x0=np.r_[eq.x, np.zeros(fm.n_x - jm.n_x)],
+    fsol = simulate(fm, solver=IDASSolver(linear_solver=best), revolutions=args.revs, x0=np.r_[eq.x, np.zeros(fm.n_x - jm.n_x)],
                     outputs_per_rev=args.outputs_per_rev, chunk_revs=args.revs)
     err, ident = mass_balance(fm, fsol)
     res["max_mass_balance_error"] = err

@@ -43,7 +43,6 @@ def fit(points):
 
 
 def _models(which):
-    from frbcas import functions
     from frbcas.config import load_preset
     from frbcas.system import TurbochargerModel
     out = []
@@ -53,12 +52,7 @@ def _models(which):
     if "sx" in which:
         for g in ((12, 5), (16, 5), (24, 6)):
             def build(g=g):
-                old = functions.LOOP_FORM
-                functions.LOOP_FORM = False
-                try:
-                    return TurbochargerModel(load_preset("table1"), grid=g)
-                finally:
-                    functions.LOOP_FORM = old
+                return TurbochargerModel(load_preset("table1"), grid=g, film_form="sx")
             out.append((f"table1 FD {g[0]}x{g[1]} SX form", build))
     if "loop" in which:
         out.append(("table1 FD default grids, loop form", lambda: TurbochargerModel(load_preset("table1"))))

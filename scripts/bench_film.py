@@ -98,9 +98,9 @@ def main(argv=None):
             r = dict(
                 grid=f"{grid[0]}x{grid[1]}", feed=type(feed).__name__, n_free=fm.grid.n_free,
                 build_s=t_build, compile_or_load_s=t_comp,
-                pressure_ms=1e3 * per_call(lambda: fm._solve(u), repeat=5),
+                pressure_ms=1e3 * per_call(lambda: fm.solve_pressure(u), repeat=5),
                 solve_ms=1e3 * per_call(lambda: fm.solve(u), repeat=5),
-                pressure_compiled_ms=1e3 * per_call(lambda: fc._solve(u), repeat=5),
+                pressure_compiled_ms=1e3 * per_call(lambda: fc.solve_pressure(u), repeat=5),
                 solve_compiled_ms=1e3 * per_call(lambda: fc.solve(u), repeat=5),
                 reference_ms=1e3 * per_call(lambda: reference_solve(fm, u), repeat=5),
                 res_jac_sx_ms=1e3 * per_call(lambda: f_rj.call([Pd, ud]), repeat=5),

@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from frbcas.solvers import IDASSolver
 from frbcas.timing import per_call
 
 
@@ -75,9 +76,9 @@ def main(argv=None):
     for lab, form, comp in (("loop_c", "loop", True), ("loop_vm", "loop", False), ("sx_vm", "sx", False)):
         mm = models[form][0]
         t0 = time.perf_counter()
-        simulate(mm, revolutions=args.revs, x0=x0, compiled=comp)    # warm-up: integrator build
+        simulate(mm, solver=IDASSolver(compiled=comp), revolutions=args.revs, x0=x0)    # warm-up: integrator build
         setup = time.perf_counter() - t0
-        s = simulate(mm, revolutions=args.revs, x0=x0, compiled=comp)
+        s = simulate(mm, solver=IDASSolver(compiled=comp), revolutions=args.revs, x0=x0)
         runs[lab] = s
         res.setdefault(form, {})[f"first_run_{lab}_s"] = setup
         print(f"{lab:8s} {args.revs / s.wall_time:8.1f} rev/s  {s.solver_steps} steps  {s.rhs_evals} rhs evaluations  "

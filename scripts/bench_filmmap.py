@@ -35,11 +35,13 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 def run_states(revs):
     from frbcas.config import load_preset
     from frbcas.integrate import simulate
+    from frbcas.solvers import IDASSolver
     from frbcas.steady import equilibrium
     from frbcas.system import TurbochargerModel
     fd = TurbochargerModel(load_preset("table1"))
     p = fd.default_parameters()
-    s = simulate(fd, revolutions=revs, x0=equilibrium(fd, p).x, outputs_per_rev=24, compiled=True, progress=False)
+    s = simulate(fd, solver=IDASSolver(compiled=True), revolutions=revs, x0=equilibrium(fd, p).x, outputs_per_rev=24,
+                 progress=False)
     U = np.stack([np.asarray(fd.f_film_inputs(xi, 0.0, p)) for xi in np.asarray(s.x)])
     return [U[:, :, k] for k in range(U.shape[2])]
 

@@ -16,7 +16,7 @@ In one process:
   ``compile_s``, ``build_s`` and ``postprocess_s`` (summary.json, timeseries.csv, every figure);
 * **the old path** in this process: the same run-up with what ``compiled="auto"`` did before (the
   right-hand side and outputs compiled, the exact Jacobian in CasADi's virtual machine) and one store
-  append and checkpoint per 16-revolution chunk (``OUTPUT_BATCH_ROWS = 1``), over its first
+  append and checkpoint per 16-revolution chunk (``simulate(output_batch_rows=1)``), over its first
   ``--old-seconds``: its integration time, and its ring speed ratios, largest eccentricities and
   smallest film thicknesses against the new path's (``results_change``); ``--old-checkout DIR``
   runs the end-to-end command with another checkout's frbcas instead (e.g. the commit before this
@@ -50,6 +50,7 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the checkout's frbcas, also without an install
 
+from frbcas.solvers import IDASSolver  # noqa: E402
 from frbcas import cli  # noqa: E402
 
 
@@ -95,17 +96,18 @@ def _rhs_cost(model, compiled, n=4096):
     return rhs, (time.perf_counter() - t0) / 256
 
 
-def run_case(label, model, runup, seconds, compiled, breakdown, out_dir):
+def run_case(label, model, runup, seconds, compiled, breakdown, out_dir, output_batch_rows=None):
     from frbcas.integrate import TransientError, simulate
     # warm-up: compilation (cached on disk) and the integrator objects
-    simulate(model, runup=runup, duration=min(0.002, seconds), compiled=compiled, breakdown_fraction=breakdown)
+    simulate(model, solver=IDASSolver(compiled=compiled), runup=runup, duration=min(0.002, seconds),
+             breakdown_fraction=breakdown)
     load0 = _load()
     c0 = _cpu_s()
     t0 = time.perf_counter()
     status = "ok"
     try:
-        sol = simulate(model, runup=runup, duration=seconds, compiled=compiled, breakdown_fraction=breakdown,
-                       out_dir=out_dir)
+        sol = simulate(model, solver=IDASSolver(compiled=compiled), runup=runup, duration=seconds,
+                       breakdown_fraction=breakdown, out_dir=out_dir, output_batch_rows=output_batch_rows)
     except TransientError as err:
         sol, status = err.solution, f"{err.reason}: {err}"
     wall = time.perf_counter() - t0
@@ -318,13 +320,9 @@ def _main(argv=None):
 
     # ---- the old path in this process: Jacobian in the virtual machine, one store append per chunk
     if old_seconds > 0:
-        batch = integ.OUTPUT_BATCH_ROWS
-        integ.OUTPUT_BATCH_ROWS = 1
-        try:
-            ro, sol_old = run_case("old path (Jacobian in the virtual machine, store per chunk)", short,
-                                   (0.0, 120000.0, 10.0), old_seconds, True, args.breakdown, os.path.join(tmp, "old"))
-        finally:
-            integ.OUTPUT_BATCH_ROWS = batch
+        ro, sol_old = run_case("old path (Jacobian in the virtual machine, store per chunk)", short,
+                               (0.0, 120000.0, 10.0), old_seconds, True, args.breakdown, os.path.join(tmp, "old"),
+                               output_batch_rows=1)
         old_res = _results(sol_old.summary())
         res["old_path"] = {k: ro[k] for k in ("integration_s", "wall_s", "revs_per_s", "steps", "jacobians",
                                                "t_jacobian_s", "t_rhs_s", "timers_s", "simulated_s")}

@@ -79,6 +79,7 @@ def map_runs(tc, fd_model, p, err, revs, rtol, opr):
     derivative splines' coefficient tables as 680 MB of C, measured), the orbit error against the
     same tight-tolerance FD reference as the FD runs, and the recorded build time of the maps."""
     from frbcas.integrate import simulate
+    from frbcas.solvers import IDASSolver
     from frbcas.steady import equilibrium
     from frbcas.system import TurbochargerModel
     t0 = time.perf_counter()
@@ -93,8 +94,8 @@ def map_runs(tc, fd_model, p, err, revs, rtol, opr):
     out = {}
     for kind in ("auto",):
         for _ in range(2):
-            s = simulate(model, revolutions=revs, x0=x0, rtol=rtol, atol=rtol, outputs_per_rev=opr, compiled=kind,
-                         progress=False)
+            s = simulate(model, solver=IDASSolver(rtol=rtol, atol=rtol, compiled=kind), revolutions=revs, x0=x0,
+                         outputs_per_rev=opr, progress=False)
         out[kind] = (revs / s.wall_time, err(s), s.solver_steps)
     return out, map_build
 
@@ -114,6 +115,7 @@ def main(argv=None):
 
     from frbcas.config import load_preset
     from frbcas.integrate import simulate
+    from frbcas.solvers import IDASSolver, NewmarkSolver
     from frbcas.steady import equilibrium
     from frbcas.system import TurbochargerModel
 
@@ -128,8 +130,10 @@ def main(argv=None):
     # every timed run is preceded by the same run untimed: building an integrator (and its
     # Jacobian graph) is set-up, not cost per revolution
 
-    simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr, compiled=True)
-    truth = simulate(model, revolutions=args.revs, x0=x0, rtol=1e-9, atol=1e-9, outputs_per_rev=opr, compiled=True)
+    simulate(model, solver=IDASSolver(rtol=1e-9, atol=1e-9, compiled=True), revolutions=args.revs, x0=x0,
+             outputs_per_rev=opr)
+    truth = simulate(model, solver=IDASSolver(rtol=1e-9, atol=1e-9, compiled=True), revolutions=args.revs, x0=x0,
+                     outputs_per_rev=opr)
     ref_track = journal_track(model, truth)
 
     def err(sol):
@@ -139,26 +143,25 @@ def main(argv=None):
 
     res = {}
     for _ in range(2):
-        s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
-                     compiled=True)
+        s = simulate(model, solver=IDASSolver(rtol=args.rtol, atol=args.rtol, compiled=True), revolutions=args.revs,
+                     x0=x0, outputs_per_rev=opr)
     res["idas"] = (args.revs / s.wall_time, err(s), s.solver_steps)
     for _ in range(2):
-        s = simulate(model, revolutions=args.revs, x0=x0, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
-                     compiled=False)
+        s = simulate(model, solver=IDASSolver(rtol=args.rtol, atol=args.rtol, compiled=False), revolutions=args.revs,
+                     x0=x0, outputs_per_rev=opr)
     res["idas_vm"] = (args.revs / s.wall_time, err(s), s.solver_steps)
     short = TurbochargerModel(tc, film="short")
     xs = equilibrium(short, p).x
     for _ in range(2):  # right-hand side and Jacobian compiled (~45 s once, then cached)
-        s = simulate(short, revolutions=args.revs, x0=xs, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
-                     compiled="full")
+        s = simulate(short, solver=IDASSolver(rtol=args.rtol, atol=args.rtol, compiled="full"), revolutions=args.revs,
+                     x0=xs, outputs_per_rev=opr)
     res["short"] = (args.revs / s.wall_time, float("nan"), s.solver_steps)
     if not args.skip_map:
         mres, map_build = map_runs(tc, model, p, err, args.revs, args.rtol, opr)
         res["map"] = mres["auto"]
-    simulate(model, revolutions=1, x0=x0, integrator="newmark", outputs_per_rev=opr,
-             newmark_steps_per_rev=args.newmark_steps)
-    s = simulate(model, revolutions=args.revs, x0=x0, integrator="newmark", outputs_per_rev=opr,
-                 newmark_steps_per_rev=args.newmark_steps)
+    simulate(model, solver=NewmarkSolver(steps_per_rev=args.newmark_steps), revolutions=1, x0=x0, outputs_per_rev=opr)
+    s = simulate(model, solver=NewmarkSolver(steps_per_rev=args.newmark_steps), revolutions=args.revs, x0=x0,
+                 outputs_per_rev=opr)
     res["newmark"] = (args.revs / s.wall_time, err(s), s.solver_steps)
     s, wall, calls = reference_run(model, x0, p, args.revs, opr, args.reference_rtol)
     res["reference"] = (args.revs / wall, err(s), calls)
@@ -186,8 +189,8 @@ def main(argv=None):
             build = time.perf_counter() - t0
             xe = equilibrium(m).x
             for _ in range(2):
-                s = simulate(m, revolutions=5, x0=xe, rtol=args.rtol, atol=args.rtol, outputs_per_rev=opr,
-                             compiled=True)
+                s = simulate(m, solver=IDASSolver(rtol=args.rtol, atol=args.rtol, compiled=True), revolutions=5,
+                             x0=xe, outputs_per_rev=opr)
             nodes = sum(f.grid.n_free for f in m.films)
             rows.append((g, nodes, s.wall_time / 5 * 1e3, s.solver_steps / 5, build))
         print(f"{'grid':<8}{'free nodes (4 films)':>22}{'ms/rev':>10}{'steps/rev':>11}{'build s':>9}")

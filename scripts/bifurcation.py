@@ -40,6 +40,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # the chec
 
 import numpy as np  # noqa: E402
 
+from frbcas.solvers import IDASSolver  # noqa: E402
 from frbcas import cli  # noqa: E402
 from frbcas import continuation as ct  # noqa: E402
 from frbcas import limitcycle as lc  # noqa: E402
@@ -109,8 +110,8 @@ def transient_check(model, auto, orb, n_periods=100, perturbation=0.05, last_per
     g = float(orb.p[lc.global_index(model, "gravity")])
     dur = n_periods * orb.period_s
     rpm = orb.speed_rpm
-    sol = simulate(model, speed_rpm=rpm, duration=dur, x0=x0, unbalance_scale=0.0, gravity=g, rtol=1e-8, atol=1e-8,
-                   outputs_per_rev=64, progress=False)
+    sol = simulate(model, solver=IDASSolver(rtol=1e-8, atol=1e-8), speed_rpm=rpm, duration=dur, x0=x0,
+                   unbalance_scale=0.0, gravity=g, outputs_per_rev=64, progress=False)
     t = sol.t
     last = t >= t[-1] - last_periods * orb.period_s
     name = max((n for n in auto.output_names if "_eps_" in n), key=lambda n: orb.amplitude(n))

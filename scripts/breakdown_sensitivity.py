@@ -43,7 +43,7 @@ def run_case(label, tc, *, sim_kw=None, model_kw=None, note=""):
     p = model.default_parameters(unbalance_scale=0.0, gravity=sim_kw.get("gravity"),
                                  supply_pressure=sim_kw.get("supply_pressure"))
     eq = equilibrium(model, p)
-    o = eq.outputs
+    o = dict(eq)
     fy = np.array([o[f"{b}_force_y_inner_N"] for b in model.bearing_names])
     g = tc.operation.gravity_mps2 if sim_kw.get("gravity") is None else sim_kw["gravity"]
     split = fy / fy.sum() if g > 0 else np.full(fy.size, np.nan)

@@ -51,7 +51,7 @@ def speed_curve(tc, grid, speeds):
                 ev, whirl, zeta = linearise(m, eq).least_stable()
                 r.update(status="ok", max_real_1s=float(ev.real), whirl_ratio=float(whirl),
                          damping_ratio=float(zeta), stable=float(ev.real < 0))
-                o = eq.outputs
+                o = dict(eq)
                 for b in m.bearing_names:
                     for k in ("ring_speed_ratio", "flow_supply_inner_m3s", "hmin_inner_m", "eps_inner",
                               "hmin_outer_m", "eps_outer", "power_inner_W", "power_outer_W"):

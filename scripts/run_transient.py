@@ -133,6 +133,7 @@ def _main(argv=None):
         figures = cli.check_out_dir(Path(args.figures), "--figures")
 
     from frbcas.integrate import TransientError, simulate
+    from frbcas.solvers import IDASSolver, NewmarkSolver
     from frbcas.plots import transient_figures
     from frbcas.system import TurbochargerModel
 
@@ -168,11 +169,12 @@ def _main(argv=None):
     code = cli.EXIT_OK
     csv = {"auto": "auto", "yes": True, "no": False}[args.csv]
     try:
-        sol = simulate(model, speed_rpm=args.speed, runup=args.runup, duration=duration,
-                       integrator=args.integrator, rtol=args.rtol, atol=args.rtol,
-                       progress=not args.no_progress, out_dir=str(out), compiled=compiled,
-                       outputs_per_rev=args.points_per_rev, resume=resume, verbose=args.verbose,
-                       breakdown_fraction=args.breakdown, csv=csv, store_flush_s=args.store_flush)
+        # the solver object from the flags (--integrator, --rtol, --compiled, --verbose)
+        solver = (NewmarkSolver(compiled=compiled) if args.integrator == "newmark" else
+                  IDASSolver(rtol=args.rtol, atol=args.rtol, compiled=compiled, verbose=args.verbose))
+        sol = simulate(model, solver=solver, speed_rpm=args.speed, runup=args.runup, duration=duration,
+                       progress=not args.no_progress, out_dir=str(out), outputs_per_rev=args.points_per_rev,
+                       resume=resume, breakdown_fraction=args.breakdown, csv=csv, store_flush_s=args.store_flush)
     except ValueError as err:
         raise cli.UsageError("", str(err)) from None
     except TransientError as err:
@@ -203,7 +205,7 @@ def _main(argv=None):
         from frbcas.steady import EquilibriumError, equilibrium, linearise
         try:
             eq = equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0))
-            eq_out = eq.outputs
+            eq_out = dict(eq)
             lin = linearise(model, eq)
             s["linearised_modes"] = [{"whirl_ratio": w, "damping_ratio": z, "real_1s": re, "imag_rad_s": im}
                                      for w, z, re, im in lin.table()[:8]]

@@ -49,7 +49,7 @@ def sweep(model, speeds, label):
                 x0 = None
                 continue
         x0 = eq.x
-        o = eq.outputs
+        o = dict(eq)
         for b in model.bearing_names:
             for q in PER_BEARING:
                 key = f"{b}_{q}"

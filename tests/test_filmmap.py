@@ -13,6 +13,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from frbcas.solvers import IDASSolver
 from frbcas import scaling
 from frbcas.config import load_preset
 from frbcas.film import FilmModel
@@ -307,7 +308,8 @@ def default_run_states(revs=20):
     from frbcas.system import TurbochargerModel
     fd = TurbochargerModel(TC)
     p = fd.default_parameters()
-    s = simulate(fd, revolutions=revs, x0=equilibrium(fd, p).x, outputs_per_rev=24, compiled=True, progress=False)
+    s = simulate(fd, solver=IDASSolver(compiled=True), revolutions=revs, x0=equilibrium(fd, p).x, outputs_per_rev=24,
+                 progress=False)
     x = np.asarray(s.x)
     U = np.stack([np.asarray(fd.f_film_inputs(xi, 0.0, p)) for xi in x])
     return [U[:, :, k] for k in range(U.shape[2])]
@@ -365,10 +367,10 @@ def test_map_transient_against_fd_on_the_source_grids():
     fd = TurbochargerModel(TC, grid=(fm.INNER_SOURCE_GRID, fm.OUTER_SOURCE_GRID))
     p = fd.default_parameters()
     kw = dict(revolutions=10, outputs_per_rev=24, progress=False)
-    sm = simulate(mm, x0=equilibrium(mm, p).x, rtol=1e-5, atol=1e-5, **kw)
+    sm = simulate(mm, solver=IDASSolver(rtol=1e-5, atol=1e-5), x0=equilibrium(mm, p).x, **kw)
     x0 = equilibrium(fd, p).x
-    sf = simulate(fd, x0=x0, rtol=1e-5, atol=1e-5, compiled=True, **kw)
-    sf7 = simulate(fd, x0=x0, rtol=1e-7, atol=1e-7, compiled=True, **kw)
+    sf = simulate(fd, solver=IDASSolver(rtol=1e-5, atol=1e-5, compiled=True), x0=x0, **kw)
+    sf7 = simulate(fd, solver=IDASSolver(rtol=1e-7, atol=1e-7, compiled=True), x0=x0, **kw)
     cols = [f"{b}_journal_{a}_m" for b in fd.bearing_names for a in ("x", "y")]
     track = lambda s: np.column_stack([s[c] for c in cols])      # noqa: E731
     c = fd.scales.length
@@ -396,7 +398,8 @@ def test_isothermal_breakdown_and_whirl_on_maps():
         m = TurbochargerModel(tci, **kw)
         p = m.default_parameters()
         try:
-            s = simulate(m, revolutions=40, x0=equilibrium(m, p).x, outputs_per_rev=24, compiled=True, progress=False)
+            s = simulate(m, solver=IDASSolver(compiled=True), revolutions=40, x0=equilibrium(m, p).x,
+                         outputs_per_rev=24, progress=False)
         except TransientError as err:
             s = err.solution
         assert s.status == "film_breakdown"

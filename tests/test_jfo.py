@@ -43,6 +43,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from frbcas.solvers import IDASSolver
 from frbcas.cavitation import JFO
 from frbcas.film import OUT, FilmGeometry, FilmModel
 from frbcas.grid import FilmGrid, Groove, Holes, NoFeed
@@ -587,7 +588,7 @@ def test_turbocharger_transient_mass_balance_over_the_whole_run():
     eq = equilibrium(m)
     films = [f for b in m.bearings for f in (b.inner, b.outer)]
     for rtol in (1e-5, 1e-7):
-        sol = simulate(m, revolutions=0.5, x0=eq.x, outputs_per_rev=8, rtol=rtol, atol=rtol)
+        sol = simulate(m, solver=IDASSolver(rtol=rtol, atol=rtol), revolutions=0.5, x0=eq.x, outputs_per_rev=8)
         X, t = sol.x, sol.t
         for (b, tag, film), sl in zip(m.content_films, m.content_slices):
             k = films.index(film)
@@ -671,7 +672,7 @@ def test_turbocharger_transient_in_fill_reducing_order_equals_layout_order(jfo_t
     c = np.arange(cs.start, cs.stop)
     B = A[c][:, c].tocoo()
     assert np.max(np.abs(inv[c][B.row] - inv[c][B.col])) < 0.2 * np.max(np.abs(B.row - B.col))
-    sol = simulate(m, revolutions=0.25, x0=eq.x, outputs_per_rev=8, rtol=1e-8, atol=1e-8)
+    sol = simulate(m, solver=IDASSolver(rtol=1e-8, atol=1e-8), revolutions=0.25, x0=eq.x, outputs_per_rev=8)
     t = sol.t * m.scales.omega
     F = ca.integrator("ref", "idas", {"x": m.x_sym, "t": m.t_sym, "p": m.p_sym, "ode": m.rhs}, 0.0, list(t[1:]),
                       {"reltol": 1e-8, "abstol": 1e-8, "linear_solver": "qr", "max_num_steps": 20000})

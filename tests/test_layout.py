@@ -15,6 +15,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from frbcas.solvers import IDASSolver, NewmarkSolver
 from frbcas import layout as L
 from frbcas.config import load_preset
 from frbcas.film import OUT
@@ -162,8 +163,9 @@ def test_appended_group_is_integrated(lagged, eqs, integrator):
     x0 = e1.x.copy()
     idx = [lagged.layout.group_indices("lag", k)[0] for k in range(2)]
     x0[idx] = 0.0
-    kw = dict(rtol=1e-8, atol=1e-8) if integrator == "idas" else dict(newmark_steps_per_rev=64)
-    sol = simulate(lagged, revolutions=2, unbalance_scale=0.0, x0=x0, integrator=integrator, compiled=False, **kw)
+    solver = (IDASSolver(rtol=1e-8, atol=1e-8, compiled=False) if integrator == "idas"
+              else NewmarkSolver(steps_per_rev=64, compiled=False))
+    sol = simulate(lagged, solver=solver, revolutions=2, unbalance_scale=0.0, x0=x0)
     assert sol.status == "ok" and sol.x.shape == (sol.t.size, lagged.n_x)
     tol = 1e-6 if integrator == "idas" else 3e-4
     for k, b in enumerate(lagged.bearing_names):
@@ -197,7 +199,8 @@ def test_appended_group_is_exported(lagged, eqs, tmp_path):
 def test_solution_store_keeps_the_group(lagged, eqs, tmp_path):
     from frbcas.solution import TransientSolution
     _, e1 = eqs
-    sol = simulate(lagged, revolutions=1, unbalance_scale=0.0, x0=e1.x, compiled=False, out_dir=str(tmp_path))
+    sol = simulate(lagged, solver=IDASSolver(compiled=False), revolutions=1, unbalance_scale=0.0, x0=e1.x,
+                   out_dir=str(tmp_path))
     back = TransientSolution.open(lagged, str(tmp_path / "run.h5"))
     assert back.x.shape == (sol.t.size, lagged.n_x) and np.array_equal(back.x, sol.x)
     back.store.close()
@@ -243,7 +246,7 @@ def test_functions_are_owned_by_model_functions(plain):
     assert f.state_jacobian is f.state_jacobian and f.steady is f.steady
     from frbcas.steady import _functions
     assert _functions(plain) is f.steady[0]
-    simulate(plain, revolutions=0.5, compiled=False, unbalance_scale=0.0)
+    simulate(plain, solver=IDASSolver(compiled=False), revolutions=0.5, unbalance_scale=0.0)
     assert len(f.integrators) == 1 and f.rhs_instructions > 0
     allowed = {"functions"}
     assert not {k for k in vars(plain) if k.startswith("_")} - allowed

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
+from frbcas.solvers import IDASSolver
 from frbcas import continuation as ct
 from frbcas import limitcycle as lc
 from frbcas.config import load_preset
@@ -143,8 +144,8 @@ def test_orbit_attracts_transient(setup, branch):
     orb = bp.orbit
     mean = orb.states.mean(axis=1)
     y0 = mean + 1.05 * (orb.y0 - mean)
-    sol = simulate(m, speed_rpm=orb.speed_rpm, duration=20 * orb.period_s, x0=auto.expand(y0), unbalance_scale=0.0,
-                   rtol=1e-8, atol=1e-8, outputs_per_rev=64)
+    sol = simulate(m, solver=IDASSolver(rtol=1e-8, atol=1e-8), speed_rpm=orb.speed_rpm, duration=20 * orb.period_s,
+                   x0=auto.expand(y0), unbalance_scale=0.0, outputs_per_rev=64)
     e = sol["turbine_eps_outer"]
     a_orb = orb.amplitude("turbine_eps_outer")
     first = sol.t <= orb.period_s

@@ -12,6 +12,7 @@ import pytest
 
 import casadi as ca
 
+from frbcas.solvers import IDASSolver
 from frbcas import continuation as ct
 from frbcas import limitcycle as lc
 from frbcas.config import load_preset
@@ -166,8 +167,9 @@ def transient_agreement(m, auto, orb, n_periods=6, last_periods=4, rtol=1e-9):
     from the orbit's."""
     from scripts.bifurcation import whirl_frequency_hz
     from frbcas.integrate import simulate
-    sol = simulate(m, speed_rpm=orb.speed_rpm, duration=n_periods * orb.period_s, x0=auto.expand(orb.y0),
-                   unbalance_scale=0.0, rtol=rtol, atol=rtol, outputs_per_rev=64, progress=False)
+    sol = simulate(m, solver=IDASSolver(rtol=rtol, atol=rtol), speed_rpm=orb.speed_rpm,
+                   duration=n_periods * orb.period_s, x0=auto.expand(orb.y0), unbalance_scale=0.0, outputs_per_rev=64,
+                   progress=False)
     last = sol.t >= sol.t[-1] - last_periods * orb.period_s
     out = {}
     for name in ("turbine_eps_outer", "turbine_eps_inner"):

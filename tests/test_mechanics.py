@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from frbcas.solvers import IDASSolver
 from frbcas.config import load_preset
 from frbcas.integrate import simulate
 from frbcas.steady import EquilibriumError, equilibrium, linearise
@@ -276,7 +277,7 @@ def test_craig_bampton_eigenvalues_match_the_full_rotor(tc, model):
 
 def test_runup_follows_the_ramp_and_applies_the_unbalance_force(model):
     r0, r1, T = 30000.0, 60000.0, 0.004   # alpha / Omega^2 = 8 % at the start
-    sol = simulate(model, runup=(r0, r1, T), duration=T, compiled=False)
+    sol = simulate(model, solver=IDASSolver(compiled=False), runup=(r0, r1, T), duration=T)
     assert sol.status == "ok"
     rpm_ramp = r0 + (r1 - r0) * sol.t / T
     assert np.allclose(sol["speed_rpm"], rpm_ramp, rtol=1e-12, atol=0)
@@ -306,12 +307,12 @@ def test_runup_follows_the_ramp_and_applies_the_unbalance_force(model):
 
 
 def test_start_from_equilibrium_is_recorded(model, tmp_path):
-    sol = simulate(model, revolutions=1, compiled=False, out_dir=str(tmp_path))
+    sol = simulate(model, solver=IDASSolver(compiled=False), revolutions=1, out_dir=str(tmp_path))
     assert sol.settings["start"] == "equilibrium"
     assert json.loads((tmp_path / "summary.json").read_text())["settings"]["start"] == "equilibrium"
     # the IDAS statistics are collected (not swallowed): steps and right-hand side evaluations
     assert sol.solver_steps > 0 and sol.rhs_evals >= sol.solver_steps
-    sol = simulate(model, revolutions=1, compiled=False, x0=sol.x[-1])
+    sol = simulate(model, solver=IDASSolver(compiled=False), revolutions=1, x0=sol.x[-1])
     assert sol.settings["start"] == "x0 given"
 
 
@@ -323,7 +324,7 @@ def test_failed_equilibrium_falls_back_visibly(model, tmp_path, monkeypatch):
 
     monkeypatch.setattr(frbcas.steady, "equilibrium", no_equilibrium)
     with pytest.warns(RuntimeWarning, match="initial_guess"):
-        sol = simulate(model, revolutions=1, compiled=False, out_dir=str(tmp_path))
+        sol = simulate(model, solver=IDASSolver(compiled=False), revolutions=1, out_dir=str(tmp_path))
     assert sol.settings["start"].startswith("fallback: initial_guess")
     assert "line search failed (test)" in sol.settings["start"]
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -347,4 +348,4 @@ def test_broken_solver_statistics_raise(model, monkeypatch):
 
     monkeypatch.setattr(integ, "_idas_function", lambda *a, **k: NoStats(real(*a, **k)))
     with pytest.raises(RuntimeError, match="IDAS statistics lack 'nsteps'"):
-        simulate(model, revolutions=1, compiled=False)
+        simulate(model, solver=IDASSolver(compiled=False), revolutions=1)

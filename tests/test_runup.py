@@ -14,6 +14,7 @@ import pytest
 
 from frbcas.config import load_preset
 from frbcas.integrate import TransientError, output_angle, output_chunks, simulate
+from frbcas.solvers import IDASSolver
 from frbcas.solution import TransientSolution
 from frbcas.store import RunStore
 from frbcas.layout import PIDX, speed_schedule
@@ -28,9 +29,9 @@ def model():
 
 
 def _run(model, tmp, **kw):
-    args = dict(runup=RUNUP, duration=RUNUP[2], compiled=True, chunk_revs=8, breakdown_fraction=0.01)
+    args = dict(runup=RUNUP, duration=RUNUP[2], chunk_revs=8, breakdown_fraction=0.01)
     args.update(kw)
-    return simulate(model, out_dir=None if tmp is None else str(tmp), **args)
+    return simulate(model, solver=IDASSolver(compiled=True), out_dir=None if tmp is None else str(tmp), **args)
 
 
 # ------------------------------------------------------------------ store
@@ -119,7 +120,8 @@ def test_points_per_revolution_follow_the_speed(model):
 
 # ------------------------------------------------------------------ interruption and resume
 def test_output_batches_do_not_change_the_run(model, tmp_path, monkeypatch):
-    """The chunks' rows go to the store in batches (OUTPUT_BATCH_ROWS): the same chunks, IDAS
+    """The chunks' rows go to the store in batches (simulate(output_batch_rows=), default
+    OUTPUT_BATCH_ROWS): the same chunks, IDAS
     restarts and numbers as one store transaction (rows and counters) after every chunk, bit for
     bit, and fewer transactions."""
     import frbcas.integrate as integ
@@ -133,9 +135,8 @@ def test_output_batches_do_not_change_the_run(model, tmp_path, monkeypatch):
     monkeypatch.setattr(TransientSolution, "append", counting)
     batched = _run(model, tmp_path / "batched", chunk_revs=1)
     n_batched = len(calls)
-    monkeypatch.setattr(integ, "OUTPUT_BATCH_ROWS", 1)
     calls.clear()
-    per_chunk = _run(model, tmp_path / "per_chunk", chunk_revs=1)
+    per_chunk = _run(model, tmp_path / "per_chunk", chunk_revs=1, output_batch_rows=1)
     assert np.array_equal(batched.x, per_chunk.x) and np.array_equal(batched.t, per_chunk.t)
     assert np.array_equal(batched.ys, per_chunk.ys)
     assert batched.solver_steps == per_chunk.solver_steps and batched.n_steps == per_chunk.n_steps
@@ -147,8 +148,7 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
     # one store append and checkpoint per chunk (no batching), so that the SIGINT below falls into
     # the 5th chunk's bookkeeping
     import frbcas.integrate as integ
-    monkeypatch.setattr(integ, "OUTPUT_BATCH_ROWS", 1)
-    full = _run(model, tmp_path / "full", chunk_revs=1)
+    full = _run(model, tmp_path / "full", chunk_revs=1, output_batch_rows=1)
     out = tmp_path / "cut"
     # a real SIGINT to this process during the 5th chunk's bookkeeping (deterministic; a timer
     # thread sending it also works but depends on the machine's speed)
@@ -163,7 +163,7 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
 
     monkeypatch.setattr(TransientSolution, "append", append)
     with pytest.raises(TransientError) as err:
-        _run(model, out, chunk_revs=1)
+        _run(model, out, chunk_revs=1, output_batch_rows=1)
     monkeypatch.setattr(TransientSolution, "append", orig)
     assert err.value.reason == "interrupted"
     assert "--resume" in str(err.value)
@@ -176,7 +176,7 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
     cut.store.close()
     # resuming continues to the requested end with the same chunks: identical to an
     # uninterrupted run with chunk_revs=1 (IDAS restarts at every chunk boundary in both)
-    res = _run(model, out, chunk_revs=1, resume=str(out))
+    res = _run(model, out, chunk_revs=1, resume=str(out), output_batch_rows=1)
     assert res.status == "ok" and res.n_rows == full.n_rows
     assert np.array_equal(res.x, full.x)
     assert np.array_equal(res.t, full.t)

@@ -12,6 +12,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from frbcas.solvers import IDASSolver, NewmarkSolver
 from frbcas.config import ConfigError, Turbocharger, load_preset
 from frbcas.integrate import simulate
 from frbcas.ring import BIDX
@@ -177,12 +178,12 @@ def test_isothermal_reproduces_the_model_before_the_thermal_model(tc):
     ev_ref = ref["ev"]
     matched = np.array([ev[np.argmin(np.abs(ev - z))] for z in ev_ref])
     assert np.max(np.abs(matched - ev_ref)) <= 1e-9 * np.max(np.abs(ev_ref))
-    a = simulate(m, revolutions=2, compiled=False)
-    fine = simulate(m, revolutions=2, compiled=False, rtol=1e-8, atol=1e-8)
+    a = simulate(m, solver=IDASSolver(compiled=False), revolutions=2)
+    fine = simulate(m, solver=IDASSolver(compiled=False, rtol=1e-8, atol=1e-8), revolutions=2)
     for now, fin, rec in ((a.y, fine.y, ref["ya"]), (a.x[:, phys], fine.x[:, phys], ref["xa"][:, phys])):
         tol = 3 * np.max(np.abs(now - fin), axis=0) + 1e-9 * np.maximum(np.max(np.abs(rec), axis=0), 1e-300)
         assert np.all(np.max(np.abs(now - rec), axis=0) <= tol)
-    b = simulate(m, revolutions=1, integrator="newmark", newmark_steps_per_rev=32)
+    b = simulate(m, solver=NewmarkSolver(steps_per_rev=32), revolutions=1)
     scale = np.maximum(np.max(np.abs(ref["xb"][:, phys]), axis=0), 1e-300)
     assert np.all(np.max(np.abs(b.x[:, phys] - ref["xb"][:, phys]), axis=0) <= 1e-6 * scale)
 
@@ -236,7 +237,8 @@ def test_transient_energy_closes_and_temperatures_rise(model):
     # run = the heat stored in the ring and the films, C dT integrated by the trapezoidal rule
     # (C_r constant, the films' C(T) nearly so) -- an independent check of the rates IDAS
     # integrated against the outputs it reports
-    sol = simulate(model, runup=(60e3, 90e3, 0.02), duration=0.02, rtol=1e-8, atol=1e-9, compiled=False)
+    sol = simulate(model, solver=IDASSolver(rtol=1e-8, atol=1e-9, compiled=False), runup=(60e3, 90e3, 0.02),
+                   duration=0.02)
     bal = transient_energy_balance(model, sol)
     for b in model.bearing_names:
         Ti, Tr = sol[f"{b}_T_inner_C"], sol[f"{b}_T_ring_C"]

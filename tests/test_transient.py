@@ -6,6 +6,7 @@ import os
 import numpy as np
 import pytest
 
+from frbcas.solvers import IDASSolver, NewmarkSolver
 from frbcas.config import load_preset
 from frbcas.integrate import FilmBreakdownError, simulate
 from frbcas.steady import equilibrium, linearise
@@ -62,7 +63,7 @@ def test_equilibrium_carries_gravity(model, tc):
 def test_zero_unbalance_no_gravity_stays_centred(model):
     # two revolutions: without gravity and unbalance the centred state is an exact equilibrium of
     # the films (the thermal states still warm up); a symmetry broken by the model would show at once
-    sol = simulate(model, revolutions=2, gravity=0.0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6)
+    sol = simulate(model, solver=IDASSolver(rtol=1e-6, atol=1e-6), revolutions=2, gravity=0.0, unbalance_scale=0.0)
     assert np.max(np.abs(sol.x[:, :2 * model.n_q])) < 1e-9
     for b in model.bearing_names:
         assert np.max(sol[f"{b}_eps_outer"]) < 1e-9
@@ -86,7 +87,8 @@ def test_linearisation_predicts_growth_and_decay(model, damped, case):
     x0 = eq.x.copy()
     x0[m.n_q] += 0.02  # small velocity kick on the first rotor coordinate (scaled)
     revs = 12 if case == "unstable" else 40
-    sol = simulate(m, speed_rpm=rpm, revolutions=revs, x0=x0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6)
+    sol = simulate(m, solver=IDASSolver(rtol=1e-6, atol=1e-6), speed_rpm=rpm, revolutions=revs, x0=x0,
+                   unbalance_scale=0.0)
     dev = np.linalg.norm(sol.x[:, :m.n_q] - eq.x[:m.n_q], axis=1)
     n = len(dev)
     early, late = dev[2:n // 4].max(), dev[-n // 8:].max()
@@ -104,8 +106,8 @@ def test_transient_settles_to_equilibrium(damped):
     x0 = eq.x.copy()
     x0[:m.n_q] *= 0.7  # displaced start
     # 1.2 s: the slowest mode (about -2.9 1/s, the overdamped rigid-body whirl) decays to ~3%
-    sol = simulate(m, speed_rpm=30000.0, duration=1.2, x0=x0, unbalance_scale=0.0, rtol=1e-6, atol=1e-6,
-                   outputs_per_rev=8)
+    sol = simulate(m, solver=IDASSolver(rtol=1e-6, atol=1e-6), speed_rpm=30000.0, duration=1.2, x0=x0,
+                   unbalance_scale=0.0, outputs_per_rev=8)
     err0 = np.max(np.abs(x0[:m.n_q] - eq.x[:m.n_q]))
     err = np.max(np.abs(sol.x[-1, :m.n_q] - eq.x[:m.n_q]))
     assert err < 0.1 * err0
@@ -116,8 +118,8 @@ def test_transient_settles_to_equilibrium(damped):
 def test_idas_and_newmark_agree(model):
     # same model functions, two integrators; 8 revolutions of the growing whirl at 110,000 rpm.
     # Orbit difference within 2% of the orbit size (IDAS rtol 1e-7, Newmark 128 steps/rev).
-    a = simulate(model, revolutions=8, rtol=1e-7, atol=1e-7)
-    b = simulate(model, revolutions=8, integrator="newmark", newmark_steps_per_rev=128)
+    a = simulate(model, solver=IDASSolver(rtol=1e-7, atol=1e-7), revolutions=8)
+    b = simulate(model, solver=NewmarkSolver(steps_per_rev=128), revolutions=8)
     for name in ("turbine_journal_x_m", "compressor_ring_y_m"):
         size = np.max(np.abs(a[name]))
         assert np.max(np.abs(a[name] - b[name])) < 0.02 * size
@@ -162,7 +164,10 @@ def test_bad_inputs(model):
     with pytest.raises(ValueError, match="run-up"):
         simulate(model, runup=(1000.0, 2000.0, 0.0), duration=0.01)
     with pytest.raises(ValueError, match="integrator"):
-        simulate(model, revolutions=1, integrator="euler")
+        with pytest.warns(DeprecationWarning):
+            simulate(model, revolutions=1, integrator="euler")
+    with pytest.raises(TypeError, match="solver"):
+        simulate(model, revolutions=1, solver="idas")
 
 
 def test_algebraic_formulation_matches_eliminated(tc, model):
@@ -171,8 +176,8 @@ def test_algebraic_formulation_matches_eliminated(tc, model):
     # over 2 revolutions at rtol 1e-6 (the two DAEs are error-controlled on different variables).
     alg = TurbochargerModel(tc, grid=GRID, formulation="algebraic")
     x0 = equilibrium(model).x
-    a = simulate(model, revolutions=2, x0=x0, rtol=1e-6, atol=1e-6)
-    b = simulate(alg, revolutions=2, x0=x0, rtol=1e-6, atol=1e-6)
+    a = simulate(model, solver=IDASSolver(rtol=1e-6, atol=1e-6), revolutions=2, x0=x0)
+    b = simulate(alg, solver=IDASSolver(rtol=1e-6, atol=1e-6), revolutions=2, x0=x0)
     c = model.scales.length
     for name in ("turbine_journal_x_m", "compressor_ring_y_m"):
         assert np.max(np.abs(a[name] - b[name])) < 1e-3 * c
@@ -195,8 +200,8 @@ def test_compiled_model_equals_the_virtual_machine(model):
         y_c = np.asarray(compiled_outputs(model, which)(x, 0.3, p)).ravel()
         y_v = np.asarray(f_vm(x, [], 0.3, p)).ravel()
         assert np.allclose(y_c, y_v, rtol=1e-12, atol=1e-12 * np.max(np.abs(y_v)))
-    a = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=True)
-    b = simulate(model, revolutions=3, x0=eq.x, rtol=1e-7, atol=1e-7, compiled=False)
+    a = simulate(model, solver=IDASSolver(rtol=1e-7, atol=1e-7, compiled=True), revolutions=3, x0=eq.x)
+    b = simulate(model, solver=IDASSolver(rtol=1e-7, atol=1e-7, compiled=False), revolutions=3, x0=eq.x)
     assert a.settings["compiled"] and not b.settings["compiled"]
     assert np.max(np.abs(a["turbine_journal_x_m"] - b["turbine_journal_x_m"])) < 1e-4 * model.scales.length
 
@@ -255,8 +260,8 @@ def test_auto_leaves_a_large_model_in_the_virtual_machine_and_says_so(tc, monkey
     assert not plan["jacobian"]["compile"] and not plan["outputs"]["compile"]
     assert any("virtual machine" in line for line in integ.describe_compilation(m))
     assert integ.rhs_instructions(m) > 1000
-    a = integ.simulate(m, revolutions=2, compiled="auto")
-    b = integ.simulate(m, revolutions=2, compiled=False)
+    a = integ.simulate(m, solver=IDASSolver(compiled="auto"), revolutions=2)
+    b = integ.simulate(m, solver=IDASSolver(compiled=False), revolutions=2)
     assert np.array_equal(a.y, b.y)
 
 
@@ -312,8 +317,8 @@ def test_loop_form_transient_equals_the_sx_form(tc):
     new = TurbochargerModel(tc, grid=GRID, film_form="loop")    # this coarse grid is SX under "auto"
     old = TurbochargerModel(tc, grid=GRID, film_form="sx")
     assert new.functions.loop_form and not old.functions.loop_form
-    a = simulate(new, revolutions=3, compiled=False)
-    b = simulate(old, revolutions=3, compiled=False)
+    a = simulate(new, solver=IDASSolver(compiled=False), revolutions=3)
+    b = simulate(old, solver=IDASSolver(compiled=False), revolutions=3)
     assert (a.solver_steps, a.rhs_evals) == (b.solver_steps, b.rhs_evals)
     assert np.max(np.abs(a.x - b.x)) < 1e-10   # scaled states: positions in clearances
     assert np.allclose(a.ys, b.ys, rtol=1e-9, atol=1e-9 * np.max(np.abs(b.ys)))
@@ -447,7 +452,7 @@ def test_violent_run_stops_within_seconds_and_keeps_the_state_at_the_stop(tc, tm
     m = TurbochargerModel(tc, grid=(16, 5))
     t0 = time.perf_counter()
     with pytest.raises(TransientError) as info:
-        simulate(m, duration=0.01, unbalance_scale=1e4, out_dir=str(tmp_path), compiled="auto")
+        simulate(m, solver=IDASSolver(compiled="auto"), duration=0.01, unbalance_scale=1e4, out_dir=str(tmp_path))
     wall = time.perf_counter() - t0
     err = info.value
     assert err.reason in ("film_breakdown", "solver_failure")

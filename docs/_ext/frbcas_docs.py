@@ -42,18 +42,10 @@ DOCS = Path(__file__).resolve().parents[1]
 ROOT = DOCS.parent
 OUT = DOCS / "_generated"
 
-#: unit of a key from its suffix (SI, as the configuration writes them)
-UNITS = (("_kgm3", "kg/m³"), ("_kgm2", "kg m²"), ("_m3s", "m³/s"), ("_Pas", "Pa s"), ("_Pa", "Pa"), ("_mm2s", "mm²/s"),
-         ("_rpm", "rpm"), ("_deg", "deg"), ("_1K", "1/K"), ("_1s", "1/s"), ("_kg", "kg"), ("_m", "m"), ("_s", "s"),
-         ("_C", "°C"), ("_K", "K"), ("_W", "W"), ("_N", "N"), ("_Nm", "N m"), ("_Jkg", "J/(kg K)"), ("_WmK", "W/(m K)"),
-         ("_mps2", "m/s²"), ("_Hz", "Hz"))
-
-
 def _unit(key: str) -> str:
-    for suffix, unit in sorted(UNITS, key=lambda u: -len(u[0])):
-        if key.endswith(suffix):
-            return unit
-    return "–"
+    """The unit of a key or output from its suffix: the one table :data:`frbcas.result.UNITS`."""
+    from frbcas.result import unit_of
+    return unit_of(key, pretty=True) or "–"
 
 
 def _checks_of(cls) -> dict[str, str]:
@@ -323,21 +315,6 @@ def api_pages() -> dict[str, str]:
     return pages
 
 
-#: what the parts of an output name mean (``{bearing}_{quantity}_{film}_{unit}``)
-QUANTITIES = {
-    "journal_x": "journal centre, horizontal", "journal_y": "journal centre, vertical (up)",
-    "ring_x": "ring centre, horizontal", "ring_y": "ring centre, vertical (up)",
-    "ring_speed_ratio": "ring speed over shaft speed (NaN where the shaft stands)", "ring_speed": "ring speed",
-    "eps": "eccentricity ratio of the film", "hmin": "thinnest film", "power": "friction power loss of the film",
-    "force_x": "film force on the inner surface, horizontal", "force_y": "film force on the inner surface, vertical",
-    "flow_supply": "oil supplied to the film", "flow_side0": "side leakage at the compressor-side edge",
-    "flow_side1": "side leakage at the turbine-side edge", "pmean": "mean film pressure over the lands (gauge)",
-    "pmax": "peak film pressure (gauge)", "torque_a": "film torque on the inner surface",
-    "torque_b": "film torque on the outer surface", "disc_x": "wheel centre, horizontal",
-    "disc_y": "wheel centre, vertical", "speed": "shaft speed",
-}
-
-
 def outputs_page() -> str:
     """The named outputs of the default model, with units; the exit statuses of the scripts."""
     from frbcas import cli
@@ -347,29 +324,65 @@ def outputs_page() -> str:
     series = set(m.series_names)
     lines = ["# Outputs and exit statuses", "",
              "## Named outputs", "",
-             "Every named output of a model (`model.output_names`; `result[name]` on a transient, "
-             "`eq.outputs[name]` on an equilibrium), here of the Table 1 model (its two bearings `compressor` and "
+             "Every named output of a model (`model.output_names`; `result[name]` on a transient and on an "
+             "equilibrium, the result protocol of `frbcas.result`; every name of every result: the "
+             "[names page](names.md)), here of the Table 1 model (its two bearings `compressor` and "
              "`turbine`, its wheels; the thermal model's temperatures and heat flows are outputs of its state "
              "group).  SI units from the name's suffix.  The columns of `timeseries.csv` are the outputs marked "
              "*series* (evaluated at every output point of a transient).", "",
              "| output | unit | what | in timeseries.csv |", "|---|---|---|---|"]
-    for name in m.output_names:
-        unit = _unit(name)
-        base = name
-        for suffix, _ in sorted(UNITS, key=lambda u: -len(u[0])):
-            if base.endswith(suffix):
-                base = base[: -len(suffix)]
-                break
-        what = ""
-        for key, text in sorted(QUANTITIES.items(), key=lambda kv: -len(kv[0])):
-            if f"_{key}" in f"_{base}" or base.startswith(key):
-                what = text
-                break
-        film = " (inner film)" if base.endswith("_inner") else " (outer film)" if base.endswith("_outer") else ""
-        lines.append(f"| `{name}` | {unit} | {what}{film if what else ''} | {'series' if name in series else ''} |")
+    from frbcas.result import names_table
+    for name, unit, what in names_table(m.output_names):
+        lines.append(f"| `{name}` | {unit} | {what} | {'series' if name in series else ''} |")
     lines += ["", "## Exit statuses", "",
               "One table for every script (`frbcas.cli.EXIT_CODES`):", "", "| status | meaning |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in cli.EXIT_CODES.items()]
+    return "\n".join(lines) + "\n"
+
+
+def names_page() -> str:
+    """One name per quantity: every named output of every result type, with its unit and meaning,
+    from the one table in code (:func:`frbcas.result.names_table`, :data:`frbcas.result.UNITS`)."""
+    from frbcas import study
+    from frbcas.config import load_preset
+    from frbcas.filmresult import FILM_RESULT_NAMES
+    from frbcas.result import LEGACY_FILM_QUANTITIES, UNITS, names_table
+    from frbcas.system import TurbochargerModel
+    m = TurbochargerModel(load_preset("table1"), grid=(16, 5))
+    b = m.bearing_names[0]
+    lines = ["# Names and units", "",
+             "One name per quantity, in every result, file and table: a film quantity of bearing `B` is "
+             "`B_{quantity}_{film}_{unit}` (`compressor_power_outer_W`), as the model names its outputs; the unit "
+             "is the name's suffix (SI).  Every result type reads its outputs by these names (`result[name]`, "
+             "`result.unit(name)`, `frbcas.result`).  Generated from `frbcas.result` (the units table "
+             "`UNITS` and the meanings `QUANTITIES`).", "",
+             "## Units by suffix", "", "| suffix | unit | in files and xarray |", "|---|---|---|"]
+    lines += [f"| `{suf}` | {pretty} | `{unit}` |" for suf, unit, pretty in UNITS]
+    lines += ["| (none) | 1 (a ratio or count) | `1` |", ""]
+
+    def table(title, text, names):
+        out = [f"## {title}", "", text, "", "| name | unit | meaning |", "|---|---|---|"]
+        out += [f"| `{n}` | {u} | {w} |" for n, u, w in names_table(names)]
+        return out + [""]
+
+    lines += table("Model outputs (transients, equilibria, orbits)",
+                   f"The outputs of one bearing (`{b}`) and the wheels of the Table 1 model (`model.output_names`; "
+                   "a thermal model adds its temperatures and heat flows).",
+                   [n for n in m.output_names if not any(n.startswith(o + "_") for o in m.bearing_names[1:])])
+    cols = study.columns([b], thermal=False)
+    lines += table("Study tables", f"The columns of a study's CSV for one bearing (`frbcas.study.columns`); "
+                   "the inputs (mode to unbalance scale) are the coordinates of `StudyResult.to_xarray()`.", cols)
+    lines += table("Film solutions", "A steady film solution (`FilmModel.solve`): the film's outputs without "
+                   "bearing and film (`frbcas.filmresult.FILM_RESULT_NAMES`).", list(FILM_RESULT_NAMES.values()))
+    lines += table("Optimisation results", "Besides the model outputs at every speed "
+                   "(`OptimisationResult`, dimension `speed_rpm`):",
+                   ["friction_total_W", "flow_total_m3s", "equilibrium_residual", "objective_W"])
+    lines += ["## Earlier names (deprecated)", "",
+              "The study's film columns were `B_{film}_{quantity}`; they are read, with a `DeprecationWarning`, "
+              "for one release (`frbcas.result.canonical_name`, study CSVs by `frbcas.study.read_csv`):", "",
+              "| earlier | now |", "|---|---|"]
+    for old, (q, unit) in LEGACY_FILM_QUANTITIES.items():
+        lines.append(f"| `B_{{film}}_{old}` | `B_{q}_{{film}}{unit}` |")
     return "\n".join(lines) + "\n"
 
 
@@ -501,7 +514,7 @@ def _generate(app):
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
     for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page),
-                       ("outputs.md", outputs_page), ("default_job.md", default_job_page)):
+                       ("outputs.md", outputs_page), ("names.md", names_page), ("default_job.md", default_job_page)):
         text = make()
         path = OUT / name
         if not path.exists() or path.read_text() != text:

@@ -48,7 +48,7 @@ def evaluate_equilibria(problem, eqs):
     J = 0.0
     outs = {}
     for s, (rpm, eq) in enumerate(zip(problem.speeds_rpm, eqs)):
-        o = eq.outputs
+        o = dict(eq)
         J += problem.weights[s] * sum(o[f"{b}_power_{f}_W"] for b, f in films)
         o["flow_total_m3s"] = sum(o[f"{b}_flow_supply_{f}_m3s"] for b, f in films)
         outs[float(rpm)] = (o, eq.p)
@@ -91,7 +91,7 @@ def sweep(problem, values, variable=None):
         feas.append(ok)
         rows.append({"value": float(v), "objective_W": J, "feasible": ok,
                      "constraints": cons,
-                     "points": [eq.outputs for eq in eqs] if eqs is not None else None})
+                     "points": [dict(eq) for eq in eqs] if eqs is not None else None})
     obj = np.asarray(obj)
     feas = np.asarray(feas)
     best = None

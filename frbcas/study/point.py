@@ -91,6 +91,7 @@ def working_point(model, tc_variant: Turbocharger | None, speed_rpm: float, mode
     """
     from ..events import TransientError
     from ..integrate import simulate
+    from ..solvers import IDASSolver
     from ..steady import EquilibriumError, equilibrium, linearise
 
     if mode not in MODES:
@@ -138,8 +139,8 @@ def working_point(model, tc_variant: Turbocharger | None, speed_rpm: float, mode
         return row
     duration = revolutions * 60.0 / float(speed_rpm)
     try:
-        sol = simulate(model, speed_rpm=speed_rpm, duration=duration, unbalance_scale=unbalance_scale, tc=tcv,
-                       supply_pressure=ps, x0=eq.x, rtol=rtol, progress=False)
+        sol = simulate(model, solver=IDASSolver(rtol=rtol), speed_rpm=speed_rpm, duration=duration,
+                       unbalance_scale=unbalance_scale, tc=tcv, supply_pressure=ps, x0=eq.x, progress=False)
     except TransientError as err:
         row.update(status=err.reason, reason=str(err))
         return row

@@ -5,6 +5,7 @@ preset at 16x5 films: the equilibrium state and outputs, its eigenvalues, a 2-re
 (compiled=False) and a 1-revolution Newmark run (32 steps/rev).  tests/test_thermal.py checks that
 the isothermal model reproduces it bit for bit."""
 import sys, numpy as np
+from frbcas.solvers import IDASSolver, NewmarkSolver
 from frbcas.config import load_preset
 from frbcas.system import TurbochargerModel
 from frbcas.steady import equilibrium, linearise
@@ -16,7 +17,7 @@ if hasattr(tc, "thermal"):
 m = TurbochargerModel(tc, grid=(16, 5))
 eq = equilibrium(m)
 ev = linearise(m, eq).eigenvalues
-a = simulate(m, revolutions=2, compiled=False)
-b = simulate(m, revolutions=1, integrator="newmark", newmark_steps_per_rev=32)
+a = simulate(m, solver=IDASSolver(compiled=False), revolutions=2)
+b = simulate(m, solver=NewmarkSolver(steps_per_rev=32), revolutions=1)
 np.savez(sys.argv[1], x=eq.x, y=np.array(list(eq.outputs.values())), ev=np.sort_complex(ev), ya=a.y if hasattr(a,'y') else a["turbine_journal_x_m"], xa=a.x, xb=b.x)
 print(frbcas.__file__, len(eq.outputs))
