@@ -85,9 +85,9 @@ for name in ("gumbel", "jfo"):
         sol = film.solve(u)
         theta = sol.film_fraction
         cav = float(np.mean(theta < 0.999)) if name == "jfo" else float(np.mean(sol.pressure_raw < p_cav))
-        key[f"{name}_{b}_{tag}_cavitated"] = cav
-        key[f"{name}_{b}_{tag}_power_W"] = o[f"{b}_power_{tag}_W"]
-        key[f"{name}_{b}_{tag}_flow_m3s"] = o[f"{b}_flow_supply_{tag}_m3s"]
+        key[f"{name}_{b}_cavitation_fraction_{tag}"] = cav
+        key[f"{name}_{b}_power_{tag}_W"] = o[f"{b}_power_{tag}_W"]
+        key[f"{name}_{b}_flow_supply_{tag}_m3s"] = o[f"{b}_flow_supply_{tag}_m3s"]
         if (b, tag) == ("turbine", "inner"):
             fields[name] = (sol.pressure, theta)
         print(f"  equilibrium {b:10s} {tag} film: eccentricity {o[f'{b}_eps_{tag}']:.3f}, cavitated {100 * cav:4.1f} % "
@@ -114,7 +114,7 @@ for name in ("gumbel", "jfo"):
               f"inner {eps_i:.3f} / outer {eps_o:.3f}, whirl {whirl:.3f}x")
         key[f"{name}_{b}_transient_ring_speed_ratio"] = ratio
         key[f"{name}_{b}_transient_power_W"] = power
-        key[f"{name}_{b}_transient_eps_inner_max"] = eps_i
+        key[f"{name}_{b}_transient_eps_max_inner"] = eps_i
     print(f"  transient: {tr.solver_steps} IDAS steps, {tr.wall_time:.1f} s")
     key[f"{name}_solver_steps"] = tr.solver_steps
 
@@ -134,8 +134,8 @@ fig.savefig(OUT / "films.png", dpi=100)
 plt.close(fig)
 
 for b in ("compressor", "turbine"):
-    g = sum(key[f"gumbel_{b}_{f}_power_W"] for f in ("inner", "outer"))
-    j = sum(key[f"jfo_{b}_{f}_power_W"] for f in ("inner", "outer"))
+    g = sum(key[f"gumbel_{b}_power_{f}_W"] for f in ("inner", "outer"))
+    j = sum(key[f"jfo_{b}_power_{f}_W"] for f in ("inner", "outer"))
     print(f"{b}: equilibrium friction Gümbel {g:.1f} W, JFO {j:.1f} W ({100 * (j / g - 1):+.2f} %)")
 print(f"wall time {time.perf_counter() - t0:.1f} s; figure in {OUT}/")
 print("key numbers:", json.dumps(key))

@@ -458,8 +458,6 @@ def solver_from_keywords(old: dict) -> Solver:
     if unknown:
         raise TypeError(f"simulate() got unexpected keyword argument(s) {', '.join(map(repr, unknown))}")
     integrator = old.get("integrator", "idas")
-    if integrator not in ("idas", "newmark"):
-        raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
     # the options of the other integrator were ignored before: still ignored, and said so
     ignored = sorted(set(old) & ({"rtol", "atol", "max_steps", "verbose"} if integrator == "newmark"
                                  else {"newmark_steps_per_rev", "newmark_iteration"}))
@@ -467,6 +465,8 @@ def solver_from_keywords(old: dict) -> Solver:
                   "solver object, " + "; ".join(f"{k}= -> {DEPRECATED_SIMULATE_KEYWORDS[k]}" for k in old)
                   + (f" ({', '.join(ignored)} ignored by integrator={integrator!r})" if ignored else ""),
                   DeprecationWarning, stacklevel=3)
+    if integrator not in ("idas", "newmark"):
+        raise ValueError(f"integrator must be 'idas' or 'newmark', got {integrator!r}")
     if integrator == "newmark":
         return NewmarkSolver(steps_per_rev=old.get("newmark_steps_per_rev", 64),
                              iteration=old.get("newmark_iteration", "fixed-point"),

@@ -146,7 +146,7 @@ def test_jfo_cavitation(tmp_path):
     for b in ("compressor", "turbine"):
         for f in ("inner", "outer"):
             for m in ("gumbel", "jfo"):
-                assert 0.0 <= key[f"{m}_{b}_{f}_cavitated"] < 1.0
+                assert 0.0 <= key[f"{m}_{b}_cavitation_fraction_{f}"] < 1.0
             g, j = key[f"gumbel_{b}_power_{f}_W"], key[f"jfo_{b}_power_{f}_W"]
             assert j == pytest.approx(g, rel=0.02)
         for m in ("gumbel", "jfo"):

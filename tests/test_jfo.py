@@ -527,7 +527,7 @@ def test_turbocharger_equilibrium_conserves_mass_and_starves_inner_film(jfo_turb
     none at 110,000 rpm)."""
     from frbcas.ring import centrifugal_pressure_drop
     m, eq = jfo_turbocharger
-    o = eq.outputs
+    o = dict(eq)
     assert m.layout.group("content").sizes[0] == tuple(f.jfo["n_content"] for f in (m.bearings[0].inner, m.bearings[0].outer))
     for b in m.bearing_names:
         for tag in ("inner", "outer"):
@@ -621,7 +621,7 @@ def test_turbocharger_equilibrium_solves_the_thermal_states_with_the_contents(jf
     assert np.max(np.abs(r[thermal])) < 1e-7
     assert np.max(np.abs(r[~thermal & ~content])) < 1e-7
     assert np.max(np.abs(r[content])) < 1e-5
-    o = eq.outputs
+    o = dict(eq)
     for b in m.bearing_names:
         assert o[f"{b}_T_inner_C"] > o[f"{b}_T_outer_C"] + 10.0
 

@@ -142,7 +142,7 @@ def test_appended_group_is_solved_by_the_equilibrium(plain, lagged, eqs):
     # on the accelerations and 1e-10 W/s x TAU... on the lag, well below)
     for k, b in enumerate(lagged.bearing_names):
         y = e1.x[lagged.layout.group_indices("lag", k)[0]] * P_REF
-        assert y == pytest.approx(e1.outputs[f"{b}_power_inner_W"], rel=1e-9)
+        assert y == pytest.approx(e1[f"{b}_power_inner_W"], rel=1e-9)
     # the lag does not act back: the mechanics is the plain model's (same Newton tolerance)
     assert np.allclose(e1.x[:n], e0.x, rtol=0, atol=1e-9)
     # linearisation: the plain eigenvalues plus one real -1/TAU per bearing
@@ -169,7 +169,7 @@ def test_appended_group_is_integrated(lagged, eqs, integrator):
     assert sol.status == "ok" and sol.x.shape == (sol.t.size, lagged.n_x)
     tol = 1e-6 if integrator == "idas" else 3e-4
     for k, b in enumerate(lagged.bearing_names):
-        P = e1.outputs[f"{b}_power_inner_W"]
+        P = e1[f"{b}_power_inner_W"]
         y = sol.x[:, idx[k]] * P_REF
         # the input drifts slightly (the equilibrium is left by the slow growth of its round-off
         # error): the lag differs from the constant-input closed form by at most that drift

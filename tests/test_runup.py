@@ -31,7 +31,8 @@ def model():
 def _run(model, tmp, **kw):
     args = dict(runup=RUNUP, duration=RUNUP[2], chunk_revs=8, breakdown_fraction=0.01)
     args.update(kw)
-    return simulate(model, solver=IDASSolver(compiled=True), out_dir=None if tmp is None else str(tmp), **args)
+    solver = args.pop("solver", IDASSolver(compiled=True))
+    return simulate(model, solver=solver, out_dir=None if tmp is None else str(tmp), **args)
 
 
 # ------------------------------------------------------------------ store
@@ -208,7 +209,7 @@ def test_breakdown_keeps_rows_to_the_last_accepted_point_and_true_counts(model, 
 
 def test_idas_failure_message_in_ms_and_rpm(model, tmp_path, capsys):
     with pytest.raises(TransientError) as err:
-        _run(model, tmp_path, max_steps=2)
+        _run(model, tmp_path, solver=IDASSolver(compiled=True, max_steps=2))
     msg = str(err.value)
     assert err.value.reason == "solver_failure"
     assert " ms (" in msg and "rpm)" in msg and "max_steps (2)" in msg and "what can help: " in msg

@@ -171,7 +171,7 @@ def test_isothermal_reproduces_the_model_before_the_thermal_model(tc):
             assert np.max(np.abs(a[..., sel] - b[..., sel])) <= rtol * scale, g
 
     eq = equilibrium(m)
-    close(np.array(list(eq.outputs.values())), ref["y"], 1e-9, unit)
+    close(np.array(list(dict(eq).values())), ref["y"], 1e-9, unit)
     assert np.max(np.abs(eq.x[phys] - ref["x"][phys])) <= 1e-9 * np.max(np.abs(ref["x"]))
     from frbcas.steady import linearise
     ev = np.sort_complex(linearise(m, eq).eigenvalues)
@@ -190,7 +190,7 @@ def test_isothermal_reproduces_the_model_before_the_thermal_model(tc):
 
 def test_equilibrium_energy_closes_per_bearing(model):
     eq = equilibrium(model)
-    o = eq.outputs
+    o = dict(eq)
     for b in model.bearing_names:
         P = o[f"{b}_power_inner_W"] + o[f"{b}_power_outer_W"]
         out = o[f"{b}_Q_oil_inner_W"] + o[f"{b}_Q_oil_outer_W"] + o[f"{b}_Q_shaft_W"] + o[f"{b}_Q_housing_W"]
@@ -209,7 +209,7 @@ def test_ring_speed_ratio_is_the_torque_balance_with_the_two_film_viscosities(mo
     # test_transient.py), here with mu_i, mu_o of the oil model (numpy) at the solved film
     # temperatures.  The hotter inner film makes the ring slower than at equal viscosities.
     p = model.default_parameters(gravity=0.0, unbalance_scale=0.0)
-    o = equilibrium(model, p).outputs
+    o = dict(equilibrium(model, p))
     for k, b in enumerate(model.bearings):
         Ti, To = o[f"{b.name}_T_inner_C"], o[f"{b.name}_T_outer_C"]
         assert Ti > To + 10.0
@@ -225,7 +225,7 @@ def test_ring_speed_ratio_falls_with_speed(model):
     # the defining trend of thermal FRBs: the inner film heats up with speed (friction ~ speed^2)
     rat, Ti = [], []
     for rpm in (40e3, 80e3, 140e3):
-        o = equilibrium(model, model.default_parameters(rpm, unbalance_scale=0.0)).outputs
+        o = dict(equilibrium(model, model.default_parameters(rpm, unbalance_scale=0.0)))
         rat.append(o["compressor_ring_speed_ratio"])
         Ti.append(o["compressor_T_inner_C"])
     assert rat[0] > rat[1] > rat[2] and Ti[0] < Ti[1] < Ti[2]
@@ -256,7 +256,7 @@ def test_thermal_growth_changes_the_clearances(tc):
     # a_h R_h (T_h - T_0), the ring's outside by a_r R_o (T_r - T_0)
     g = tc.updated({"thermal.thermal_growth": True})
     m = TurbochargerModel(g, grid=GRID)
-    o = equilibrium(m, m.default_parameters(gravity=0.0, unbalance_scale=0.0)).outputs
+    o = dict(equilibrium(m, m.default_parameters(gravity=0.0, unbalance_scale=0.0)))
     th = g.thermal
     for b in g.bearings:
         Tr, Tj = o[f"{b.name}_T_ring_C"], b.journal_temperature_C or th.journal_temperature_C
@@ -312,7 +312,7 @@ def test_study_rows_and_figure5_carry_the_thermal_columns(model, tc, tmp_path):
     cols = study.columns(model.bearing_names, thermal=True)
     assert set(cols) == set(rows[0]) and "turbine_Q_shaft_W" in cols
     assert "turbine_T_inner_C" not in study.columns(model.bearing_names)     # isothermal studies unchanged
-    eq = equilibrium(model, model.default_parameters(110e3, unbalance_scale=0.0)).outputs
+    eq = dict(equilibrium(model, model.default_parameters(110e3, unbalance_scale=0.0)))
     # the study's steady row is the equilibrium (its own start: same solution within Newton's tolerance)
     assert rows[1]["compressor_T_inner_C"] == pytest.approx(eq["compressor_T_inner_C"], abs=1e-6)
     assert rows[0]["compressor_T_inner_C"] < rows[1]["compressor_T_inner_C"]

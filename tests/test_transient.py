@@ -36,7 +36,7 @@ def test_concentric_ring_speed_ratio_matches_torque_balance(tc):
     m = TurbochargerModel(iso, grid=GRID)
     p = m.default_parameters(gravity=0.0, unbalance_scale=0.0)
     eq = equilibrium(m, p)
-    o = eq.outputs
+    o = dict(eq)
     for b in m.bearings:
         cfg = b.config
         Ri, Ro = 0.5 * cfg.journal_diameter_m, 0.5 * cfg.ring.outer_diameter_m
@@ -52,7 +52,7 @@ def test_concentric_ring_speed_ratio_matches_torque_balance(tc):
 
 def test_equilibrium_carries_gravity(model, tc):
     eq = equilibrium(model)
-    o = eq.outputs
+    o = dict(eq)
     # vertical force balance of the whole rotor: outer film forces carry rotor + rings
     Fy = sum(o[f"{b}_force_y_outer_N"] for b in model.bearing_names)
     weight = (model.rotor.total_mass + sum(b.ring_mass for b in model.bearings)) * tc.operation.gravity_mps2
@@ -112,7 +112,7 @@ def test_transient_settles_to_equilibrium(damped):
     err = np.max(np.abs(sol.x[-1, :m.n_q] - eq.x[:m.n_q]))
     assert err < 0.1 * err0
     for b in m.bearing_names:
-        assert sol[f"{b}_ring_speed_ratio"][-1] == pytest.approx(eq.outputs[f"{b}_ring_speed_ratio"], rel=1e-2)
+        assert sol[f"{b}_ring_speed_ratio"][-1] == pytest.approx(eq[f"{b}_ring_speed_ratio"], rel=1e-2)
 
 
 def test_idas_and_newmark_agree(model):
@@ -238,7 +238,7 @@ def test_jeffcott_rotor_in_the_coupled_model():
     m = TurbochargerModel(tc, grid=GRID)
     eq = equilibrium(m)
     weight = (m.rotor.total_mass + sum(b.ring_mass for b in m.bearings)) * tc.operation.gravity_mps2
-    Fy = sum(eq.outputs[f"{b}_force_y_outer_N"] for b in m.bearing_names)
+    Fy = sum(eq[f"{b}_force_y_outer_N"] for b in m.bearing_names)
     assert Fy == pytest.approx(weight, rel=1e-6)
     sol = simulate(m, revolutions=3)
     assert sol.status == "ok" and np.all(np.isfinite(sol["turbine_journal_x_m"]))
