@@ -1,6 +1,6 @@
 """The clearance optimisation as one object: :class:`ClearanceOptimisation` joins the design space
 (:mod:`.space`), the NLP and its Ipopt instances (:mod:`.nlp`), the feasibility phase
-(:mod:`.feasibility`), the result (:mod:`.result`) and the plain steady solver's check
+(:mod:`.feasibility`), the result (:mod:`frbcas.optimise.result`) and the plain steady solver's check
 (:mod:`.check`); here: the inputs checked, the start point and the solve with its retries."""
 
 from __future__ import annotations
