@@ -18,6 +18,7 @@ from scipy.optimize import brentq
 from frbcas import contact as C
 from frbcas.config import ConfigError, load_preset
 from frbcas.reynolds import IDX, N_INPUTS, OUT
+from frbcas.solvers import IDASSolver
 
 
 def f52_quad(H):
@@ -455,7 +456,7 @@ def test_contact_friction_heat_goes_into_the_thermal_network(tmp_path):
     # from rest to 1,500 rpm in 20 ms: the journals rub (contact energy 6.3 mJ, 45 % of the heat
     # dissipated); trapezoidal rule as in tests/test_thermal.py: net heat in = stored within 1e-3
     # of it and within 1 % of the contact's heat (measured 2e-5 and 6e-5 relative, 0.3 % and 0.2 %)
-    sol = simulate(on, runup=(0.0, 1500.0, 0.02), duration=0.02, rtol=1e-8, atol=1e-9, compiled=False,
+    sol = simulate(on, runup=(0.0, 1500.0, 0.02), duration=0.02, solver=IDASSolver(rtol=1e-8, atol=1e-9, compiled=False),
                    on_breakdown="contact", outputs_per_rev=4096)   # ~0.01 ms apart: the films' 0.5 ms time constants
     contact_J = sum(np.trapezoid(sol[f"{b}_{t}_contact_power_W"], sol.t) for b in on.bearing_names
                     for t in ("inner", "outer"))

@@ -40,6 +40,7 @@ from matplotlib.text import Annotation  # noqa: E402
 from frbcas import plots, study  # noqa: E402
 from frbcas.config import load_preset  # noqa: E402
 from frbcas.integrate import simulate  # noqa: E402
+from frbcas.solvers import IDASSolver  # noqa: E402
 from frbcas.system import TurbochargerModel  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -198,14 +199,14 @@ def table1_run():
     """The default job's model (Table 1, its thermal model) on short-bearing films, 30 ms at
     110,000 rpm from the static equilibrium: the turbine outer film comes down to a few µm."""
     model = TurbochargerModel(load_preset("table1"), film="short")
-    return simulate(model, speed_rpm=110000.0, duration=0.03, compiled=True, out_dir=None, progress=False)
+    return simulate(model, speed_rpm=110000.0, duration=0.03, solver=IDASSolver(compiled=True), out_dir=None, progress=False)
 
 
 @pytest.fixture(scope="module")
 def runup_run():
     """The run-up tests' Jeffcott rotor on short films, 30,000 -> 90,000 rpm in 0.1 s."""
     model = TurbochargerModel(load_preset("jeffcott"), film="short")
-    return simulate(model, runup=(30000.0, 90000.0, 0.1), duration=0.1, compiled=True, chunk_revs=8,
+    return simulate(model, runup=(30000.0, 90000.0, 0.1), duration=0.1, solver=IDASSolver(compiled=True), chunk_revs=8,
                     breakdown_fraction=0.01, out_dir=None, progress=False)
 
 

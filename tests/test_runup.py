@@ -14,6 +14,7 @@ import pytest
 
 from frbcas.config import load_preset
 from frbcas.integrate import TransientError, output_angle, output_chunks, simulate
+from frbcas.solvers import IDASSolver
 from frbcas.solution import TransientSolution
 from frbcas.store import RunStore
 from frbcas.layout import PIDX, speed_schedule
@@ -28,9 +29,10 @@ def model():
 
 
 def _run(model, tmp, **kw):
-    args = dict(runup=RUNUP, duration=RUNUP[2], compiled=True, chunk_revs=8, breakdown_fraction=0.01)
+    args = dict(runup=RUNUP, duration=RUNUP[2], chunk_revs=8, breakdown_fraction=0.01)
     args.update(kw)
-    return simulate(model, out_dir=None if tmp is None else str(tmp), **args)
+    solver = args.pop("solver", IDASSolver(compiled=True))
+    return simulate(model, solver=solver, out_dir=None if tmp is None else str(tmp), **args)
 
 
 # ------------------------------------------------------------------ store
@@ -119,7 +121,8 @@ def test_points_per_revolution_follow_the_speed(model):
 
 # ------------------------------------------------------------------ interruption and resume
 def test_output_batches_do_not_change_the_run(model, tmp_path, monkeypatch):
-    """The chunks' rows go to the store in batches (OUTPUT_BATCH_ROWS): the same chunks, IDAS
+    """The chunks' rows go to the store in batches (simulate(output_batch_rows=), default
+    OUTPUT_BATCH_ROWS): the same chunks, IDAS
     restarts and numbers as one store transaction (rows and counters) after every chunk, bit for
     bit, and fewer transactions."""
     import frbcas.integrate as integ
@@ -133,9 +136,8 @@ def test_output_batches_do_not_change_the_run(model, tmp_path, monkeypatch):
     monkeypatch.setattr(TransientSolution, "append", counting)
     batched = _run(model, tmp_path / "batched", chunk_revs=1)
     n_batched = len(calls)
-    monkeypatch.setattr(integ, "OUTPUT_BATCH_ROWS", 1)
     calls.clear()
-    per_chunk = _run(model, tmp_path / "per_chunk", chunk_revs=1)
+    per_chunk = _run(model, tmp_path / "per_chunk", chunk_revs=1, output_batch_rows=1)
     assert np.array_equal(batched.x, per_chunk.x) and np.array_equal(batched.t, per_chunk.t)
     assert np.array_equal(batched.ys, per_chunk.ys)
     assert batched.solver_steps == per_chunk.solver_steps and batched.n_steps == per_chunk.n_steps
@@ -147,8 +149,7 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
     # one store append and checkpoint per chunk (no batching), so that the SIGINT below falls into
     # the 5th chunk's bookkeeping
     import frbcas.integrate as integ
-    monkeypatch.setattr(integ, "OUTPUT_BATCH_ROWS", 1)
-    full = _run(model, tmp_path / "full", chunk_revs=1)
+    full = _run(model, tmp_path / "full", chunk_revs=1, output_batch_rows=1)
     out = tmp_path / "cut"
     # a real SIGINT to this process during the 5th chunk's bookkeeping (deterministic; a timer
     # thread sending it also works but depends on the machine's speed)
@@ -163,7 +164,7 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
 
     monkeypatch.setattr(TransientSolution, "append", append)
     with pytest.raises(TransientError) as err:
-        _run(model, out, chunk_revs=1)
+        _run(model, out, chunk_revs=1, output_batch_rows=1)
     monkeypatch.setattr(TransientSolution, "append", orig)
     assert err.value.reason == "interrupted"
     assert "--resume" in str(err.value)
@@ -176,7 +177,7 @@ def test_ctrl_c_stops_at_a_chunk_boundary_and_resume_is_bit_for_bit(model, tmp_p
     cut.store.close()
     # resuming continues to the requested end with the same chunks: identical to an
     # uninterrupted run with chunk_revs=1 (IDAS restarts at every chunk boundary in both)
-    res = _run(model, out, chunk_revs=1, resume=str(out))
+    res = _run(model, out, chunk_revs=1, resume=str(out), output_batch_rows=1)
     assert res.status == "ok" and res.n_rows == full.n_rows
     assert np.array_equal(res.x, full.x)
     assert np.array_equal(res.t, full.t)
@@ -208,7 +209,7 @@ def test_breakdown_keeps_rows_to_the_last_accepted_point_and_true_counts(model, 
 
 def test_idas_failure_message_in_ms_and_rpm(model, tmp_path, capsys):
     with pytest.raises(TransientError) as err:
-        _run(model, tmp_path, max_steps=2)
+        _run(model, tmp_path, solver=IDASSolver(compiled=True, max_steps=2))
     msg = str(err.value)
     assert err.value.reason == "solver_failure"
     assert " ms (" in msg and "rpm)" in msg and "max_steps (2)" in msg and "what can help: " in msg
@@ -361,9 +362,10 @@ def test_jacobian_evaluation_does_not_evaluate_the_right_hand_side(model):
     (frb_ode_c) at every Jacobian evaluation as well."""
     import re
     from frbcas.integrate import _idas_function, use_compiled
+    from frbcas.solvers import IDASSolver
     for compiled in ("full", True):
         use_compiled(compiled, model)
-        jf = _idas_function(model, 16, 1e-5, 1e-5, 20000, compiled).get_function("jacF")
+        jf = _idas_function(model, 16, IDASSolver(), compiled).get_function("jacF")
         text = " ".join(str(jf.instruction_MX(k)) for k in range(jf.n_instructions()))
         assert re.search(r"frb_ode_jac_x_(nz|implicit)\(", text), compiled   # the Jacobian itself
         assert not re.search(r"(?<!jac_)frb_ode_c\(", text), compiled
