@@ -409,7 +409,8 @@ def spectrum(sol, path, fraction=0.5):
                 sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction, last_revs=revs)
                 if ratio is not None and ratio < 0.97][:3]
         interest = max([shaft_hz] + [fi for fi, _, _ in subs]) if shaft_hz > 0 or subs else f[-1]
-        fmax = min(SPECTRUM_FMAX_FACTOR * interest, f[-1])
+        # at least the first few bins (a run that ends near rest has a 1x below the first bin)
+        fmax = min(max(SPECTRUM_FMAX_FACTOR * interest, f[min(8, f.size - 1)]), f[-1])
         shown = (f > 0) & (f <= fmax)
         ax.loglog(f[shown], np.maximum(Ax[shown] * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
         ax.loglog(f[shown], np.maximum(Ay[shown] * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")

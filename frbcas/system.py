@@ -660,7 +660,9 @@ class TurbochargerModel:
                                                 [ca.vertcat(*[ovals[i] for i in idx])], ["x", "t", "p", "y_films"], ["y"])
         #: the number of algebraic unknowns (the films' own, e.g. the pressures of the algebraic formulation)
         self.n_algebraic = int(z.numel())
-        self._sx_parts = (film_u, film_val, ovals, idx)
+        #: (film inputs, film outputs or None for the loop form, named outputs, series indices): what
+        #: :attr:`sx_form` substitutes into the mechanics when it is built
+        self.sx_form_parts = (film_u, film_val, ovals, idx)
         if not self.loop_form:
             self.sx_form   # noqa: B018  (built now: every film's SX outputs are in the graph already)
 
@@ -691,7 +693,7 @@ class TurbochargerModel:
         (:attr:`loop_form`, the default grids), then on first use: each film's elimination written
         into the graph (the banded LDL^T of :func:`frbcas.reynolds.banded_ldl_solve`), differentiable
         by CasADi's AD to any order (linearisation checks, the NLPs, the export)."""
-        film_u, film_val, ovals, idx = self._sx_parts
+        film_u, film_val, ovals, idx = self.sx_form_parts
         film_val = [v if v is not None else part.outputs_at(film_u[j], self.film_variants(j, film_u[j]))
                     for j, (v, part) in enumerate(zip(film_val, self.film_parts))]
         xs, ts, p, z, Y = self.x_sym, self.t_sym, self.p_sym, self.z_sym, self.film_output_sym

@@ -255,7 +255,7 @@ def _main(argv=None):
     ap.add_argument("--skip-map", action="store_true", help="skip the run-up on map films")
     ap.add_argument("--map-only", action="store_true",
                     help="only the Table 1 run-ups: FD films (first --fd-seconds; not with --skip-fd) and map films "
-                         "(first --map-seconds), their rates per wall and per CPU second side by side")
+                         "(first --map-seconds), their rates per wall and per CPU second side by side (default: every case)")
     cli.add_grid(ap, help="FD case: film grid NTHETAxNZ (every film) or INNER/OUTER")
     args = ap.parse_args(argv)
     # the old path in this process: by default over the same seconds; with --old-checkout the old code

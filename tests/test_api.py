@@ -97,8 +97,8 @@ def test_the_linear_solver_is_chosen_from_the_model(model):
     # no global: a JFO model (mass_conserving) and an algebraic-pressure model get the sparse LU,
     # the others the dense one; a given linear solver wins
     assert IDASSolver().linear_solver_for(model) == "lapacklu"
-    assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=True, n_z=0)) == "csparse"
-    assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=False, n_z=40)) == "csparse"
+    assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=True, n_algebraic=0)) == "csparse"
+    assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=False, n_algebraic=40)) == "csparse"
     assert IDASSolver(linear_solver="csparse").linear_solver_for(model) == "csparse"
     assert IDASSolver().settings(model)["linear_solver"] == "lapacklu"
 

@@ -480,7 +480,7 @@ def test_rest_on_contact_with_fd_films_in_loop_form():
     m = TurbochargerModel(load_preset("table1").updated({"contact.enabled": True, "thermal": "isothermal"}))
     assert m.functions.loop_form
     eq = rest_on_contact(m, m.default_parameters(0.0))
-    y = eq.outputs
+    y = dict(eq)
     g = m.tc.operation.gravity_mps2
     weight = -float(np.sum(m.rotor.gravity_force(g)[[i for i, n in enumerate(m.rotor.dof_names) if n.endswith("_Y")]]))
     assert sum(y[f"{b}_force_y_inner_N"] for b in m.bearing_names) == pytest.approx(weight, rel=1e-8)

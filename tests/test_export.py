@@ -195,7 +195,7 @@ def test_iteration_matrix_is_alpha_dxdot_plus_dx_and_dz(alg):
     J = np.asarray(fns["frb_dae_iteration_matrix"](pt.alpha, pt.xdot_consistent, pt.x, pt.z, pt.p, pt.t).full())
     assert np.array_equal(J, np.hstack([pt.alpha * dxd + dx, dz]))
     nx = alg["model"].n_x
-    assert np.array_equal(dxd, np.vstack([np.eye(nx), np.zeros((alg["model"].n_z, nx))]))
+    assert np.array_equal(dxd, np.vstack([np.eye(nx), np.zeros((alg["model"].n_algebraic, nx))]))
 
 
 def test_steady_residual_is_that_of_frbcas_steady(elim):
@@ -228,8 +228,8 @@ def test_consistent_initial_state(alg):
 
 def test_manifest_covers_every_index_once(alg):
     m, model = alg["manifest"], alg["model"]
-    sizes = {"states": model.n_x, "algebraic": model.n_z, "parameters": model.n_p,
-             "outputs": len(model.output_names), "residuals": model.n_x + model.n_z}
+    sizes = {"states": model.n_x, "algebraic": model.n_algebraic, "parameters": model.n_p,
+             "outputs": len(model.output_names), "residuals": model.n_x + model.n_algebraic}
     for key, n in sizes.items():
         entries = m[key]
         assert sorted(e["index"] for e in entries) == list(range(n)), key
@@ -256,7 +256,7 @@ def test_manifest_covers_every_index_once(alg):
               [e["of_state"] for e in st["fixed"]["phi"]] + st["fixed"]["zero_velocity_states"]
     assert sorted(covered) == list(range(model.n_x))
     ini = m["initial"]
-    assert len(ini["x"]) == model.n_x and len(ini["z"]) == model.n_z and len(ini["p"]) == model.n_p
+    assert len(ini["x"]) == model.n_x and len(ini["z"]) == model.n_algebraic and len(ini["p"]) == model.n_p
     assert m["model"]["grid"] == f"{GRID[0]}x{GRID[1]}" and m["model"]["film"] == "fd"
     assert m["versions"]["casadi"] == ca.__version__
 

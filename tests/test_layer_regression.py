@@ -164,9 +164,14 @@ def test_newmark_transient(computed, reference):
 
 
 def test_study_row(computed, reference):
-    assert list(computed["study_keys"]) == list(reference["study_keys"])
-    groups = [_unit(str(k)) for k in reference["study_keys"]]
-    assert _close_by_group(computed["study_values"], reference["study_values"], groups) <= 1
+    # the reference was recorded with the study's earlier film column names ({b}_{film}_{quantity});
+    # they map one to one onto the one name per quantity ({b}_{quantity}_{film}, frbcas.result.canonical_name)
+    from frbcas.result import canonical_name
+    ref_keys = [canonical_name(str(k), warn=False)[0] for k in reference["study_keys"]]
+    got = dict(zip(map(str, computed["study_keys"]), computed["study_values"]))
+    assert sorted(got) == sorted(ref_keys)
+    groups = [_unit(k) for k in ref_keys]
+    assert _close_by_group([got[k] for k in ref_keys], reference["study_values"], groups) <= 1
 
 
 def test_clearance_optimum(computed, reference):

@@ -11,13 +11,20 @@ from frbcas.system import TurbochargerModel
 from frbcas.steady import equilibrium, linearise
 from frbcas.integrate import simulate
 import frbcas
-tc = load_preset("table1")
-if hasattr(tc, "thermal"):
-    tc = tc.updated({"thermal": "isothermal"})
-m = TurbochargerModel(tc, grid=(16, 5))
-eq = equilibrium(m)
-ev = linearise(m, eq).eigenvalues
-a = simulate(m, solver=IDASSolver(compiled=False), revolutions=2)
-b = simulate(m, solver=NewmarkSolver(steps_per_rev=32), revolutions=1)
-np.savez(sys.argv[1], x=eq.x, y=np.array(list(eq.outputs.values())), ev=np.sort_complex(ev), ya=a.y if hasattr(a,'y') else a["turbine_journal_x_m"], xa=a.x, xb=b.x)
-print(frbcas.__file__, len(eq.outputs))
+
+
+def main():
+    tc = load_preset("table1")
+    if hasattr(tc, "thermal"):
+        tc = tc.updated({"thermal": "isothermal"})
+    m = TurbochargerModel(tc, grid=(16, 5))
+    eq = equilibrium(m)
+    ev = linearise(m, eq).eigenvalues
+    a = simulate(m, solver=IDASSolver(compiled=False), revolutions=2)
+    b = simulate(m, solver=NewmarkSolver(steps_per_rev=32), revolutions=1)
+    np.savez(sys.argv[1], x=eq.x, y=np.array(list(dict(eq).values())), ev=np.sort_complex(ev), ya=a.y if hasattr(a,'y') else a["turbine_journal_x_m"], xa=a.x, xb=b.x)
+    print(frbcas.__file__, len(dict(eq)))
+
+
+if __name__ == "__main__":   # a script: importing it (pytest's doctest collection) runs nothing
+    main()

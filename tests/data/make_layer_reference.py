@@ -36,11 +36,12 @@ OUT = HERE / "layer_reference.npz"
 #: every option of the reference model and runs, pinned
 MODEL_OPTIONS = dict(film="fd", grid=(32, 9), reduction="craig-bampton", n_modes=8, formulation="eliminated",
                      cavitation="gumbel", film_form="sx")
-IDAS_OPTIONS = dict(speed_rpm=110e3, revolutions=2, integrator="idas", rtol=1e-5, atol=1e-5, outputs_per_rev=16,
-                    chunk_revs=1, breakdown_fraction=0.05, max_steps=20000, unbalance_scale=1.0, compiled=False)
-NEWMARK_OPTIONS = dict(speed_rpm=110e3, revolutions=0.5, integrator="newmark", outputs_per_rev=16,
-                       newmark_steps_per_rev=64, newmark_iteration="fixed-point", breakdown_fraction=0.05,
-                       unbalance_scale=1.0, compiled=False)
+IDAS_SOLVER = dict(rtol=1e-5, atol=1e-5, max_steps=20000, compiled=False)
+IDAS_OPTIONS = dict(speed_rpm=110e3, revolutions=2, outputs_per_rev=16, chunk_revs=1, breakdown_fraction=0.05,
+                    unbalance_scale=1.0)
+NEWMARK_SOLVER = dict(steps_per_rev=64, iteration="fixed-point", compiled=False)
+NEWMARK_OPTIONS = dict(speed_rpm=110e3, revolutions=0.5, outputs_per_rev=16, breakdown_fraction=0.05,
+                       unbalance_scale=1.0)
 STUDY_GRID = (24, 7)
 STUDY_POINT = dict(mode="steady", diameter_ratio=1.6, length_ratio=1.3, clearance_ratio=2.4, speed_rpm=90e3,
                    supply_pressure_Pa=3e5, unbalance_scale=0.0)
@@ -59,6 +60,7 @@ def _compute(fine: bool) -> dict:
     from frbcas import study
     from frbcas.config import load_preset
     from frbcas.integrate import simulate
+    from frbcas.solvers import IDASSolver, NewmarkSolver
     from frbcas.optimise import ClearanceOptimisation
     from frbcas.steady import equilibrium, linearise
     from frbcas.system import TurbochargerModel
@@ -75,20 +77,20 @@ def _compute(fine: bool) -> dict:
     out["eq_x"] = eq.x * si
     out["eq_iterations"] = np.array(eq.iterations, float)
     out["eq_residual"] = np.array(eq.residual)
-    out["eq_outputs"] = np.array([eq.outputs[n] for n in model.output_names])
+    out["eq_outputs"] = np.array([eq[n] for n in model.output_names])
     ev = linearise(model, eq).eigenvalues
     ev = ev[np.lexsort((ev.imag, ev.real))]
     out["lin_eig_real"], out["lin_eig_imag"] = ev.real, ev.imag
-    sol = simulate(model, **IDAS_OPTIONS)
+    sol = simulate(model, solver=IDASSolver(**IDAS_SOLVER), **IDAS_OPTIONS)
     out["idas_t"], out["idas_x"], out["idas_series"] = sol.t, sol.x * si, sol.ys
     out["idas_steps"] = np.array([sol.solver_steps, sol.rhs_evals], float)
     if fine:
         # the same run at rtol = atol = 1e-8: its difference from the run above is the run's own
         # integration error, from which the test sets its tolerance (another CPU, BLAS or library
         # version takes other steps, and lands anywhere within that error)
-        fine_sol = simulate(model, **{**IDAS_OPTIONS, "rtol": 1e-8, "atol": 1e-8})
+        fine_sol = simulate(model, solver=IDASSolver(**{**IDAS_SOLVER, "rtol": 1e-8, "atol": 1e-8}), **IDAS_OPTIONS)
         out["idas_fine_x"], out["idas_fine_series"] = fine_sol.x * si, fine_sol.ys
-    sol = simulate(model, **NEWMARK_OPTIONS)
+    sol = simulate(model, solver=NewmarkSolver(**NEWMARK_SOLVER), **NEWMARK_OPTIONS)
     out["newmark_t"], out["newmark_x"], out["newmark_series"] = sol.t, sol.x * si, sol.ys
     spec = study.ModelSpec(tc, grid=STUDY_GRID)
     row = study.evaluate_point(spec, study.StudyPoint(**STUDY_POINT))
