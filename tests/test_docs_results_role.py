@@ -40,3 +40,27 @@ def test_json_keys_and_csv_reductions_read_the_results_files():
 def test_a_reference_that_does_not_resolve_raises(ref, match):
     with pytest.raises((ValueError, KeyError, FileNotFoundError), match=match):
         frbcas_docs.result_value(ref)
+
+
+def test_benchmarks_page_quotes_every_kept_benchmark_from_its_file(monkeypatch):
+    """The Benchmarks page has a section for every ``results/**/bench*.json`` with the command that
+    writes it, and its numbers are those of the file (here: one case value and one ratio)."""
+    page = frbcas_docs.benchmarks_page()
+    for rel, title, _what, command in frbcas_docs.BENCHMARKS:
+        assert f"## {title}" in page and f"`results/{rel}`" in page and f"`python {command}`" in page
+    data = json.loads((ROOT / "results" / "runup" / "bench_runup.json").read_text())
+    steps = data["short"]["steps"]
+    assert f"| `steps` | {steps:,} | {data['short_1s']['steps']:,} |" in page     # the cases side by side
+    ratio = data["postprocess_cpu_10x_over_1x"]
+    assert f"| `postprocess_cpu_10x_over_1x` | **{ratio:,.4g}** |" in page
+    # a benchmark file the page does not list fails the build
+    monkeypatch.setattr(frbcas_docs, "BENCHMARKS", frbcas_docs.BENCHMARKS[1:])
+    with pytest.raises(RuntimeError, match="not on the Benchmarks page"):
+        frbcas_docs.benchmarks_page()
+
+
+def test_benchmark_values_are_formatted_as_read():
+    f = frbcas_docs._scalar_text
+    assert f(10000.0) == "10,000" and f(1219426) == "1,219,426" and f(0.0006459) == "0.0006459"
+    assert f(10115.9) == "10,116" and f(None) == "null" and f("ok") == "ok" and f([6.8471, 7.0757]) == "6.847, 7.076"
+    assert f({"a": 1}) == ""                     # not a scalar: not a cell

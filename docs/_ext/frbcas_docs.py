@@ -293,6 +293,144 @@ def results_page() -> str:
     return "\n".join(lines) + "\n"
 
 
+#: the benchmarks kept in results/: (file under results/, title, what it measures, the command
+#: that writes it).  The numbers on the Benchmarks page are read from these files at build time.
+BENCHMARKS = (
+    ("filmmap/bench_transient.json", "Default transient: IDAS against the reference and Newmark, map films",
+     "The default job's transient (Table 1, 110,000 rpm) in revolutions per second: the FD films by IDAS, the "
+     "paper's Newmark scheme, the reference implementation, and the film-map films; the orbit error of each "
+     "faster path against the FD run (a fraction of the clearance).", "scripts/bench_transient.py --skip-scaling"),
+    ("runup/bench_runup.json", "Run-ups: end to end, integration, post-processing",
+     "The Jeffcott rotor on short films run up 0 -> 120,000 rpm in 10 s and in 1 s, and the first 0.2 s of the "
+     "Table 1 run-up on FD films; wall and CPU seconds of each stage, IDAS steps and Jacobians.",
+     "scripts/bench_runup.py"),
+    ("filmmap/bench_runup_maps.json", "Table 1 run-up on map films against FD films",
+     "The Table 1 run-up (20,000 -> 160,000 rpm in 5 s) on film maps against its first 0.2 s on FD films; "
+     "revolutions per wall and CPU second and their ratios.",
+     "scripts/bench_runup.py --map-only --map-seconds 5 --fd-seconds 0.2"),
+    ("jfo/bench_cavitation.json", "Mass-conserving (JFO) films against Gümbel films",
+     "Three revolutions of the default turbocharger with JFO films and with Gümbel films at the default grids; "
+     "the cost ratio, the integrator's counters per film kind and the conservation errors.",
+     "scripts/bench_cavitation.py --repeat 1"),
+    ("contact/bench_contact.json", "Asperity contact: cost of the contact terms",
+     "One right-hand side and one Jacobian evaluation with contact off and on, and the instructions of the "
+     "mechanics, for the Jeffcott rotor on short films and Table 1 on FD films.", "scripts/bench_contact.py"),
+    ("optimisation/bench.json", "Clearance optimisation: Ipopt against a sweep",
+     "The clearance-ratio NLP solved by Ipopt against a sweep of the clearance ratio at the same limits.",
+     "scripts/bench_optimise.py"),
+    ("compile_cost.json", "Compile cost of the generated C code",
+     "gcc's wall time against the size of a CasADi function (instructions), fitted as c · (n/1000)^k per "
+     "optimisation level; the fit sets what `compiled=\"auto\"` compiles.",
+     "scripts/bench_compile.py --models short,sx --max-instructions 150000 --results"),
+)
+
+_RATIO = re.compile(r"((^|_)ratio($|_)|speedup|_over_)")
+
+
+def _scalar_text(v) -> str:
+    if isinstance(v, bool) or v is None:
+        return json.dumps(v)
+    if isinstance(v, int):
+        return f"{v:,}"
+    if isinstance(v, float):
+        if v.is_integer() and abs(v) < 1e15:
+            return f"{v:,.0f}"
+        return f"{v:,.4g}" if abs(v) < 1e3 else f"{v:,.0f}"
+    if isinstance(v, str):
+        return v.replace("|", "/")
+    if isinstance(v, list) and all(isinstance(x, (int, float)) for x in v) and len(v) <= 8:
+        return ", ".join(_scalar_text(x) for x in v)
+    return ""
+
+
+def _cases_table(cases: dict[str, dict]) -> list[str]:
+    """The cases (records of scalars) as tables with one column per case and one row per key; cases
+    with different keys (a run's timings beside the change of its results) go to separate tables."""
+    groups: dict[tuple, dict] = {}
+    for name, c in cases.items():
+        keys = tuple(k for k, v in c.items() if _scalar_text(v) != "")
+        groups.setdefault(keys, {})[name] = c
+    lines = []
+    for keys, group in groups.items():
+        lines += ["| | " + " | ".join(f"`{n}`" for n in group) + " |", "|---|" + "---|" * len(group)]
+        lines += [f"| `{k}` | " + " | ".join(_scalar_text(c[k]) for c in group.values()) + " |" for k in keys]
+        lines.append("")
+    return lines
+
+
+def benchmark_section(rel: str, title: str, what: str, command: str, part: str) -> list[str]:
+    """The Benchmarks page's section of one benchmark file: its cases as one table (the entries that
+    are records of scalars), its key numbers and ratios as another (ratios first, bold)."""
+    path = ROOT / "results" / rel
+    data = json.loads(path.read_text())
+    if not isinstance(data, dict):
+        raise RuntimeError(f"results/{rel}: a benchmark's JSON must be an object")
+    lines = [f"## {title}", "", what, "",
+             f"File `results/{rel}`, written by `python {command}`"
+             + (f" (`bash scripts/make_results.sh {part}`)." if part else "."), ""]
+    cases, scalars, nested = {}, {}, {}
+    for k, v in data.items():
+        if isinstance(v, dict) and v and all(not isinstance(x, (dict, list)) for x in v.values()):
+            cases[k] = v
+        elif isinstance(v, dict):
+            nested[k] = v
+        elif _scalar_text(v) != "":
+            scalars[k] = v
+    for k, v in nested.items():            # a level deeper: {case: {off: {...}, on: {...}, ratio: x}}
+        sub_cases = {f"{k}.{a}": b for a, b in v.items()
+                     if isinstance(b, dict) and all(not isinstance(x, (dict, list)) for x in b.values())}
+        if sub_cases:
+            cases.update(sub_cases)
+        scalars.update({f"{k}.{a}": b for a, b in v.items() if not isinstance(b, (dict, list))})
+    if cases:
+        lines += _cases_table(cases)
+    for k, v in data.items():              # a list of records (the points of a fit): one row per record
+        if isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            cols = [c for c in v[0] if _scalar_text(v[0][c]) != ""]
+            lines += [f"`{k}`:", "", "| " + " | ".join(f"`{c}`" for c in cols) + " |", "|" + "---|" * len(cols)]
+            lines += ["| " + " | ".join(_scalar_text(x.get(c)) for c in cols) + " |" for x in v] + [""]
+    if scalars:
+        order = sorted(scalars, key=lambda k: (not _RATIO.search(k), list(scalars).index(k)))
+        lines += ["| key number | value |", "|---|---|"]
+        for k in order:
+            txt = _scalar_text(scalars[k])
+            lines.append(f"| `{k}` | **{txt}** |" if _RATIO.search(k) else f"| `{k}` | {txt} |")
+        lines.append("")
+    return lines
+
+
+def benchmarks_page() -> str:
+    """The Benchmarks page: one section per file of :data:`BENCHMARKS`, with its command."""
+    parts = _make_results_parts()
+
+    def part_of(rel: str) -> str:
+        best = ""
+        for prefix in parts:
+            if f"results/{rel}".startswith(prefix) and len(prefix) > len(best):
+                best = prefix
+        return parts.get(best, "")
+
+    kept = {str(p.relative_to(ROOT / "results")) for p in (ROOT / "results").rglob("bench*.json")}
+    missing = sorted(kept - {b[0] for b in BENCHMARKS})
+    if missing:
+        raise RuntimeError(f"benchmark files in results/ not on the Benchmarks page (add them to "
+                           f"frbcas_docs.BENCHMARKS): {missing}")
+    lines = ["# Benchmarks", "",
+             "The speed of the package, measured by the scripts `scripts/bench_*.py` (each ends with one JSON "
+             "line; `scripts/make_results.sh` keeps it in `results/`).  Every number on this page is read from "
+             "those files when the documentation is built.  Wall times depend on the machine and its load (the "
+             "files record the load average where the benchmark measures it); the **ratios** are measured in one "
+             "process against a baseline run beside them and are the numbers to compare across machines.", ""]
+    text = (ROOT / "scripts" / "make_results.sh").read_text()
+    for rel, title, what, command in BENCHMARKS:
+        part = part_of(rel)
+        if not part:                       # a part that names the file only in its comment: by the script
+            m = re.search(r"^\s{4}(\w+)\)[^\n]*\n(?:(?!;;).)*?" + re.escape(command.split()[0]), text, re.S | re.M)
+            part = m.group(1) if m else ""
+        lines += benchmark_section(rel, title, what, command, part)
+    return "\n".join(lines) + "\n"
+
+
 def api_pages() -> dict[str, str]:
     """{file name: page}: one page per module of the package (autodoc; the members of ``__all__``
     where a module has one), and the index of them."""
@@ -558,7 +696,7 @@ def _generate(app):
         path = OUT / name
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
-    for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page),
+    for name, make in (("configuration.md", configuration_page), ("cli.md", cli_page), ("results.md", results_page), ("benchmarks.md", benchmarks_page),
                        ("outputs.md", outputs_page), ("names.md", names_page), ("default_job.md", default_job_page),
                        ("contact_results.md", contact_results_page)):
         text = make()
