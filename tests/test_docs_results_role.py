@@ -64,3 +64,30 @@ def test_benchmark_values_are_formatted_as_read():
     assert f(10000.0) == "10,000" and f(1219426) == "1,219,426" and f(0.0006459) == "0.0006459"
     assert f(10115.9) == "10,116" and f(None) == "null" and f("ok") == "ok" and f([6.8471, 7.0757]) == "6.847, 7.076"
     assert f({"a": 1}) == ""                     # not a scalar: not a cell
+
+
+def test_numeric_csv_filters_match_at_the_digits_they_write():
+    m = frbcas_docs._cell_matches
+    assert m("110000.0", "110000") and m("2.1891891891891895", "2.1892") and m("1.2", "1.2")
+    assert m("2.1891891891891895", "2.189")          # 4 digits: 2.189
+    assert not m("2.2", "2.1892") and not m("1.2666", "1.2") and not m("steady", "1.2")
+    assert m("True", "True") and not m("False", "True")
+    # the Table 1 equilibrium at 110,000 rpm, selected by its design ratios, as the CSV holds it
+    import csv
+    with (ROOT / "results" / "study" / "study_steady.csv").open() as fh:
+        row = next(r for r in csv.DictReader(fh) if r["speed_rpm"] == "110000.0" and r["length_ratio"] == "1.2"
+                   and r["clearance_ratio"].startswith("2.18918") and r["diameter_ratio"].startswith("1.52413"))
+    got = frbcas_docs.result_value("study/study_steady.csv:first(turbine_ring_speed_ratio)"
+                                   "[mode=steady,speed_rpm=110000,length_ratio=1.2,clearance_ratio=2.1892,"
+                                   "diameter_ratio=1.5241]:.6g")
+    assert got == format(float(row["turbine_ring_speed_ratio"]), ".6g")
+
+
+def test_prefix_filter_selects_a_row_by_the_start_of_its_text():
+    import csv
+    with (ROOT / "results" / "breakdown_sensitivity.csv").open() as fh:
+        row = next(r for r in csv.DictReader(fh) if r["case"].startswith("films 20 K hotter"))
+    assert frbcas_docs.result_value("breakdown_sensitivity.csv:first(breakdown_ms)[case~=films 20 K hotter]:.6g") \
+        == format(float(row["breakdown_ms"]), ".6g")
+    with pytest.raises(ValueError, match="selects no row"):
+        frbcas_docs.result_value("breakdown_sensitivity.csv:first(breakdown_ms)[case~=no such case]")

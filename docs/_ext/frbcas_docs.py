@@ -729,12 +729,28 @@ _CSV_EXPR = re.compile(r"^(?P<reduce>max|min|maxabs|mean|count|first)\((?P<col>\
                        r"(?:\[(?P<where>[^\]]*)\])?(?:\*(?P<factor>[-+.eE\d]+))?$")
 
 
+def _cell_matches(cell: str, value: str) -> bool:
+    """A CSV filter: text equal, or both numbers equal to the digits the filter writes
+    (``speed_rpm=110000`` selects 110000.0, ``clearance_ratio=2.1892`` selects 2.1891891...:
+    the cell rounded to the filter's significant digits)."""
+    if cell == value:
+        return True
+    try:
+        c, v = float(cell), float(value)
+    except ValueError:
+        return False
+    digits = len(re.sub(r"[^0-9]", "", value.lower().split("e")[0]).lstrip("0")) or 1
+    return format(c, f".{digits}g") == format(v, f".{digits}g")
+
+
 def result_value(ref: str) -> str:
     """The text of ``{result}`FILE:EXPR[:FORMAT]``` (FILE relative to ``results/``).
 
     JSON: EXPR is a dotted key path (``runs.fd.revs_per_s``), optionally ``*factor``.  CSV: EXPR is
     ``REDUCE(COLUMN)[col=value,...]*factor`` with REDUCE one of max, min, maxabs, mean, count,
-    first.  FORMAT is a Python format spec (default ``.4g``).  A missing file, key or column, or a
+    first; a filter value that is a number selects the cells equal to it at its own significant
+    digits (``clearance_ratio=2.1892`` selects 2.18918918...), ``column~=text`` the cells that
+    start with ``text`` (a CSV cell with commas of its own).  FORMAT is a Python format spec (default ``.4g``).  A missing file, key or column, or a
     filter that selects no row, raises (the build fails with ``-W``), so a number in the prose
     cannot outlive the result it quotes."""
     m = _RESULT.match(ref.strip())
@@ -766,10 +782,15 @@ def result_value(ref: str) -> str:
         with path.open() as fh:
             rows = list(csv.DictReader(fh))
         where = [w.split("=", 1) for w in (e["where"] or "").split(",") if w]
+        if any(len(w) != 2 for w in where):
+            raise ValueError(f"result reference {ref!r}: a filter is column=value or column~=prefix")
+        prefix = {k[:-1] for k, _ in where if k.endswith("~")}      # column~=text: the cell starts with text
+        where = [(k.rstrip("~"), val) for k, val in where]
         for k, _ in where:
             if rows and k not in rows[0]:
                 raise KeyError(f"result reference {ref!r}: no column {k!r} in {m['file']}")
-        sel = [r for r in rows if all(r[k] == val for k, val in where)]
+        sel = [r for r in rows if all(r[k].startswith(val) if k in prefix else _cell_matches(r[k], val)
+                                      for k, val in where)]
         col = e["col"]
         if rows and col not in rows[0]:
             raise KeyError(f"result reference {ref!r}: no column {col!r} in {m['file']}")
