@@ -6,6 +6,7 @@ build time by ``docs/_ext/frbcas_docs.py`` from the code and from ``results/``; 
 typed by hand.
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -40,8 +41,26 @@ autodoc_typehints = "description"
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
 # a reference to a name the API pages do not document (numpy, casadi, a private helper) is not an
-# error of the docs; a broken page, a bad docstring markup or a failing generator is (-W)
+# error of the docs; a broken page, a bad docstring markup or a failing generator is (-W).
+# Nitpicky cross-references stay off: with the outside names below ignored, the API's docstrings
+# still hold some 340 references that do not resolve (prose in the numpydoc type fields read as a
+# type, module constants and private helpers the pages do not document).  Count them with
+# ``python -m sphinx -D nitpicky=1 --keep-going -b html docs /tmp/html 2>&1 | grep -c "target not found"``.
 nitpicky = False
+nitpick_ignore_regex = [
+    ("py:.*", r"(numpy|np|casadi|ca|scipy|h5py|xarray|matplotlib|pandas|pathlib|os|typing|collections)(\..*)?"),
+    ("py:.*", r"(int|float|str|bool|bytes|dict|list|tuple|set|object|callable|None|optional|Any|Callable|"
+              r"Sequence|Iterable|Iterator|Mapping|Path|PathLike|ndarray|array_like)"),
+]
+
+# MathJax: the CDN for the published site (Sphinx's default).  A machine without internet (the
+# screenshots check of the built pages) points FRBCAS_DOCS_MATHJAX at a local MathJax, e.g.
+# Debian's libjs-mathjax (MathJax 2): FRBCAS_DOCS_MATHJAX=/usr/share/javascript/mathjax/MathJax.js
+if os.environ.get("FRBCAS_DOCS_MATHJAX"):
+    _mj = os.environ["FRBCAS_DOCS_MATHJAX"]
+    mathjax_path = (_mj if "://" in _mj else Path(_mj).resolve().as_uri())
+    if "/mathjax/MathJax.js" in mathjax_path and "?" not in mathjax_path:     # MathJax 2 needs its TeX config
+        mathjax_path += "?config=TeX-AMS-MML_HTMLorMML"
 
 html_theme = "furo"
 html_title = f"frbcas {release}"

@@ -91,3 +91,25 @@ def test_prefix_filter_selects_a_row_by_the_start_of_its_text():
         == format(float(row["breakdown_ms"]), ".6g")
     with pytest.raises(ValueError, match="selects no row"):
         frbcas_docs.result_value("breakdown_sensitivity.csv:first(breakdown_ms)[case~=no such case]")
+
+
+#: the numbers README may write: inputs of the model, names and counts, none of them measured
+#: (README is rendered by GitHub, which cannot read results/; measured numbers live on the site)
+README_NUMBERS = {
+    "1": "Table 1, equations (1)-(30), Figure 4/5, [test] extras and the like",
+    "110,000": "the default job's speed (an input of the Table 1 preset)",
+    "30": "equations (1)-(30) of the source paper",
+    "1.2": "the paper's length ratio in Table 1", "1.4": "the paper's length ratio in Figure 5",
+    "4": "the paper's Figure 4", "5": "the paper's Figures 5-6, the breakdown limit's name", "6": "Figure 6",
+    "3.11": "the Python version of the Quickstart",
+}
+
+
+def test_readme_quotes_no_measured_number():
+    import re
+    text = (ROOT / "README.md").read_text()
+    text = re.sub(r"\]\([^)]*\)", "]", text)                 # link targets are paths, not numbers
+    found = {n.rstrip(".,") for n in re.findall(r"(?<![\w/.-])\d[\d.,]*", text)}
+    unexplained = sorted(found - set(README_NUMBERS))
+    assert not unexplained, (f"README.md quotes {unexplained}: a measured number belongs on a docs page as a "
+                             "{result} reference to its results/ file; an input, add it to README_NUMBERS with why")
