@@ -113,3 +113,17 @@ def test_readme_quotes_no_measured_number():
     unexplained = sorted(found - set(README_NUMBERS))
     assert not unexplained, (f"README.md quotes {unexplained}: a measured number belongs on a docs page as a "
                              "{result} reference to its results/ file; an input, add it to README_NUMBERS with why")
+
+
+def test_json_ratio_of_two_entries_and_list_indices():
+    d = json.loads((ROOT / "results" / "runup" / "bench_runup.json").read_text())
+    want = d["short_old_checkout"]["end_to_end_cpu_s"] / d["short"]["end_to_end_cpu_s"]
+    assert frbcas_docs.result_value("runup/bench_runup.json:short_old_checkout.end_to_end_cpu_s/"
+                                    "short.end_to_end_cpu_s:.6g") == format(want, ".6g")
+    s = json.loads((ROOT / "results" / "transient" / "summary.json").read_text())
+    assert frbcas_docs.result_value("transient/summary.json:linearised_modes.0.real_1s:.6g") == \
+        format(s["linearised_modes"][0]["real_1s"], ".6g")
+    with pytest.raises(KeyError, match="no key '999'"):
+        frbcas_docs.result_value("transient/summary.json:linearised_modes.999.real_1s")
+    with pytest.raises(KeyError, match="no key 'nothing'"):
+        frbcas_docs.result_value("runup/bench_runup.json:short.steps/nothing")

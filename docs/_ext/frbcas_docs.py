@@ -746,7 +746,8 @@ def _cell_matches(cell: str, value: str) -> bool:
 def result_value(ref: str) -> str:
     """The text of ``{result}`FILE:EXPR[:FORMAT]``` (FILE relative to ``results/``).
 
-    JSON: EXPR is a dotted key path (``runs.fd.revs_per_s``), optionally ``*factor``.  CSV: EXPR is
+    JSON: EXPR is a dotted key path (``runs.fd.revs_per_s``; a list entry by its index), or the
+    ratio of two (``old.cpu_s/new.cpu_s``), optionally ``*factor``.  CSV: EXPR is
     ``REDUCE(COLUMN)[col=value,...]*factor`` with REDUCE one of max, min, maxabs, mean, count,
     first; a filter value that is a number selects the cells equal to it at its own significant
     digits (``clearance_ratio=2.1892`` selects 2.18918918...), ``column~=text`` the cells that
@@ -764,14 +765,23 @@ def result_value(ref: str) -> str:
     expr = m["expr"]
     if path.suffix == ".json":
         key, _, factor = expr.partition("*")
-        v = json.loads(path.read_text())
-        for part in key.split("."):
-            if isinstance(v, list):
-                v = v[int(part)]
-            elif isinstance(v, dict) and part in v:
-                v = v[part]
-            else:
-                raise KeyError(f"result reference {ref!r}: no key {part!r} in {m['file']}")
+        data = json.loads(path.read_text())
+
+        def lookup(key):
+            v = data
+            for part in key.split("."):
+                if isinstance(v, list) and re.fullmatch(r"-?\d+", part) and -len(v) <= int(part) < len(v):
+                    v = v[int(part)]
+                elif isinstance(v, dict) and part in v:
+                    v = v[part]
+                else:
+                    raise KeyError(f"result reference {ref!r}: no key {part!r} in {m['file']}")
+            return v
+
+        num, _, den = key.partition("/")          # a ratio of two entries of the file: a/b
+        v = lookup(num)
+        if den:
+            v = float(v) / float(lookup(den))
         if factor:
             v = float(v) * float(factor)
     else:
