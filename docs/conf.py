@@ -59,8 +59,14 @@ nitpick_ignore_regex = [
 if os.environ.get("FRBCAS_DOCS_MATHJAX"):
     _mj = os.environ["FRBCAS_DOCS_MATHJAX"]
     mathjax_path = (_mj if "://" in _mj else Path(_mj).resolve().as_uri())
-    if "/mathjax/MathJax.js" in mathjax_path and "?" not in mathjax_path:     # MathJax 2 needs its TeX config
-        mathjax_path += "?config=TeX-AMS-MML_HTMLorMML"
+    if "/mathjax/MathJax.js" in mathjax_path:     # MathJax 2: its TeX config, and MyST's math classes
+        if "?" not in mathjax_path:
+            mathjax_path += "?config=TeX-AMS-MML_HTMLorMML"
+        # MyST marks the page tex2jax_ignore and its formulas "math" (MathJax 3+ options); in
+        # MathJax 2 that is tex2jax's processClass
+        myst_update_mathjax = False
+        mathjax2_config = {"tex2jax": {"processClass": "tex2jax_process|mathjax_process|math|output_area",
+                                       "ignoreClass": "tex2jax_ignore|mathjax_ignore"}}
 
 html_theme = "furo"
 html_title = f"frbcas {release}"
