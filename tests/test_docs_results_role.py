@@ -127,3 +127,13 @@ def test_json_ratio_of_two_entries_and_list_indices():
         frbcas_docs.result_value("transient/summary.json:linearised_modes.999.real_1s")
     with pytest.raises(KeyError, match="no key 'nothing'"):
         frbcas_docs.result_value("runup/bench_runup.json:short.steps/nothing")
+
+
+def test_a_number_kept_as_text_is_formatted_and_text_is_not():
+    d = json.loads((ROOT / "results" / "bifurcation" / "summary.json").read_text())
+    speed = d["branches"][0]["stability_changes"][0][0]          # the file keeps it as a string
+    assert frbcas_docs.result_value("bifurcation/summary.json:branches.0.stability_changes.0.0:,.0f") == \
+        format(float(speed), ",.0f")
+    assert frbcas_docs.result_value("bifurcation/summary.json:branches.0.film") == d["branches"][0]["film"]
+    with pytest.raises(ValueError, match="not a number"):
+        frbcas_docs.result_value("bifurcation/summary.json:branches.0.film:.3g")

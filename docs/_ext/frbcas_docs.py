@@ -812,6 +812,12 @@ def result_value(ref: str) -> str:
              "mean": lambda: sum(vals) / len(vals), "count": lambda: len(sel), "first": lambda: vals[0]}[red]()
         if e["factor"]:
             v = v * float(e["factor"])
+    if isinstance(v, str) and m["fmt"]:       # a number the file keeps as text, with a format asked for
+        try:
+            v = float(v)
+        except ValueError:
+            raise ValueError(f"result reference {ref!r}: the entry is text ({v[:40]!r}), not a number "
+                             "to format") from None
     if isinstance(v, (int, float)) and not isinstance(v, bool):
         return format(v, fmt)
     return str(v)
