@@ -137,3 +137,13 @@ def test_a_number_kept_as_text_is_formatted_and_text_is_not():
     assert frbcas_docs.result_value("bifurcation/summary.json:branches.0.film") == d["branches"][0]["film"]
     with pytest.raises(ValueError, match="not a number"):
         frbcas_docs.result_value("bifurcation/summary.json:branches.0.film:.3g")
+
+
+def test_first_of_a_text_column_is_its_text():
+    import csv
+    with (ROOT / "results" / "study" / "study_transient.csv").open() as fh:
+        rows = [r for r in csv.DictReader(fh) if r["speed_rpm"] == "160000.0" and r["length_ratio"] == "1.2"]
+    assert frbcas_docs.result_value("study/study_transient.csv:first(status)[speed_rpm=160000,length_ratio=1.2]") == \
+        rows[0]["status"]
+    with pytest.raises(ValueError):                      # text cannot be reduced as numbers
+        frbcas_docs.result_value("study/study_transient.csv:max(status)[speed_rpm=160000]")

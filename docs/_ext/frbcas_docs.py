@@ -806,8 +806,13 @@ def result_value(ref: str) -> str:
             raise KeyError(f"result reference {ref!r}: no column {col!r} in {m['file']}")
         if not sel:
             raise ValueError(f"result reference {ref!r}: the filter selects no row of {m['file']}")
-        vals = [float(r[col]) for r in sel if r[col] != ""]
         red = e["reduce"]
+        if red == "first" and not e["factor"]:         # the first selected cell, text as text
+            try:
+                float(sel[0][col])
+            except ValueError:
+                return sel[0][col]
+        vals = [float(r[col]) for r in sel if r[col] != ""]
         v = {"max": lambda: max(vals), "min": lambda: min(vals), "maxabs": lambda: max(abs(x) for x in vals),
              "mean": lambda: sum(vals) / len(vals), "count": lambda: len(sel), "first": lambda: vals[0]}[red]()
         if e["factor"]:
