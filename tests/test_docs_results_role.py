@@ -40,3 +40,110 @@ def test_json_keys_and_csv_reductions_read_the_results_files():
 def test_a_reference_that_does_not_resolve_raises(ref, match):
     with pytest.raises((ValueError, KeyError, FileNotFoundError), match=match):
         frbcas_docs.result_value(ref)
+
+
+def test_benchmarks_page_quotes_every_kept_benchmark_from_its_file(monkeypatch):
+    """The Benchmarks page has a section for every ``results/**/bench*.json`` with the command that
+    writes it, and its numbers are those of the file (here: one case value and one ratio)."""
+    page = frbcas_docs.benchmarks_page()
+    for rel, title, _what, command in frbcas_docs.BENCHMARKS:
+        assert f"## {title}" in page and f"`results/{rel}`" in page and f"`python {command}`" in page
+    data = json.loads((ROOT / "results" / "runup" / "bench_runup.json").read_text())
+    steps = data["short"]["steps"]
+    assert f"| `steps` | {steps:,} | {data['short_1s']['steps']:,} |" in page     # the cases side by side
+    ratio = data["postprocess_cpu_10x_over_1x"]
+    assert f"| `postprocess_cpu_10x_over_1x` | **{ratio:,.4g}** |" in page
+    # a benchmark file the page does not list fails the build
+    monkeypatch.setattr(frbcas_docs, "BENCHMARKS", frbcas_docs.BENCHMARKS[1:])
+    with pytest.raises(RuntimeError, match="not on the Benchmarks page"):
+        frbcas_docs.benchmarks_page()
+
+
+def test_benchmark_values_are_formatted_as_read():
+    f = frbcas_docs._scalar_text
+    assert f(10000.0) == "10,000" and f(1219426) == "1,219,426" and f(0.0006459) == "0.0006459"
+    assert f(10115.9) == "10,116" and f(None) == "null" and f("ok") == "ok" and f([6.8471, 7.0757]) == "6.847, 7.076"
+    assert f({"a": 1}) == ""                     # not a scalar: not a cell
+
+
+def test_numeric_csv_filters_match_at_the_digits_they_write():
+    m = frbcas_docs._cell_matches
+    assert m("110000.0", "110000") and m("2.1891891891891895", "2.1892") and m("1.2", "1.2")
+    assert m("2.1891891891891895", "2.189")          # 4 digits: 2.189
+    assert not m("2.2", "2.1892") and not m("1.2666", "1.2") and not m("steady", "1.2")
+    assert m("True", "True") and not m("False", "True")
+    # the Table 1 equilibrium at 110,000 rpm, selected by its design ratios, as the CSV holds it
+    import csv
+    with (ROOT / "results" / "study" / "study_steady.csv").open() as fh:
+        row = next(r for r in csv.DictReader(fh) if r["speed_rpm"] == "110000.0" and r["length_ratio"] == "1.2"
+                   and r["clearance_ratio"].startswith("2.18918") and r["diameter_ratio"].startswith("1.52413"))
+    got = frbcas_docs.result_value("study/study_steady.csv:first(turbine_ring_speed_ratio)"
+                                   "[mode=steady,speed_rpm=110000,length_ratio=1.2,clearance_ratio=2.1892,"
+                                   "diameter_ratio=1.5241]:.6g")
+    assert got == format(float(row["turbine_ring_speed_ratio"]), ".6g")
+
+
+def test_prefix_filter_selects_a_row_by_the_start_of_its_text():
+    import csv
+    with (ROOT / "results" / "breakdown_sensitivity.csv").open() as fh:
+        row = next(r for r in csv.DictReader(fh) if r["case"].startswith("films 20 K hotter"))
+    assert frbcas_docs.result_value("breakdown_sensitivity.csv:first(breakdown_ms)[case~=films 20 K hotter]:.6g") \
+        == format(float(row["breakdown_ms"]), ".6g")
+    with pytest.raises(ValueError, match="selects no row"):
+        frbcas_docs.result_value("breakdown_sensitivity.csv:first(breakdown_ms)[case~=no such case]")
+
+
+#: the numbers README may write: inputs of the model, names and counts, none of them measured
+#: (README is rendered by GitHub, which cannot read results/; measured numbers live on the site)
+README_NUMBERS = {
+    "1": "Table 1, equations (1)-(30), Figure 4/5, [test] extras and the like",
+    "110,000": "the default job's speed (an input of the Table 1 preset)",
+    "30": "equations (1)-(30) of the source paper",
+    "1.2": "the paper's length ratio in Table 1", "1.4": "the paper's length ratio in Figure 5",
+    "4": "the paper's Figure 4", "5": "the paper's Figures 5-6, the breakdown limit's name", "6": "Figure 6",
+    "3.11": "the Python version of the Quickstart",
+}
+
+
+def test_readme_quotes_no_measured_number():
+    import re
+    text = (ROOT / "README.md").read_text()
+    text = re.sub(r"\]\([^)]*\)", "]", text)                 # link targets are paths, not numbers
+    found = {n.rstrip(".,") for n in re.findall(r"(?<![\w/.-])\d[\d.,]*", text)}
+    unexplained = sorted(found - set(README_NUMBERS))
+    assert not unexplained, (f"README.md quotes {unexplained}: a measured number belongs on a docs page as a "
+                             "{result} reference to its results/ file; an input, add it to README_NUMBERS with why")
+
+
+def test_json_ratio_of_two_entries_and_list_indices():
+    d = json.loads((ROOT / "results" / "runup" / "bench_runup.json").read_text())
+    want = d["short_old_checkout"]["end_to_end_cpu_s"] / d["short"]["end_to_end_cpu_s"]
+    assert frbcas_docs.result_value("runup/bench_runup.json:short_old_checkout.end_to_end_cpu_s/"
+                                    "short.end_to_end_cpu_s:.6g") == format(want, ".6g")
+    s = json.loads((ROOT / "results" / "transient" / "summary.json").read_text())
+    assert frbcas_docs.result_value("transient/summary.json:linearised_modes.0.real_1s:.6g") == \
+        format(s["linearised_modes"][0]["real_1s"], ".6g")
+    with pytest.raises(KeyError, match="no key '999'"):
+        frbcas_docs.result_value("transient/summary.json:linearised_modes.999.real_1s")
+    with pytest.raises(KeyError, match="no key 'nothing'"):
+        frbcas_docs.result_value("runup/bench_runup.json:short.steps/nothing")
+
+
+def test_a_number_kept_as_text_is_formatted_and_text_is_not():
+    d = json.loads((ROOT / "results" / "bifurcation" / "summary.json").read_text())
+    speed = d["branches"][0]["stability_changes"][0][0]          # the file keeps it as a string
+    assert frbcas_docs.result_value("bifurcation/summary.json:branches.0.stability_changes.0.0:,.0f") == \
+        format(float(speed), ",.0f")
+    assert frbcas_docs.result_value("bifurcation/summary.json:branches.0.film") == d["branches"][0]["film"]
+    with pytest.raises(ValueError, match="not a number"):
+        frbcas_docs.result_value("bifurcation/summary.json:branches.0.film:.3g")
+
+
+def test_first_of_a_text_column_is_its_text():
+    import csv
+    with (ROOT / "results" / "study" / "study_transient.csv").open() as fh:
+        rows = [r for r in csv.DictReader(fh) if r["speed_rpm"] == "160000.0" and r["length_ratio"] == "1.2"]
+    assert frbcas_docs.result_value("study/study_transient.csv:first(status)[speed_rpm=160000,length_ratio=1.2]") == \
+        rows[0]["status"]
+    with pytest.raises(ValueError):                      # text cannot be reduced as numbers
+        frbcas_docs.result_value("study/study_transient.csv:max(status)[speed_rpm=160000]")
