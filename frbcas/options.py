@@ -33,7 +33,7 @@ from typing import Callable
 from .grid import MIN_N_THETA, MIN_N_Z
 
 __all__ = ["ModelOptions", "OptionsError", "RULES", "Rule", "CHOICES", "FILMS", "FORMULATIONS", "CAVITATION",
-           "HOLES", "REDUCTIONS", "FILM_FORMS", "THERMAL", "DEFAULT_INNER_GRID", "DEFAULT_OUTER_GRID",
+           "HOLES", "REDUCTIONS", "FILM_FORMS", "THERMAL", "SHORT_METHODS", "DEFAULT_INNER_GRID", "DEFAULT_OUTER_GRID",
            "normalise_grid", "grid_tag"]
 
 #: film kinds: finite-difference Reynolds films, closed-form short-bearing films, film maps (the
@@ -51,6 +51,11 @@ REDUCTIONS = ("craig-bampton", "none")
 FILM_FORMS = ("auto", "loop", "sx")
 #: the thermal model of the films; ``None``: as the configuration says (``[thermal] model``)
 THERMAL = (None, "isothermal", "lumped", "adiabatic")
+
+#: the short-bearing films' evaluation (:class:`frbcas.short.ShortBearingFilm` ``method``): closed form
+#: (exact in z and, on plain lands, in theta; the default) or Gauss quadrature (the baseline of
+#: ``scripts/bench_runup.py``); ``None``: the closed form for short films, unset for other kinds
+SHORT_METHODS = ("closed", "quadrature")
 
 #: the values each categorical option takes (the table-driven test walks every pair of these)
 CHOICES = {"film": FILMS, "formulation": FORMULATIONS, "cavitation": CAVITATION, "holes": HOLES,
@@ -179,6 +184,8 @@ RULES = (
          "hole_phi0 (the fixed hole angle) needs holes='frozen' or 'averaged'"),
     Rule(("n_modes", "reduction"), lambda o: o.n_modes is None or o.reduction != "none",
          "n_modes (fixed-interface modes kept) needs reduction='craig-bampton'"),
+    Rule(("short_method", "film"), lambda o: o.short_method is None or o.film == "short",
+         "short_method (closed form or quadrature of the short-bearing films) needs film='short'"),
     Rule(("grid", "film"), lambda o: o.inner_grid is None or o.film == "fd",
          "FD grids (grid, inner_grid, outer_grid) need film='fd' (short-bearing films have no grid; map films are "
          "built from the source grids of frbcas.filmmap)"),
@@ -223,6 +230,9 @@ class ModelOptions:
     thermal:
         ``None`` (as configured), ``"isothermal"``, ``"lumped"`` or ``"adiabatic"``
         (:mod:`frbcas.thermal`): overrides the configuration's ``[thermal] model``.
+    short_method:
+        ``"closed"`` (default for short films) or ``"quadrature"``: how the short-bearing films are
+        evaluated (:mod:`frbcas.short`, :data:`SHORT_METHODS`); ``film='short'`` only.
     """
 
     film: str = "fd"
@@ -238,6 +248,7 @@ class ModelOptions:
     inner_grid: object = None
     outer_grid: object = None
     thermal: str | None = None
+    short_method: str | None = None
     #: the cavitation model object (parameters included) behind :attr:`cavitation`
     cavitation_model: object = field(default=None, compare=False, repr=False)
 
@@ -256,6 +267,8 @@ class ModelOptions:
             _check_choice(name, getattr(self, name), CHOICES[name])
         _check_choice("reduction", self.reduction, (None,) + REDUCTIONS)
         _check_choice("thermal", self.thermal, THERMAL)
+        if self.short_method is not None:
+            _check_choice("short_method", self.short_method, SHORT_METHODS)
         if self.hole_phi0 is not None:
             try:
                 phi0 = float(self.hole_phi0)
@@ -348,6 +361,11 @@ class ModelOptions:
         return self.inner_grid, self.outer_grid
 
     @property
+    def short_method_resolved(self) -> str:
+        """The short-bearing films' method: ``"closed"`` unless ``"quadrature"`` was asked."""
+        return self.short_method or "closed"
+
+    @property
     def hole_phi0_resolved(self) -> float:
         return 0.0 if self.hole_phi0 is None else self.hole_phi0
 
@@ -369,6 +387,8 @@ class ModelOptions:
         if "film" in changes and changes["film"] != "fd":
             for dep in ("inner_grid", "outer_grid"):
                 changes.setdefault(dep, None)
+        if "film" in changes and changes["film"] != "short":
+            changes.setdefault("short_method", None)
         if "grid" in changes:
             changes.setdefault("inner_grid", None)
             changes.setdefault("outer_grid", None)
@@ -381,6 +401,8 @@ class ModelOptions:
         parts = [f"{self.film} films"]
         if self.film == "fd":
             parts[0] += f" {grid_tag(self.grids)}"
+        if self.short_method is not None:
+            parts[0] += f" ({self.short_method})"
         parts.append(f"{self.formulation} pressures")
         parts.append(f"{self.cavitation} cavitation")
         if self.holes != "rotating":
@@ -401,7 +423,7 @@ class ModelOptions:
 
 
 #: a valid setting of each optional option (:meth:`ModelOptions.allowed`)
-_PROBE_VALUE = {"hole_phi0": 0.0, "n_average": 4, "n_modes": 8, "grid": (16, 5)}
+_PROBE_VALUE = {"hole_phi0": 0.0, "n_average": 4, "n_modes": 8, "grid": (16, 5), "short_method": "quadrature"}
 
 
 def _passes(values: dict) -> bool:

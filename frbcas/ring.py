@@ -49,9 +49,6 @@ FEED_SMOOTHING_PA = 500.0
 #: (angles, Gauss points per land) of the short-bearing films of an FRB in the coupled model
 #: (quadrature method; the closed form uses the angles only, and only for grooved lands)
 SHORT_FILM_RULE = (32, 3)
-#: method of the coupled model's short-bearing films: "closed" (frbcas.short, exact in z and, on
-#: plain lands, in theta) or "quadrature"
-SHORT_FILM_METHOD = "closed"
 
 #: Per-bearing design parameters of the symbolic model (SI), in order.  They are parameters of
 #: the CasADi functions, so one built model serves a whole parameter study or optimisation.
@@ -129,9 +126,12 @@ class FloatingRingBearing:
 
     @classmethod
     def build(cls, bearing: BearingConfig, oil: OilConfig, *, grid=None, film: str = "fd",
-              cavitation: str = "gumbel", inner_grid=None, outer_grid=None, factory=None):
+              cavitation: str = "gumbel", inner_grid=None, outer_grid=None, factory=None,
+              short_method: str = "closed"):
         """Build the two films.  ``film`` is ``"fd"`` (finite differences), ``"short"`` or ``"map"``
         (:class:`frbcas.filmmap.MapFilm`: the Gumbel FD film tabulated once per geometry);
+        ``short_method`` (short films: ``"closed"`` or ``"quadrature"``, the model option
+        :attr:`frbcas.options.ModelOptions.short_method`) how the short films are evaluated;
         ``factory(bearing, oil, which, geometry)`` builds films of a kind of one's own
         (:class:`frbcas.filmkind.FilmKind`) instead."""
         gi = film_geometry(bearing, "inner")
@@ -153,9 +153,9 @@ class FloatingRingBearing:
             # closed form (default): at 32 angles 6x closer to a 4096 x 64 rule than 32 x 3 on a
             # grooved land, exact on plain lands
             inner = ShortBearingFilm(gi, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1],
-                                     method=SHORT_FILM_METHOD)
+                                     method=short_method)
             outer = ShortBearingFilm(go, n_theta=SHORT_FILM_RULE[0], n_z=SHORT_FILM_RULE[1],
-                                     method=SHORT_FILM_METHOD)
+                                     method=short_method)
         elif film == "map":
             from .cavitation import get_model
             from .filmmap import MapFilm

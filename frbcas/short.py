@@ -50,7 +50,7 @@ p_cav + pos(p - p_cav); :meth:`ShortBearingFilm.symbolic_outputs` uses the smoot
 exact (the sign of (*) does not depend on z) and the error is that of the theta rule at the two
 cavitation boundaries, where the integrand has a kink: O(n_theta^-2).
 
-Closed form (``method="closed"``, the coupled model's default: frbcas.ring.SHORT_FILM_METHOD)
+Closed form (``method="closed"``, the coupled model's default, ``ModelOptions.short_method``)
 ------------------------------------------------------------------------------------------------
 On a land the pressure above cavitation is the quadratic q(s) = K s^2 + (Pe - K) s - Pc in
 s = (axial position) / l, K = 6 mu G l^2 / (h^3 p_ref) (dimensionless; G carries the wedge and the

@@ -271,6 +271,9 @@ class TurbochargerModel:
         (:mod:`frbcas.functions`).
     thermal:
         ``None`` (the configuration's ``[thermal] model``) or a thermal model that overrides it.
+    short_method:
+        ``"closed"`` (default) or ``"quadrature"``: the evaluation of short-bearing films
+        (``film="short"`` only; :data:`frbcas.options.SHORT_METHODS`).
     groups:
         Further state groups (:class:`frbcas.layout.StateGroup` with a ``rates`` hook) appended
         after those of :func:`frbcas.layout.physics_groups`.
@@ -287,11 +290,12 @@ class TurbochargerModel:
     def __init__(self, tc: Turbocharger, options: ModelOptions | None = None, *, film=_UNSET, grid=_UNSET,
                  reduction=_UNSET, n_modes=_UNSET, formulation=_UNSET, cavitation=_UNSET, inner_grid=_UNSET,
                  outer_grid=_UNSET, holes=_UNSET, hole_phi0=_UNSET, n_average=_UNSET, film_form=_UNSET,
-                 thermal=_UNSET, groups=(), film_factory=None):
+                 thermal=_UNSET, short_method=_UNSET, groups=(), film_factory=None):
         given = {k: v for k, v in dict(film=film, grid=grid, reduction=reduction, n_modes=n_modes,
                                        formulation=formulation, cavitation=cavitation, inner_grid=inner_grid,
                                        outer_grid=outer_grid, holes=holes, hole_phi0=hole_phi0, n_average=n_average,
-                                       film_form=film_form, thermal=thermal).items() if v is not _UNSET}
+                                       film_form=film_form, thermal=thermal,
+                                       short_method=short_method).items() if v is not _UNSET}
         if options is None:
             opts = ModelOptions(**given)
         elif not isinstance(options, ModelOptions):
@@ -324,7 +328,8 @@ class TurbochargerModel:
                                    f"stay at their defaults, got {own}", ("film_factory",))
         self.bearings = [FloatingRingBearing.build(b, tc.oil, film=self.film, cavitation=cavitation,
                                                    inner_grid=self.inner_grid, outer_grid=self.outer_grid,
-                                                   factory=film_factory)
+                                                   factory=film_factory,
+                                                   short_method=opts.short_method_resolved)
                          for b in tc.bearings]
         #: every film, bearing by bearing (inner, outer)
         self.films = [f for b in self.bearings for f in (b.inner, b.outer)]

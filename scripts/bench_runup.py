@@ -265,7 +265,6 @@ def _main(argv=None):
         raise cli.UsageError("--old-checkout", f"{args.old_checkout!r} holds no scripts/run_transient.py")
 
     import frbcas.integrate as integ
-    import frbcas.ring as ring
     from frbcas.config import load_preset
     from frbcas.system import TurbochargerModel
 
@@ -344,11 +343,7 @@ def _main(argv=None):
     rss_short = _rss_mb()
 
     # ---- the quadrature baseline
-    ring.SHORT_FILM_METHOD = "quadrature"
-    try:
-        quad = TurbochargerModel(load_preset("jeffcott"), film="short")
-    finally:
-        ring.SHORT_FILM_METHOD = "closed"
+    quad = TurbochargerModel(load_preset("jeffcott"), film="short", short_method="quadrature")
     rb, _ = run_case("baseline: quadrature short films 32x3", quad, (0.0, 120000.0, 10.0),
                      args.baseline_seconds, "full", args.breakdown, os.path.join(tmp, "quad"))
     rc, _ = run_case("closed form, same seconds", short, (0.0, 120000.0, 10.0), args.baseline_seconds, "full",

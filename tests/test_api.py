@@ -416,10 +416,6 @@ def test_a_study_csv_with_the_earlier_header_is_read_under_the_new_names(results
 # ---------------------------------------------------------------------------------------------- public API
 
 
-#: module-level options that a script still sets (to be moved into the model's options)
-KNOWN_MODULE_OPTIONS = {"ring.SHORT_FILM_METHOD"}
-
-
 def _py_files():
     return sorted((ROOT / "scripts").glob("*.py")) + sorted((ROOT / "examples").glob("*.py"))
 
@@ -437,12 +433,11 @@ def test_scripts_and_examples_use_only_the_public_api():
             if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
                 if not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls")):
                     bad.append(f"{path.name}:{node.lineno} uses .{node.attr}")
-            # no module-level option patched from outside (ring.SHORT_FILM_METHOD, which the run-up
-            # benchmark sets for its quadrature baseline, is the one left: a model option to come)
+            # no module-level option patched from outside (every variant is a model option,
+            # frbcas.options.ModelOptions, or a solver option, frbcas.solvers)
             if isinstance(node, ast.Assign):
                 for t in node.targets:
-                    if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.attr.isupper() \
-                            and f"{t.value.id}.{t.attr}" not in KNOWN_MODULE_OPTIONS:
+                    if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.attr.isupper():
                         bad.append(f"{path.name}:{node.lineno} sets {t.value.id}.{t.attr}")
             # Orbit.output(name) (deprecated; AutonomousModel.output(y, p, name) is not)
             if isinstance(node, ast.Call) and getattr(node.func, "attr", None) == "output" and len(node.args) == 1:

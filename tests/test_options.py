@@ -24,7 +24,7 @@ from frbcas.system import TurbochargerModel
 
 #: the optional options: unset, or set to a valid value (a coarse inner/outer grid pair for ``grid``)
 OPTIONAL = {"n_average": (None, 2), "hole_phi0": (None, 0.3), "n_modes": (None, 6),
-            "grid": (((12, 5), (16, 5)), (16, 5))}
+            "grid": (((12, 5), (16, 5)), (16, 5)), "short_method": (None, "quadrature")}
 DIMENSIONS = {**CHOICES, **OPTIONAL}
 
 
@@ -180,7 +180,9 @@ def test_allowed_combination_builds_and_is_what_describe_says(kw, tc):
     assert (f"{thermal} thermal model" in d) if thermal != "isothermal" else ("isothermal films" in d)
     # the holes as the films see them: the ring angle enters the films only through rotating holes
     # of FD and map films (the maps tabulate the hole phase)
-    if o.formulation == "eliminated":
+    # (short films by quadrature excepted: their theta rule is laid out in the film's frame, which turns
+    # with the ring, so the ring angle moves the quadrature nodes and the result by the rule's error)
+    if o.formulation == "eliminated" and o.short_method != "quadrature":
         assert _ring_angle_matters(m) == (o.film in ("fd", "map") and o.holes == "rotating")
 
 
@@ -221,11 +223,37 @@ def test_options_and_keywords_combine(tc):
     (dict(film_form="compiled"), "film_form", "film_form must be one of"),
     (dict(thermal="hot"), "thermal", "thermal must be one of"),
     (dict(reduction="guyan"), "reduction", "reduction must be one of"),
+    (dict(film="short", short_method="simpson"), "short_method", "short_method must be one of 'closed', 'quadrature'"),
 ])
 def test_a_bad_value_names_the_option_and_its_range(kw, option, text):
     with pytest.raises(OptionsError, match=text) as err:
         ModelOptions(**kw)
     assert err.value.options == (option,)
+
+
+def test_short_method_is_a_model_option_of_short_films_only(tc):
+    # refused with another film kind, naming the option and the film kind that allows it
+    with pytest.raises(OptionsError, match="short_method.*needs film='short'") as err:
+        ModelOptions(short_method="quadrature")
+    assert err.value.options[0] == "short_method"
+    assert ModelOptions(film="short").short_method_resolved == "closed"
+    # leaving the short films clears it (it means nothing with another kind)
+    assert ModelOptions(film="short", short_method="quadrature").replace(film="fd").short_method is None
+    # the films are built with the method asked: the two differ by the quadrature's error only.
+    # Tolerance: 32 angles x 3 Gauss points are within 0.07 % of a fine rule in load (ring.py's
+    # SHORT_FILM_RULE note), so the two methods agree to 1 % and differ by more than rounding.
+    jc = load_preset("jeffcott")
+    closed = TurbochargerModel(jc, film="short")
+    quad = TurbochargerModel(jc, film="short", short_method="quadrature")
+    assert {f.method for f in closed.films} == {"closed"} and {f.method for f in quad.films} == {"quadrature"}
+    assert quad.options.short_method == "quadrature" and "(quadrature)" in quad.options.describe()
+    from frbcas.steady import initial_guess
+    p = closed.default_parameters()
+    x = np.array(initial_guess(closed, p), float)
+    x[closed.layout.q] += 0.3
+    fc = np.asarray(closed.functions.rhs(x, 0.0, p)).ravel()
+    fq = np.asarray(quad.functions.rhs(x, 0.0, p)).ravel()
+    assert 0 < np.max(np.abs(fq - fc)) < 1e-2 * np.max(np.abs(fc))
 
 
 def test_a_rigid_rotor_refuses_craig_bampton(tc):
