@@ -73,6 +73,44 @@ class ContactPolicy:
         self.reports: list[dict] = []
         self.n_reports = 0
         self._below: dict = {}
+        #: the policy's state after the last row it accepted: the time of that row, the count of
+        #: all reports and the films below the breakdown fraction there.  :func:`frbcas.integrate.simulate`
+        #: keeps this dict and :attr:`reports` in the run's settings, so both go to the store's
+        #: metadata in the transaction of the rows they describe (:meth:`frbcas.store.RunStore.append`);
+        #: a resumed run reads them back (:meth:`resume`)
+        self.state: dict = {"t_last_s": None, "n_reports": 0, "below": []}
+
+    def _sync_state(self, t_last) -> None:
+        self.state.update(t_last_s=float(t_last), n_reports=self.n_reports,
+                          below=sorted(f"{b}/{tag}" for (b, tag), v in self._below.items() if v))
+
+    def resume(self, model, store, settings: dict, n_rows: int) -> str:
+        """Continue after the first ``n_rows`` rows of a stored run (``store``, its ``settings``):
+        the reports, their count and the films below the breakdown fraction become those of the
+        uninterrupted run at that row.  Read back from the stored state when it describes exactly
+        that row (the run was stopped at a committed batch); otherwise (rows after a chunk boundary
+        were cut, or a store without the state) the stored rows' time-series outputs are tested
+        again, row by row as the run did (the first row, the initial state, is not tested: the
+        run does not test it).  Returns which way was taken (``"stored"`` or ``"replayed"``)."""
+        self.reports.clear()
+        self.n_reports = 0
+        self._below = {}
+        self.state.update(t_last_s=None, n_reports=0, below=[])
+        state = settings.get("breakdown_state")
+        t_keep = float(store.rows("t", n_rows - 1, n_rows)[0]) if n_rows > 1 else None
+        # the same float64 written and read back: exact equality is the test of "the same row"
+        if state is not None and state.get("t_last_s") == t_keep:
+            self.reports.extend(dict(r) for r in settings.get("breakdown_reports") or [])
+            self.n_reports = int(state["n_reports"])
+            below = set(state["below"])
+            self._below = {(b, tag): f"{b}/{tag}" in below for b in model.bearing_names for tag in FILMS}
+            self.state.update(state)
+            return "stored"
+        block = 8192
+        for a in range(1, n_rows, block):
+            b = min(a + block, n_rows)
+            self.check(model, store.block("series", a, b), store.rows("t", a, b))
+        return "replayed"
 
     def check(self, model, y_rows, t_rows) -> None:
         names = model.series_names
@@ -98,6 +136,8 @@ class ContactPolicy:
                                 "h_over_sigma": float(y_rows[i, names.index(f"{b}_{tag}_h_over_sigma")]),
                                 "contact_force_N": float(y_rows[i, names.index(f"{b}_{tag}_contact_force_N")])})
                     self._below[(b, tag)] = bool(below)
+        if n_ok:
+            self._sync_state(t_rows[n_ok - 1])
         if stop is None:
             return
         i, b, tag = stop

@@ -516,13 +516,16 @@ def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None,
         Folder (or ``run.h5``) of a stored run that stopped early (Ctrl-C, crash, solver failure):
         continue it to its requested end with the same settings (which must be given again, as
         ``scripts/run_transient.py --resume`` does); the rows after its last complete chunk are
-        recomputed.  The result equals the uninterrupted run bit for bit.
+        recomputed.  The result equals the uninterrupted run bit for bit; with
+        ``on_breakdown="contact"`` so do its breakdown reports and their count, read back from the
+        store (:meth:`frbcas.events.ContactPolicy.resume`).
     breakdown_fraction:
         Stop when any film's minimum thickness falls below this fraction of its clearance.
     on_breakdown:
         ``"stop"`` (default) at a film breakdown, or ``"contact"`` (a model with asperity contact,
         ``tc.contact.enabled``, :mod:`frbcas.contact`): report every breakdown
-        (``settings["breakdown_reports"]``, in summary.json) and stop only where a film's minimum
+        (``settings["breakdown_reports"]``, their count and the films below the fraction at the
+        last row in ``settings["breakdown_state"]``, in summary.json) and stop only where a film's minimum
         thickness falls below ``tc.contact.min_h_over_sigma`` times its roughness
         (:class:`frbcas.events.ContactPolicy`).
     gravity, unbalance_scale, supply_pressure:
@@ -587,7 +590,9 @@ def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None,
                     model=model.describe(), compiled=compiled, solver=solver.settings(model),
                     on_breakdown=on_breakdown)
     if isinstance(breakdown, ContactPolicy):
-        settings["breakdown_reports"] = breakdown.reports     # filled as the run goes (the same list)
+        # filled as the run goes (the same list and dict): stored with the rows they describe
+        settings["breakdown_reports"] = breakdown.reports
+        settings["breakdown_state"] = breakdown.state
     settings["films"] = sorted({f.describe() for f in model.films})
     settings["compilation"] = compilation_record(model)
     if resume is not None and x0 is None:
@@ -624,6 +629,12 @@ def simulate(model, *, solver: Solver | None = None, speed_rpm=None, runup=None,
     if resume is not None:
         sol, start_chunk = _open_resume(model, resume, settings, p, compiled, n_per)
         x_start = sol.store.last_state()[1]
+        if isinstance(breakdown, ContactPolicy):
+            # the reports of the stored part read back (or its rows tested again), so that the
+            # resumed run's reports and counts are the uninterrupted run's
+            breakdown.resume(model, sol.store, sol.settings, sol.store.n)
+            sol.settings["breakdown_reports"] = breakdown.reports
+            sol.settings["breakdown_state"] = breakdown.state
     else:
         sol = TransientSolution(model, p, settings, compiled=compiled, path=store_path)
         sol.append(np.array([0.0]), x0[None, :])

@@ -366,6 +366,99 @@ def test_breakdown_policy_reports_and_stops(jeffcott_contact, tmp_path):
         simulate(tight, speed_rpm=0.0, duration=1e-3, x0=x, on_breakdown="contact")
 
 
+def _summary_contact(sol):
+    """The contact statistics of summary.json, per bearing (the keys with 'contact' or 'lift')."""
+    return {b: {k: v for k, v in d.items() if "contact" in k or "lift" in k}
+            for b, d in sol.summary()["bearings"].items()}
+
+
+@pytest.mark.parametrize("cut", ["chunk", "inside_chunk"])
+def test_a_resumed_contact_run_has_the_uninterrupted_runs_reports(jeffcott_contact, tmp_path, monkeypatch, cut):
+    """A contact run from rest interrupted and resumed: its breakdown reports, their count and the
+    contact statistics equal the uninterrupted run's.  ``cut="chunk"``: stopped at a committed
+    chunk (the stored reports are read back); ``"inside_chunk"``: rows of an incomplete chunk in
+    the store (cut on resume: the kept rows are tested again)."""
+    import frbcas.integrate as integ
+    from frbcas.events import TransientError
+    from frbcas.store import RunStore
+    m = jeffcott_contact
+    x, _ = _rest(m)
+    # from rest to 2,000 rpm in 20 ms (1/3 rev) in chunks of 0.05 rev (6 chunks of several output
+    # rows each), one store batch per chunk
+    kw = dict(runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", chunk_revs=0.05,
+              outputs_per_rev=128, output_batch_rows=1)
+    full = integ.simulate(m, out_dir=str(tmp_path / "full"), **kw)
+    assert full.status == "ok" and full.settings["n_chunks"] >= 6
+    rep = full.settings["breakdown_reports"]
+    assert rep and full.settings["breakdown_state"]["n_reports"] == len(rep)
+    # a Ctrl-C after the 3rd chunk's integration (the sigint flag is read at a chunk boundary)
+    calls = [0]
+    real_call = integ._call
+
+    def interrupting(F, *a, **k):
+        calls[0] += 1
+        if calls[0] == 4:
+            raise KeyboardInterrupt
+        return real_call(F, *a, **k)
+    monkeypatch.setattr(integ, "_call", interrupting)
+    out = tmp_path / "cut"
+    with pytest.raises(TransientError, match="interrupted"):
+        integ.simulate(m, out_dir=str(out), **kw)
+    monkeypatch.setattr(integ, "_call", real_call)
+    st = RunStore.open(out / "run.h5")
+    try:
+        meta = st.read_meta()
+        n_stored = st.n
+        # the reports went to the store with the rows they describe: the state is that of its last row
+        assert meta["settings"]["breakdown_state"]["t_last_s"] == float(st.t()[-1])
+        assert meta["settings"]["breakdown_reports"] == [r for r in rep if r["t_s"] <= st.t()[-1]]
+    finally:
+        st.close()
+    n_per = full.settings["outputs_per_chunk"]
+    assert n_stored == 1 + 3 * n_per and n_per >= 3
+    if cut == "inside_chunk":
+        # two rows of the 4th chunk in the store, as a salvaged solver failure leaves them (they
+        # were appended with the policy's reports; the resumed run cuts them and tests again)
+        st = RunStore.open(out / "run.h5", "a")
+        try:
+            meta = st.read_meta()
+            st.append(full.t[n_stored:n_stored + 2], full.store.block("x", n_stored, n_stored + 2),
+                      full.store.block("series", n_stored, n_stored + 2))
+            meta["settings"]["breakdown_state"]["t_last_s"] = float(full.t[n_stored + 1])
+            meta["settings"]["breakdown_reports"].append(dict(rep[0], t_s=float(full.t[n_stored + 1])))
+            st.write_meta(meta)
+        finally:
+            st.close()
+    res = integ.simulate(m, out_dir=str(out), resume=str(out), **kw)
+    assert res.status == "ok"
+    np.testing.assert_array_equal(res.t, full.t)
+    # the same reports, count and films below (floats of the same rows: exactly equal)
+    assert res.settings["breakdown_reports"] == rep
+    assert res.settings["breakdown_state"] == full.settings["breakdown_state"]
+    assert _summary_contact(res) == _summary_contact(full)
+    # the resumed run's summary.json says the same
+    import json
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["settings"]["breakdown_reports"] == rep
+
+
+def test_the_stored_reports_equal_the_rows_tested_again(jeffcott_contact, tmp_path):
+    """Second way: the breakdown state stored with a run equals the state found by testing its
+    stored rows again (ContactPolicy.resume on a store without the state)."""
+    from frbcas.events import ContactPolicy
+    from frbcas.integrate import simulate
+    m = jeffcott_contact
+    x, _ = _rest(m)
+    sol = simulate(m, runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", chunk_revs=0.2,
+                   out_dir=str(tmp_path))
+    pol = ContactPolicy(sol.settings["breakdown_fraction"], m.tc.contact.min_h_over_sigma)
+    stored = {k: v for k, v in sol.settings.items() if k != "breakdown_state"}
+    assert pol.resume(m, sol.store, stored, sol.store.n) == "replayed"
+    assert pol.reports == sol.settings["breakdown_reports"] and pol.state == sol.settings["breakdown_state"]
+    assert pol.resume(m, sol.store, sol.settings, sol.store.n) == "stored"
+    assert pol.reports == sol.settings["breakdown_reports"] and pol.state == sol.settings["breakdown_state"]
+
+
 def test_lift_off_speed_against_the_short_bearing_film_alone(jeffcott_contact):
     # the speed at which the static equilibrium with contact reaches h_min = LAMBDA sigma in the
     # turbine journal's film (brentq over the speed; the force balance by the Newton iteration of
