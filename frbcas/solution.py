@@ -152,7 +152,8 @@ class TransientSolution(Result):
         return self.store.block("series", 0, self.store.n)
 
     def _ensure_outputs(self):
-        self.store.ensure_outputs(len(self.model.output_names), lambda X, t: self.evaluate_outputs(X, t, "all"))
+        self.store.ensure_outputs(len(self.model.output_names), lambda X, t: self.evaluate_outputs(X, t, "all"),
+                                  names=self.model.output_names)
 
     @property
     def y(self) -> np.ndarray:

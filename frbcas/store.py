@@ -53,6 +53,13 @@ Layout (one file, ``run.h5``)
 * ``outputs`` (n_outputs, N): all outputs (``model.output_names``), written on first access.
 * attributes: ``meta`` (JSON: settings, parameter vector, names, status, solver counters, the
   chunk schedule position) updated at every checkpoint.
+* netCDF-4 dimensions (HDF5 dimension scales): ``t`` is the (unlimited) time dimension of ``x``,
+  ``series`` and ``outputs``; ``state`` (0 .. n_x - 1), ``series_name`` and ``output_name``
+  (strings) are their row dimensions.  So the store opens as a netCDF dataset,
+  ``xarray.open_dataset("run.h5", engine="h5netcdf")`` (the ``views`` extra), with the series as
+  ``ds.series.sel(series_name=...)`` along ``t``.  Only ``outputs[:, :n_valid]`` (its attribute) is
+  valid; a store written before the dimension scales reads as before (netCDF readers then see
+  phony dimensions).
 """
 
 from __future__ import annotations
@@ -408,12 +415,23 @@ class RunStore:
 
     @staticmethod
     def _init_file(f, n_x, series_names, meta):
-        f.create_dataset("t", shape=(0,), maxshape=(None,), chunks=(CHUNK_ROWS,), dtype="f8")
-        f.create_dataset("x", shape=(n_x, 0), maxshape=(n_x, None), chunks=(1, CHUNK_ROWS), dtype="f8")
+        t = f.create_dataset("t", shape=(0,), maxshape=(None,), chunks=(CHUNK_ROWS,), dtype="f8")
+        x = f.create_dataset("x", shape=(n_x, 0), maxshape=(n_x, None), chunks=(1, CHUNK_ROWS), dtype="f8")
         ns = len(series_names)
-        f.create_dataset("series", shape=(ns, 0), maxshape=(ns, None), chunks=(1, CHUNK_ROWS), dtype="f8")
+        series = f.create_dataset("series", shape=(ns, 0), maxshape=(ns, None), chunks=(1, CHUNK_ROWS), dtype="f8")
         f.attrs["series_names"] = json.dumps(list(series_names))
         f.attrs["meta"] = json.dumps(meta or {}, default=_json_default)
+        # netCDF-4 dimensions (HDF5 dimension scales): the time axis t (unlimited), the state index
+        # and the series names, so that netCDF readers see named dimensions (module docstring)
+        t.attrs["units"] = "s"
+        t.make_scale("t")
+        state = f.create_dataset("state", data=np.arange(n_x, dtype="i8"))
+        state.make_scale("state")
+        names = f.create_dataset("series_name", data=np.array(list(series_names), dtype=object),
+                                 dtype=_h5py().string_dtype())
+        names.make_scale("series_name")
+        _attach(x, state, t)
+        _attach(series, names, t)
 
     @classmethod
     def open(cls, path, mode="r"):
@@ -555,6 +573,8 @@ class RunStore:
                 ds_s[:, n:] = np.asarray(Y).T
                 if "outputs" in f:  # full outputs of earlier rows are stale for none, missing for the new
                     f["outputs"].attrs["n_valid"] = min(int(f["outputs"].attrs["n_valid"]), n)
+                    # as long as the time axis (one netCDF dimension); the new rows invalid (n_valid)
+                    f["outputs"].resize((f["outputs"].shape[0], n + k))
             if meta is not None:
                 f.attrs["meta"] = json.dumps(meta, default=_json_default)
 
@@ -591,9 +611,10 @@ class RunStore:
         f = self.f
         return int(f["outputs"].attrs["n_valid"]) if "outputs" in f else 0
 
-    def ensure_outputs(self, n_out, evaluate, block=8192):
+    def ensure_outputs(self, n_out, evaluate, block=8192, names=None):
         """Write the full outputs of rows not yet evaluated, ``evaluate(X, t) -> (rows, n_out)``,
-        block by block (bounded memory; one transaction per block)."""
+        block by block (bounded memory; one transaction per block); ``names`` (``n_out`` output
+        names) become the dataset's netCDF dimension ``output_name``."""
         n = self.n
         f = self.f
         start = int(f["outputs"].attrs["n_valid"]) if "outputs" in f else 0
@@ -608,8 +629,13 @@ class RunStore:
             with self._write() as w:
                 if "outputs" not in w:
                     ds = w.create_dataset("outputs", shape=(n_out, n), maxshape=(n_out, None),
-                                          chunks=(1, CHUNK_ROWS), dtype="f8")
+                                          chunks=(1, CHUNK_ROWS), dtype="f8", fillvalue=np.nan)
                     ds.attrs["n_valid"] = 0
+                    if names is not None and len(names) == n_out and "t" in w and w["t"].is_scale:
+                        on = w.create_dataset("output_name", data=np.array(list(names), dtype=object),
+                                              dtype=_h5py().string_dtype())
+                        on.make_scale("output_name")
+                        _attach(ds, on, w["t"])
                 ds = w["outputs"]
                 if ds.shape[1] != n:
                     ds.resize((n_out, n))
@@ -631,6 +657,13 @@ class RunStore:
         if self._mem is not None:
             with contextlib.suppress(Exception):
                 self._mem.close()
+
+
+def _attach(ds, rows_scale, t_scale):
+    """Attach the dimension scales of a column-major dataset: its rows (states, series or
+    outputs) and the time axis."""
+    ds.dims[0].attach_scale(rows_scale)
+    ds.dims[1].attach_scale(t_scale)
 
 
 def _json_default(o):

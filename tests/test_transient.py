@@ -465,3 +465,58 @@ def test_violent_run_stops_within_seconds_and_keeps_the_state_at_the_stop(tc, tm
         st = s["state_at_stop"]
         assert st["t_s"] > sol.t[-1] and st["reason"] == "film_breakdown"
         assert any(st["series"][f"{b}_eps_{f}"] > 0.95 for b in m.bearing_names for f in ("inner", "outer"))
+
+
+def test_the_run_store_opens_as_netcdf_and_equals_the_solution(tmp_path, monkeypatch):
+    """run.h5 read by a netCDF reader (xarray through h5netcdf): named dimensions t, state,
+    series_name and output_name from the store's dimension scales, every value equal to the
+    solution's -- also after a resume (truncate and append) and once the full outputs are written."""
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    import warnings
+
+    import frbcas.integrate as integ
+    from frbcas.events import TransientError
+    from frbcas.solution import TransientSolution
+    from frbcas.store import RunStore
+    m = TurbochargerModel(load_preset("jeffcott"), film="short")
+    kw = dict(speed_rpm=60000.0, revolutions=6, chunk_revs=1, output_batch_rows=1)
+    out = tmp_path / "run"
+    # interrupted after 3 chunks, then resumed: the store's rows were cut and appended again
+    calls, real_call = [0], integ._call
+
+    def interrupting(F, *a, **k):
+        calls[0] += 1
+        if calls[0] == 4:
+            raise KeyboardInterrupt
+        return real_call(F, *a, **k)
+    monkeypatch.setattr(integ, "_call", interrupting)
+    with pytest.raises(TransientError, match="interrupted"):
+        simulate(m, out_dir=str(out), **kw)
+    monkeypatch.setattr(integ, "_call", real_call)
+    sol = simulate(m, out_dir=str(out), resume=str(out), **kw)
+    assert sol.status == "ok"
+    name = next(n for n in m.output_names if n not in m.series_names)
+    full_output = sol[name]                   # writes the full outputs (dataset "outputs")
+    sol.store.close()
+    path = out / "run.h5"
+    RunStore.check(path)                      # the frbcas readers read it as before
+    back = TransientSolution.open(m, path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")        # no phony dimensions: every axis is named
+        ds = xr.open_dataset(path, engine="h5netcdf")
+    try:
+        assert set(ds.dims) == {"t", "state", "series_name", "output_name"}
+        assert ds["series"].dims == ("series_name", "t") and ds["x"].dims == ("state", "t")
+        assert ds["t"].attrs["units"] == "s"
+        # exact equality: the same float64 read from the same file by two libraries
+        np.testing.assert_array_equal(ds["t"].values, back.t)
+        assert list(ds["series_name"].values) == list(m.series_names)
+        for n in m.series_names:
+            np.testing.assert_array_equal(ds["series"].sel(series_name=n).values, back[n])
+        np.testing.assert_array_equal(ds["x"].values, back.store.f["x"][:])
+        assert list(ds["output_name"].values) == list(m.output_names)
+        np.testing.assert_array_equal(ds["outputs"].sel(output_name=name).values, full_output)
+    finally:
+        ds.close()
+        back.store.close()
