@@ -38,7 +38,9 @@ from . import scaling
 from .cavitation import CavitationModel, get_model
 from .grid import Feed, FilmGrid, NoFeed
 from .reynolds import IDX, INPUTS, N_INPUTS, OUT, OUTPUTS, Discretisation, discretise, film_integrals
-from .filmresult import FilmResult
+from .deprecation import warn_deprecated
+from .filmresult import FILM_RESULT_NAMES, FilmResult
+from .result import Result
 
 # The rows of the output vector of FilmModel.f_outputs (SI units) are frbcas.reynolds.OUTPUTS (the
 # order of frbcas.reynolds.film_integrals); OUTPUTS and OUT are imported here for every caller.
@@ -332,7 +334,7 @@ class FilmModel:
 
         Finds (x, y) with F_film(x, y) + (load_x, load_y) = 0 by a damped Newton iteration on the
         position; the Jacobian dF/d(x, y) is exact (CasADi, through the pressure solve by the
-        implicit-function theorem).  Returns the :class:`FilmSolution` there; its ``eccentricity``
+        implicit-function theorem).  Returns the :class:`FilmSolution` there; its ``["eps"]``
         and ``attitude_deg`` (angle between load line and line of centres) answer the inverse problem.
         """
         W = np.array([load_x, load_y], float)
@@ -829,28 +831,59 @@ def _compiled_solver(grid: FilmGrid, cav_name: str, smoothing, shear: str, omega
     return compile_function(f)
 
 
+class _LoadCapacityOrLoader:
+    """``load`` of a film solution: on the class, the result protocol's loader
+    (``FilmSolution.load(path)``, :meth:`frbcas.result.Result.load`, as on every result type); on
+    a solution, the film's load capacity under its earlier name (deprecated: use
+    :attr:`FilmOutputs.load_capacity_N`).  After the deprecation the instance access goes and
+    ``load`` is the loader only."""
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return Result.load
+        warn_deprecated(f"{type(obj).__name__}.load (the film's load capacity)", "load_capacity_N; "
+                        "load(path) is the result loader of the protocol (frbcas.result.load)")
+        return obj.load_capacity_N
+
+
 class FilmOutputs(FilmResult):
-    """Named access to a film output vector (:data:`OUTPUTS`), shared by every film type."""
+    """Named access to a film output vector (:data:`OUTPUTS`), shared by every film type.
+
+    One way to read a named output: ``solution["power_W"]`` (the result protocol,
+    :data:`frbcas.filmresult.FILM_RESULT_NAMES`; ``solution.names`` lists them, ``dict(solution)``
+    holds all).  The earlier ways -- an attribute by the bare name (``solution.power``) and the
+    bare-name dict ``solution.outputs`` -- still work for one release with a DeprecationWarning;
+    so does ``solution.load`` for the load capacity, now :attr:`load_capacity_N`
+    (``FilmSolution.load(path)`` is the protocol's loader, :class:`_LoadCapacityOrLoader`)."""
 
     u: np.ndarray
     _out: np.ndarray
 
     def __getattr__(self, name):
         if name in OUT:
+            warn_deprecated(f"{type(self).__name__}.{name}", f"{type(self).__name__}[{FILM_RESULT_NAMES[name]!r}]")
             return float(self._out[OUT[name]])
         raise AttributeError(name)
 
     @property
     def outputs(self) -> dict:
+        """The outputs by their bare names (deprecated: ``solution[name]`` with the names of
+        :attr:`names`, or ``dict(solution)``)."""
+        warn_deprecated(f"{type(self).__name__}.outputs (bare names)", "solution[name] or dict(solution) "
+                        "(names with their SI suffixes, solution.names)")
         return {n: float(v) for n, v in zip(OUTPUTS, self._out)}
 
     @property
     def force(self) -> np.ndarray:
+        """(F_x, F_y) of the film on the inner surface, N."""
         return self._out[[OUT["force_x"], OUT["force_y"]]].copy()
 
     @property
-    def load(self) -> float:
+    def load_capacity_N(self) -> float:
+        """The film's load capacity |F| = hypot(F_x, F_y), N (paper eqs. (11)-(12) integrated)."""
         return float(np.hypot(*self.force))
+
+    load = _LoadCapacityOrLoader()
 
     @property
     def attitude_deg(self) -> float:

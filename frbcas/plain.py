@@ -201,14 +201,14 @@ def plain_bearing_characteristics(l_over_d, eccentricity, *, n_theta: int | None
         else:
             s = fm.solve(x=e * c, y=0.0, omega_a=omega, mu=mu)
             Q = s.circumferential_flow(theta_hmax)
-        W = s.load
+        W = s.load_capacity_N
         P = W / (2 * R * L)
         out["S"][k] = (R / c) ** 2 * mu * N / P
         out["phi"][k] = s.attitude_deg
-        out["f"][k] = (R / c) * (-s.torque_a / R) / W
+        out["f"][k] = (R / c) * (-s["torque_a_Nm"] / R) / W
         out["q"][k] = Q / (R * c * N * L)
         out["qs"][k] = side_leakage(s) / Q
-        out["pr"][k] = P / s.pmax
+        out["pr"][k] = P / s["pmax_Pa"]
     return PlainBearingCharacteristics(
         l_over_d=ld, eccentricity=eps, sommerfeld=out["S"], attitude_deg=out["phi"],
         friction_variable=out["f"], flow_variable=out["q"], side_flow_ratio=out["qs"],

@@ -107,7 +107,7 @@ def main(argv=None):
                 res_jac_compiled_ms=1e3 * per_call(lambda: f_rj_c.casadi.call([Pd, ud]), repeat=5) if f_rj_c else float("nan"),
                 jac_nnz=J.nnz(),
                 max_rel_diff=err,
-                cavitated=int(fc.solve(u).cavitation_fraction * 100),
+                cavitated=int(fc.solve(u)["cavitation_fraction"] * 100),
             )
             results.append(r)
             print(f"{r['grid']:>6} {r['feed']:<7} n={r['n_free']:<4} pressure: {r['pressure_ms']:.3f} ms "

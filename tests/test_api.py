@@ -466,3 +466,45 @@ def test_the_public_api_checker_sees_a_private_use(tmp_path, monkeypatch):
                  "sets integrate.OUTPUT_BATCH_ROWS"):
         assert what in text, what
 
+
+
+# ---------------------------------------------------------------------------------------------- film solutions
+
+
+@pytest.mark.parametrize("kind", ["fd", "short"])
+def test_a_film_solution_reads_a_named_output_one_way(kind, tmp_path):
+    import math
+    import warnings
+
+    from frbcas.film import FilmGeometry, FilmModel, FilmSolution
+    from frbcas.filmresult import FILM_RESULT_NAMES
+    from frbcas.grid import Groove
+    from frbcas.result import ResultTable
+    from frbcas.reynolds import OUTPUTS
+    from frbcas.short import ShortBearingFilm
+    geo = FilmGeometry(radius_m=0.004, length_m=0.003, clearance_m=15e-6, feed=Groove(0.0008))
+    film = FilmModel(geo, (24, 7)) if kind == "fd" else ShortBearingFilm(geo)
+    s = film.solve(x=6e-6, omega_a=15000.0, omega_b=4000.0, mu=0.008, p_feed=3e5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")        # the one way warns of nothing
+        new = {n: s[n] for n in s.names}
+        cap = s.load_capacity_N
+        assert dict(s) == new
+    # the load capacity: |F| of the film's force (hypot of the two named outputs, the same floats)
+    assert cap == math.hypot(new["force_x_N"], new["force_y_N"]) and cap > 0
+    # the earlier ways: the same numbers, with a DeprecationWarning naming the new way
+    for bare, name in FILM_RESULT_NAMES.items():
+        with pytest.warns(DeprecationWarning, match=rf"\.{bare} is deprecated: use .*\['{name}'\]"):
+            assert getattr(s, bare) == new[name]
+    with pytest.warns(DeprecationWarning, match=r"\.outputs \(bare names\) is deprecated"):
+        old = s.outputs
+    assert old == {n: new[FILM_RESULT_NAMES[n]] for n in OUTPUTS}
+    with pytest.warns(DeprecationWarning, match=r"\.load \(the film's load capacity\) is deprecated: use load_capacity_N"):
+        assert s.load == cap
+    # on the class, load is the protocol's loader (as on every result type): a saved solution back
+    for ext in ("json", "h5"):
+        path = s.save(tmp_path / f"film.{ext}")
+        back = type(s).load(path)
+        assert isinstance(back, ResultTable) and back.equals(s) and FilmSolution.load(path).equals(s)
+    with pytest.raises(AttributeError):
+        s.no_such_output

@@ -32,11 +32,11 @@ def test_groove_at_ambient_pressure_is_two_separate_lands(n_z):
     kw = dict(x=0.4 * C, y=-0.1 * C, xdot=0.2, ydot=0.1, omega_a=OMEGA, mu=MU, p_feed=0.0, p_cav=0.0)
     a = fed.solve(**kw)
     b = plain.solve(**{**kw, "length": land})
-    assert np.allclose(a.force, 2 * b.force, rtol=1e-10, atol=1e-10 * a.load)
-    for k in ("torque_a", "torque_b", "power"):
-        assert getattr(a, k) == pytest.approx(2 * getattr(b, k), rel=1e-10)
+    assert np.allclose(a.force, 2 * b.force, rtol=1e-10, atol=1e-10 * a.load_capacity_N)
+    for k in ("torque_a_Nm", "torque_b_Nm", "power_W"):
+        assert a[k] == pytest.approx(2 * b[k], rel=1e-10)
     # side leakage of the fed film = what the plain lands lose through their outer sides
-    assert a.flow_side0 == pytest.approx(b.flow_side0, rel=1e-9)
+    assert a["flow_side0_m3s"] == pytest.approx(b["flow_side0_m3s"], rel=1e-9)
 
 
 @pytest.mark.parametrize("feed", [Groove(2e-3), Groove(2e-3, depth_m=0.5e-3), Holes.equally_spaced(4, 1.5e-3)])
@@ -55,8 +55,8 @@ def test_concentric_petroff_torque_on_the_lands(feed):
         land_area = 2 * np.pi * R * L - len(feed.angles_deg) * np.pi * feed.diameter_m ** 2 / 4
         groove = 0.0
     petroff = MU * U / C * land_area * R + groove
-    assert -s.torque_a == pytest.approx(petroff, rel=1e-12)
-    assert s.torque_b == pytest.approx(petroff, rel=1e-12)
+    assert -s["torque_a_Nm"] == pytest.approx(petroff, rel=1e-12)
+    assert s["torque_b_Nm"] == pytest.approx(petroff, rel=1e-12)
 
 
 @pytest.mark.parametrize("feed", [NoFeed(), Groove(2e-3), Groove(2e-3, 0.35), Holes.equally_spaced(4, 1.5e-3)])
@@ -69,8 +69,8 @@ def test_moment_balance_of_the_film(feed):
     s = fm.solve(x=0.5 * C, y=-0.3 * C, xdot=0.3, ydot=-0.5, omega_a=OMEGA, omega_b=0.2 * OMEGA, phi=0.7,
                  omega_frame=0.2 * OMEGA, mu=MU, p_feed=2e5, p_cav=0.0)
     x, y = s.u[0], s.u[1]
-    assert abs(s.torque_a + s.torque_b + x * s.force_y - y * s.force_x) < 1e-12 * abs(s.torque_a)
-    assert abs(x * s.force_y - y * s.force_x) > 1e-3 * abs(s.torque_a)   # the balance is not trivial
+    assert abs(s["torque_a_Nm"] + s["torque_b_Nm"] + x * s["force_y_N"] - y * s["force_x_N"]) < 1e-12 * abs(s["torque_a_Nm"])
+    assert abs(x * s["force_y_N"] - y * s["force_x_N"]) > 1e-3 * abs(s["torque_a_Nm"])   # the balance is not trivial
 
 
 def _table1_films():
@@ -90,10 +90,10 @@ def test_default_grid_converged_on_the_table1_outer_film(eps):
     kw = dict(x=eps * go.clearance_m, omega_a=0.25 * w, mu=MU, p_feed=3e5, p_cav=0.0)
     coarse = FilmModel(go, (32, 9), cavitation="gumbel").solve(**kw)
     fine = FilmModel(go, (128, 65), cavitation="gumbel").solve(**kw)
-    assert coarse.load == pytest.approx(fine.load, rel=0.01)
+    assert coarse.load_capacity_N == pytest.approx(fine.load_capacity_N, rel=0.01)
     assert abs(coarse.attitude_deg - fine.attitude_deg) < 1.0
-    assert coarse.flow_supply == pytest.approx(fine.flow_supply, rel=0.005)
-    assert coarse.torque_a == pytest.approx(fine.torque_a, rel=3e-3)
+    assert coarse["flow_supply_m3s"] == pytest.approx(fine["flow_supply_m3s"], rel=0.005)
+    assert coarse["torque_a_Nm"] == pytest.approx(fine["torque_a_Nm"], rel=3e-3)
 
 
 @pytest.mark.parametrize("p_feed", [1e5, 0.0])
@@ -108,7 +108,7 @@ def test_hole_fed_inner_film_converges_with_the_grid(p_feed):
     w = 2 * np.pi * 110000 / 60
     kw = dict(x=0.4 * gi.clearance_m, omega_a=w, omega_b=0.25 * w, mu=MU, p_feed=p_feed, p_cav=0.0)
     s = [FilmModel(gi, g, cavitation="gumbel").solve(**kw) for g in [(32, 9), (64, 17), (128, 33)]]
-    e1, e2 = s[1].load - s[0].load, s[2].load - s[1].load
+    e1, e2 = s[1].load_capacity_N - s[0].load_capacity_N, s[2].load_capacity_N - s[1].load_capacity_N
     assert e1 > 0 and e2 > 0 and e1 / e2 > 2.5
-    assert s[0].load == pytest.approx(s[2].load, rel=0.07)
-    assert s[0].torque_a == pytest.approx(s[2].torque_a, rel=1e-3)
+    assert s[0].load_capacity_N == pytest.approx(s[2].load_capacity_N, rel=0.07)
+    assert s[0]["torque_a_Nm"] == pytest.approx(s[2]["torque_a_Nm"], rel=1e-3)

@@ -70,8 +70,8 @@ def test_pure_squeeze_at_centre_matches_finite_length_closed_form():
     f = []
     for grid in [(24, 7), (48, 13)]:
         s = _plain(ld, grid, "gumbel").solve(ydot=ydot, mu=MU, p_cav=-1e12)  # p_cav far below: full film
-        assert abs(s.force_x) < 1e-9 * abs(exact)
-        f.append(s.force_y)
+        assert abs(s["force_x_N"]) < 1e-9 * abs(exact)
+        f.append(s["force_y_N"])
     order = np.log2((f[0] - exact) / (f[1] - exact))
     assert 1.7 < order < 2.3
     assert abs(f[1] / exact - 1) < 1e-2
@@ -86,10 +86,10 @@ def test_flow_balance_full_film_with_groove():
     4e-16)."""
     fm = FilmModel(FilmGeometry(R, R, C, Groove(2e-3)), (36, 15))
     s = fm.solve(x=0.3 * C, omega_a=OMEGA, mu=MU, p_feed=5e6)
-    assert s.cavitation_fraction == 0.0
-    assert s.flow_supply > 0
-    assert abs(s.flow_cavity) < 1e-12 * s.flow_supply   # round-off of the free-node balances
-    assert abs(s.flow_supply - (s.flow_side0 + s.flow_side1)) < 1e-3 * s.flow_supply
+    assert s["cavitation_fraction"] == 0.0
+    assert s["flow_supply_m3s"] > 0
+    assert abs(s["flow_cavity_m3s"]) < 1e-12 * s["flow_supply_m3s"]   # round-off of the free-node balances
+    assert abs(s["flow_supply_m3s"] - (s["flow_side0_m3s"] + s["flow_side1_m3s"])) < 1e-3 * s["flow_supply_m3s"]
 
 
 def test_flow_balance_swift_stieber_to_round_off():
@@ -97,9 +97,9 @@ def test_flow_balance_swift_stieber_to_round_off():
     balance flow_supply = side0 + side1 - cavity holds to round-off (1e-10 relative; measured 9e-16)."""
     fm = FilmModel(FilmGeometry(R, R, C, Groove(2e-3)), (36, 15))
     s = fm.solve(x=0.7 * C, omega_a=OMEGA, mu=MU, p_feed=2e4)
-    assert s.cavitation_fraction > 0.1 and s.flow_cavity > 0
-    bal = s.flow_supply - (s.flow_side0 + s.flow_side1 - s.flow_cavity)
-    assert abs(bal) < 1e-10 * (s.flow_side0 + s.flow_side1)
+    assert s["cavitation_fraction"] > 0.1 and s["flow_cavity_m3s"] > 0
+    bal = s["flow_supply_m3s"] - (s["flow_side0_m3s"] + s["flow_side1_m3s"] - s["flow_cavity_m3s"])
+    assert abs(bal) < 1e-10 * (s["flow_side0_m3s"] + s["flow_side1_m3s"])
 
 
 # --------------------------------------------------------------------------- derivatives
@@ -173,8 +173,8 @@ def test_half_domain_equals_full_domain():
     for name, a, b, sc in zip(OUTPUTS, sh._out, sf._out, scale):
         if name == "theta_pmax":
             continue  # equal maxima on mirrored nodes: same angle, checked below
-        assert abs(a - b) <= 1e-10 * max(sc, abs(sf.force_x) * 0 + sc), name
-    assert abs(sh.theta_pmax - sf.theta_pmax) < 1e-12
+        assert abs(a - b) <= 1e-10 * max(sc, abs(sf["force_x_N"]) * 0 + sc), name
+    assert abs(sh["theta_pmax_rad"] - sf["theta_pmax_rad"]) < 1e-12
     p = sf.pressure
     assert np.max(np.abs(p - p[:, ::-1])) < 1e-10 * p.max()
     assert np.max(np.abs(sh.pressure - p)) < 1e-10 * p.max()
@@ -187,7 +187,7 @@ def test_mirrored_squeeze_gives_mirrored_force():
     a = fm.solve(x=0.3 * C, y=0.4 * C, xdot=2e-3, ydot=-3e-3, mu=MU)
     b = fm.solve(x=0.3 * C, y=-0.4 * C, xdot=2e-3, ydot=3e-3, mu=MU)
     F = np.abs(a.force).max()
-    assert abs(a.force_x - b.force_x) < 1e-12 * F and abs(a.force_y + b.force_y) < 1e-12 * F
+    assert abs(a["force_x_N"] - b["force_x_N"]) < 1e-12 * F and abs(a["force_y_N"] + b["force_y_N"]) < 1e-12 * F
 
 
 # --------------------------------------------------------------------------- smoothed vs exact
@@ -201,7 +201,7 @@ def test_fischer_burmeister_close_to_exact_complementarity(eps):
     fm = _plain(0.5, (36, 10))
     u = fm.inputs(x=eps * C, omega_a=OMEGA, mu=MU)
     ex, sm = fm.solve(u), fm.solve(u, exact=False)
-    assert np.linalg.norm(sm.force - ex.force) < 1e-6 * ex.load
+    assert np.linalg.norm(sm.force - ex.force) < 1e-6 * ex.load_capacity_N
 
 
 # --------------------------------------------------------------------------- rotating frame, holes
@@ -218,10 +218,10 @@ def test_rotating_feed_holes_at_phi_equal_holes_placed_at_phi():
     kw = dict(x=0.5 * C, y=-0.2 * C, omega_a=OMEGA, mu=MU, p_feed=5e4)
     a = f_rot.solve(phi=np.deg2rad(phi_deg), **kw)
     b = f_fix.solve(**kw)
-    for name in ("force_x", "force_y", "torque_a", "flow_supply", "flow_side0", "pmax", "pmean"):
-        va, vb = getattr(a, name), getattr(b, name)
+    for name in ("force_x_N", "force_y_N", "torque_a_Nm", "flow_supply_m3s", "flow_side0_m3s", "pmax_Pa", "pmean_Pa"):
+        va, vb = a[name], b[name]
         assert abs(va - vb) < 1e-10 * abs(vb), name
-    assert abs(a.theta_pmax - b.theta_pmax) < 1e-9
+    assert abs(a["theta_pmax_rad"] - b["theta_pmax_rad"]) < 1e-9
 
 
 def test_frame_rotation_leaves_featureless_film_unchanged():
@@ -235,7 +235,7 @@ def test_frame_rotation_leaves_featureless_film_unchanged():
     kw = dict(x=0.5 * C, y=0.2 * C, xdot=1e-3, omega_a=OMEGA, mu=MU)
     a = fm.solve(**kw)
     b = fm.solve(phi=2 * np.pi * 4 / 30, omega_frame=0.37 * OMEGA, **kw)
-    assert np.max(np.abs(a.force - b.force)) < 1e-10 * a.load
+    assert np.max(np.abs(a.force - b.force)) < 1e-10 * a.load_capacity_N
 
 
 # --------------------------------------------------------------------------- compiled path
@@ -292,7 +292,7 @@ def test_film_at_rest_without_feed_has_no_pressure():
     # of P = P_cav and W = 0); the active-set iteration must not cycle on the ties
     fm = FilmModel(FilmGeometry(0.0072, 0.0085, 18.5e-6), (30, 10))
     s = fm.solve(x=6e-6, mu=0.008)
-    assert s.load == 0.0 and s.pmax == 0.0
+    assert s.load_capacity_N == 0.0 and s["pmax_Pa"] == 0.0
 
 
 @pytest.fixture(scope="module")

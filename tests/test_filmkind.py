@@ -27,6 +27,7 @@ from frbcas.cavitation import get_model
 from frbcas.config import load_preset
 from frbcas.film import FilmModel, FilmOutputs, newton_load, pack_inputs
 from frbcas.filmkind import FORMS, EliminatedFilm, FilmKind, FilmPart, check_form
+from frbcas.filmresult import FILM_RESULT_NAMES
 from frbcas.reynolds import IDX, N_INPUTS, OUT, OUTPUTS
 from frbcas.ring import film_geometry
 from frbcas.short import ShortBearingFilm
@@ -257,7 +258,7 @@ def test_every_film_kind_honours_the_contract(name):
     assert np.allclose(r.ravel(), 0.5 * film.omega_ref / 1.0e4 * r_st.ravel(), rtol=1e-12, atol=1e-300)
     # the outputs at those states: the film's own steady JFO solution
     ref = film.solve(u_st)
-    _same(y.ravel(), np.array([ref.outputs[n] for n in OUTPUTS]), 1e-9)
+    _same(y.ravel(), np.array([ref[FILM_RESULT_NAMES[n]] for n in OUTPUTS]), 1e-9)
     # AD Jacobian of the rates against central differences in a few contents (the smoothed
     # complementarity is smooth at the smoothing scale 1e-2 >> the step 1e-7)
     for j in (0, film.n_states // 3, film.n_states - 1):

@@ -259,7 +259,7 @@ def test_load_solve_matches_source(maps):
     kw = dict(omega_a=9000, mu=0.01, p_feed=3e5)
     a = m.solve_load(0.0, -200.0, **kw)
     b = f.solve_load(0.0, -200.0, **kw)
-    assert abs(a.eccentricity - b.eccentricity) < 5e-3 * b.eccentricity
+    assert abs(a["eps"] - b["eps"]) < 5e-3 * b["eps"]
     # the 32 x 9 source film's force varies by several per cent (about a degree in attitude) with
     # where the line of centres falls between its nodes; the map holds the mean over a node pitch
     assert abs(a.attitude_deg - b.attitude_deg) < 2.0
@@ -350,7 +350,7 @@ def test_every_film_kind_implements_the_interface(maps):
         assert isinstance(film, FilmKind), type(film)
         y, J = film.f_value_and_jacobian(u)
         assert y.shape == (len(OUT), 1) and J.shape == (len(OUT), 14)
-        assert film.solve(u).load > 0 and film.describe()
+        assert film.solve(u).load_capacity_N > 0 and film.describe()
 
 
 @pytest.mark.slow

@@ -95,7 +95,7 @@ def _full_sommerfeld(grid, eps=0.5, ld=0.5):
     fm = FilmModel(FilmGeometry(R, 2 * R * ld, C), grid, cavitation="gumbel")
     # p_cav far below every pressure: the full (smooth, uncavitated) Sommerfeld film acts
     s = fm.solve(x=eps * C, omega_a=OMEGA, mu=MU, p_cav=-1e12)
-    return np.array([s.force_y, s.torque_a])
+    return np.array([s["force_y_N"], s["torque_a_Nm"]])
 
 
 def test_second_order_convergence_smooth_full_film():
@@ -146,10 +146,10 @@ def test_ambient_column_follows_the_frame_rotation():
     sa = a.solve(x=ecc * C, omega_a=OMEGA, mu=MU, phi=np.pi)
     sb = b.solve(x=ecc * C, omega_a=OMEGA, mu=MU, phi=0.0)
     assert np.allclose(sa.force, sb.force, rtol=1e-10, atol=0)
-    assert sa.torque_a == pytest.approx(sb.torque_a, rel=1e-10)
+    assert sa["torque_a_Nm"] == pytest.approx(sb["torque_a_Nm"], rel=1e-10)
     rot = 1.0
     sr = a.solve(x=ecc * C * np.cos(rot), y=ecc * C * np.sin(rot), omega_a=OMEGA, mu=MU, phi=np.pi + rot)
     cr, sn = np.cos(rot), np.sin(rot)
     assert np.allclose(sr.force, [cr * sa.force[0] - sn * sa.force[1], sn * sa.force[0] + cr * sa.force[1]],
-                       rtol=1e-10, atol=1e-9 * sa.load)
+                       rtol=1e-10, atol=1e-9 * sa.load_capacity_N)
     assert abs(plain.solve(x=ecc * C, omega_a=OMEGA, mu=MU).attitude_deg - sa.attitude_deg) > 1.0

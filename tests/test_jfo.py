@@ -121,7 +121,7 @@ def test_starved_long_bearing_reformation():
         assert abs(full.max() - thc) < 3 * dth
         errs.append(abs(p.max() / p_ref.max() - 1))
         # the side flow of the long film is ~ (R/L)^2 of the Couette supply: mass goes round
-        assert s.flow_supply == pytest.approx(s.flow_side0 + s.flow_side1, rel=1e-9)
+        assert s["flow_supply_m3s"] == pytest.approx(s["flow_side0_m3s"] + s["flow_side1_m3s"], rel=1e-9)
     assert errs[1] < errs[0]
 
 
@@ -156,8 +156,8 @@ def test_smoothed_split_converges_to_the_exact_complementarity():
             diffs.append(abs(load(p, grid.theta) / load(p0, grid.theta) - 1))
             assert diffs[-1] < b
             assert th.max() <= 1.0 and p.min() >= 0.0
-            assert s.flow_supply == pytest.approx(s.flow_side0 + s.flow_side1, rel=1e-9)   # still conservative
-            assert abs(s.flow_supply / s0.flow_supply - 1) < 2 * b
+            assert s["flow_supply_m3s"] == pytest.approx(s["flow_side0_m3s"] + s["flow_side1_m3s"], rel=1e-9)   # still conservative
+            assert abs(s["flow_supply_m3s"] / s0["flow_supply_m3s"] - 1) < 2 * b
         # a decade of w at least a decade in the load difference
         assert diffs[1] < 0.1 * diffs[0] and diffs[2] < 0.1 * diffs[1]
         # the smallest width: the closed form as closely as the exact split
@@ -177,9 +177,9 @@ def test_flooded_finite_bearing_equals_swift_stieber(grids):
         kw = dict(x=-EPS * C, y=0.0, omega_a=2 * OMEGA_M, omega_b=0.0, mu=MU)
         ss = FilmModel(geo, grid, cavitation="reynolds").solve(**kw)
         jf = FilmModel(geo, grid, cavitation="jfo").solve(**kw)
-        assert jf.load == pytest.approx(ss.load, rel=5e-3)
-        assert jf.flow_supply == pytest.approx(jf.flow_side0 + jf.flow_side1, rel=1e-8)
-        loads.append((ss.load, jf.load))
+        assert jf.load_capacity_N == pytest.approx(ss.load_capacity_N, rel=5e-3)
+        assert jf["flow_supply_m3s"] == pytest.approx(jf["flow_side0_m3s"] + jf["flow_side1_m3s"], rel=1e-8)
+        loads.append((ss.load_capacity_N, jf.load_capacity_N))
     (s1, j1), (s2, j2) = loads
     assert abs(j2 - s2) < abs(j1 - s1) + 1e-3 * s2     # the difference does not grow with refinement
     assert j2 == pytest.approx(j1, rel=0.03)           # grid convergence
@@ -193,10 +193,10 @@ def test_groove_film_mass_balance_and_lower_load_than_swift_stieber():
     kw = dict(x=8e-6, y=-9e-6, omega_a=11000.0, omega_b=3000.0, mu=0.005, p_feed=2e5)
     ss = FilmModel(geo, (40, 11), cavitation="reynolds").solve(**kw)
     jf = FilmModel(geo, (40, 11), cavitation="jfo").solve(**kw)
-    assert jf.flow_supply == pytest.approx(jf.flow_side0 + jf.flow_side1, rel=1e-8)
-    assert jf.flow_cavity == 0.0
-    assert abs(ss.flow_cavity) > 0.1 * ss.flow_supply
-    assert 0.8 * ss.load < jf.load < ss.load
+    assert jf["flow_supply_m3s"] == pytest.approx(jf["flow_side0_m3s"] + jf["flow_side1_m3s"], rel=1e-8)
+    assert jf["flow_cavity_m3s"] == 0.0
+    assert abs(ss["flow_cavity_m3s"]) > 0.1 * ss["flow_supply_m3s"]
+    assert 0.8 * ss.load_capacity_N < jf.load_capacity_N < ss.load_capacity_N
     assert np.all(jf.film_fraction >= 0) and np.all(jf.film_fraction <= 1)
     p, th = jf.pressure, jf.film_fraction
     assert np.max(np.abs((p - 0.0) * (1 - th))) == 0.0          # (p - p_cav)(1 - theta) = 0 exactly
@@ -214,8 +214,8 @@ def test_hole_feed_flow_and_pressure():
     s = fm.solve(p_feed=1e5, **kw)
     q = s.hole_flow
     assert q.shape == (4,)
-    assert np.sum(q) == pytest.approx(s.flow_supply, rel=1e-12)
-    assert s.flow_supply == pytest.approx(s.flow_side0 + s.flow_side1, rel=1e-8)
+    assert np.sum(q) == pytest.approx(s["flow_supply_m3s"], rel=1e-12)
+    assert s["flow_supply_m3s"] == pytest.approx(s["flow_side0_m3s"] + s["flow_side1_m3s"], rel=1e-8)
     # pressure at each hole patch = p_feed - Q_h / G (the plenum's acting pressure)
     J = fm.jfo["pieces"]
     p_nodes = np.asarray(fm.jfo["f_field"](s.P, s.u, fm.jfo_params)[0]).ravel()
@@ -224,8 +224,8 @@ def test_hole_feed_flow_and_pressure():
         assert np.allclose(p_nodes[g], 1e5 - q[k] / G, rtol=1e-9, atol=1e-6 * 1e5)
     # starved: drive below p_cav -> no inflow, no pressure
     st = fm.solve(p_feed=-0.5e5, **kw)
-    assert np.max(np.abs(st.hole_flow)) < 1e-6 * abs(s.flow_supply)
-    assert st.load < 1e-6 * s.load + 1e-9
+    assert np.max(np.abs(st.hole_flow)) < 1e-6 * abs(s["flow_supply_m3s"])
+    assert st.load_capacity_N < 1e-6 * s.load_capacity_N + 1e-9
     assert J.n_holes == 4
 
 
@@ -236,9 +236,9 @@ def test_film_without_supply_carries_no_load():
     kw = dict(x=0.5 * C, y=0.0, omega_a=2 * OMEGA_M, mu=MU)
     jf = FilmModel(geo, (32, 9), cavitation="jfo").solve(**kw)
     gu = FilmModel(geo, (32, 9), cavitation="gumbel").solve(**kw)
-    assert jf.load < 1e-6 * gu.load
-    assert abs(jf.flow_side0) < 1e-9 * C * OMEGA_M * R**2
-    assert gu.load > 0
+    assert jf.load_capacity_N < 1e-6 * gu.load_capacity_N
+    assert abs(jf["flow_side0_m3s"]) < 1e-9 * C * OMEGA_M * R**2
+    assert gu.load_capacity_N > 0
 
 
 def _whirling_inner_film(bulk=None, grid=(32, 9)):
@@ -421,8 +421,8 @@ def test_whirling_grooved_film_equals_the_steady_film_of_the_whirl_frame(w):
     assert np.linalg.norm(F - st.force) < 0.01 * np.linalg.norm(st.force)
     assert abs(out[OUT["cavitation_fraction"]] - st.cavitation_fraction) <= 1.0 / 40 + 1e-9
     q_mean = (Q[-1] - Q[-9]) / T
-    assert q_mean[0] == pytest.approx(st.flow_supply, rel=1e-3)
-    assert q_mean[1] == pytest.approx(st.flow_side0 + st.flow_side1, rel=1e-3)
+    assert q_mean[0] == pytest.approx(st["flow_supply_m3s"], rel=1e-3)
+    assert q_mean[1] == pytest.approx(st["flow_side0_m3s"] + st["flow_side1_m3s"], rel=1e-3)
     # the whirl matters: the steady film of the journal at rest with W alone differs
     st0 = fm.solve(x=e, y=0.0, omega_a=W, omega_b=0.0, mu=mu, p_feed=pf)
     assert np.linalg.norm(st0.force - st.force) > 0.2 * np.linalg.norm(st.force)
@@ -465,7 +465,7 @@ def test_smoothed_split_keeps_the_cavity_of_a_starved_film_at_p_cav():
     cav = th < 1.0 - band
     assert cav.sum() > 0.5 * th.size                     # a starved film: mostly cavity
     assert np.all(P[cav] == 0.0)
-    assert sm.outputs["torque_a"] == pytest.approx(ex.outputs["torque_a"], rel=0.01)
+    assert sm["torque_a_Nm"] == pytest.approx(ex["torque_a_Nm"], rel=0.01)
     assert np.linalg.norm(sm.force - ex.force) < 0.01 * np.linalg.norm(ex.force)
     assert np.max(np.abs(sm.hole_flow - ex.hole_flow)) < 0.01 * np.max(np.abs(ex.hole_flow))
 
@@ -493,7 +493,7 @@ def test_turbocharger_films_converge_with_the_grid_at_the_default():
     a, b, c = (res[g] for g in ((40, 11), (80, 21), (120, 31)))
 
     def q(s, k):
-        return {"torque": s.outputs["torque_a"], "load": s.load, "net": s.flow_supply,
+        return {"torque": s["torque_a_Nm"], "load": s.load_capacity_N, "net": s["flow_supply_m3s"],
                 "hole": s.hole_flow[np.argmax(np.abs(s.hole_flow))]}[k]
     for k in ("torque", "load", "net", "hole"):
         assert abs(q(b, k) - q(c, k)) < abs(q(a, k) - q(b, k)), k      # the differences fall
@@ -503,9 +503,9 @@ def test_turbocharger_films_converge_with_the_grid_at_the_default():
     assert q(b, "hole") == pytest.approx(q(c, "hole"), rel=0.12)
     outer = {g: _tc_film("outer", g)[1] for g in ((16, 5), (32, 9), (64, 17))}
     a, b, c = (outer[g] for g in ((16, 5), (32, 9), (64, 17)))
-    assert abs(b.load - c.load) < abs(a.load - b.load)
-    assert b.load == pytest.approx(c.load, rel=0.01)
-    assert b.outputs["torque_a"] == pytest.approx(c.outputs["torque_a"], rel=1e-4)
+    assert abs(b.load_capacity_N - c.load_capacity_N) < abs(a.load_capacity_N - b.load_capacity_N)
+    assert b.load_capacity_N == pytest.approx(c.load_capacity_N, rel=0.01)
+    assert b["torque_a_Nm"] == pytest.approx(c["torque_a_Nm"], rel=1e-4)
 
 
 @pytest.fixture(scope="module")

@@ -57,10 +57,10 @@ def test_ocvirk_load_and_attitude(plain, eps):
         # rotation (the cross-coupling that drives oil whirl)
         assert -s.force @ er == pytest.approx(Fr, rel=5e-3)
         assert s.force @ et == pytest.approx(Ft, rel=5e-3)
-        assert s.load == pytest.approx(W, rel=5e-3)
+        assert s.load_capacity_N == pytest.approx(W, rel=5e-3)
         assert s.attitude_deg == pytest.approx(att, rel=5e-3)
-        assert s.eccentricity == pytest.approx(eps, rel=1e-12)
-        assert s.hmin == pytest.approx(C * (1 - eps), rel=1e-12)
+        assert s["eps"] == pytest.approx(eps, rel=1e-12)
+        assert s["hmin_m"] == pytest.approx(C * (1 - eps), rel=1e-12)
 
 
 def test_ocvirk_side_leakage_and_cavitated_half(plain):
@@ -70,17 +70,17 @@ def test_ocvirk_side_leakage_and_cavitated_half(plain):
     s = plain.solve(x=eps * C, omega_a=OMEGA, mu=MU)
     Q = eps * C * L * OMEGA * R
     # 0.5%: the out-flow density has a kink at the cavitation boundaries (theta rule O(n^-2))
-    assert s.flow_side0 == pytest.approx(Q / 2, rel=5e-3) and s.flow_side1 == pytest.approx(Q / 2, rel=5e-3)
-    assert s.flow_supply == 0.0
-    assert s.flow_cavity == pytest.approx(s.flow_side0 + s.flow_side1, rel=1e-12)  # the Gumbel in-flow
+    assert s["flow_side0_m3s"] == pytest.approx(Q / 2, rel=5e-3) and s["flow_side1_m3s"] == pytest.approx(Q / 2, rel=5e-3)
+    assert s["flow_supply_m3s"] == 0.0
+    assert s["flow_cavity_m3s"] == pytest.approx(s["flow_side0_m3s"] + s["flow_side1_m3s"], rel=1e-12)  # the Gumbel in-flow
     signed = ShortBearingFilm(FilmGeometry(R, L, C), side_flow="signed").solve(x=eps * C, omega_a=OMEGA, mu=MU)
-    assert abs(signed.flow_side0) < 1e-9 * Q and signed.flow_cavity == 0.0
-    assert s.cavitation_fraction == pytest.approx(0.5, abs=2 / plain.n_theta)
+    assert abs(signed["flow_side0_m3s"]) < 1e-9 * Q and signed["flow_cavity_m3s"] == 0.0
+    assert s["cavitation_fraction"] == pytest.approx(0.5, abs=2 / plain.n_theta)
     # Ocvirk's peak: cos(t) = (1 - sqrt(1 + 24 eps^2)) / (4 eps) from the maximum film (at theta = pi)
     t_peak = math.pi + math.acos((1 - math.sqrt(1 + 24 * eps**2)) / (4 * eps))
-    assert s.theta_pmax == pytest.approx(t_peak, abs=math.radians(2))
+    assert s["theta_pmax_rad"] == pytest.approx(t_peak, abs=math.radians(2))
     p_peak = 3 * MU * OMEGA * L**2 / C**2 * eps * math.sin(t_peak - math.pi) / (1 + eps * math.cos(t_peak - math.pi)) ** 3 / 4
-    assert s.pmax == pytest.approx(p_peak, rel=5e-3)
+    assert s["pmax_Pa"] == pytest.approx(p_peak, rel=5e-3)
 
 
 @pytest.mark.parametrize("eps", [0.0, 0.3, 0.6, 0.9])
@@ -91,35 +91,35 @@ def test_pure_squeeze_closed_form(plain, eps, v):
     s = plain.solve(x=eps * C, xdot=v, mu=MU)
     sgn = math.copysign(1.0, v)
     Fx = -sgn * MU * R * L**3 * abs(v) / C**3 * squeeze_J(sgn * eps)
-    assert s.force_x == pytest.approx(Fx, rel=5e-3)
-    assert abs(s.force_y) < 1e-10 * abs(Fx)
-    assert s.torque_a == pytest.approx(0.0, abs=1e-12 * abs(Fx) * C)
+    assert s["force_x_N"] == pytest.approx(Fx, rel=5e-3)
+    assert abs(s["force_y_N"]) < 1e-10 * abs(Fx)
+    assert s["torque_a_Nm"] == pytest.approx(0.0, abs=1e-12 * abs(Fx) * C)
 
 
 def test_petroff_and_couette_torques():
     m = ShortBearingFilm(FilmGeometry(R, L, C))
     s = m.solve(omega_a=OMEGA, omega_b=0.3 * OMEGA, mu=MU)
     T = 2 * math.pi * MU * R**3 * L * 0.7 * OMEGA / C
-    assert s.torque_a == pytest.approx(-T, rel=1e-12) and s.torque_b == pytest.approx(T, rel=1e-12)
-    assert s.power == pytest.approx(T * 0.7 * OMEGA, rel=1e-12)
-    assert s.force_x == 0.0 and s.force_y == 0.0
+    assert s["torque_a_Nm"] == pytest.approx(-T, rel=1e-12) and s["torque_b_Nm"] == pytest.approx(T, rel=1e-12)
+    assert s["power_W"] == pytest.approx(T * 0.7 * OMEGA, rel=1e-12)
+    assert s["force_x_N"] == 0.0 and s["force_y_N"] == 0.0
     # eccentric: full film 2 pi / sqrt(1 - eps^2); pressurized half exactly half of it (pi film)
     eps = 0.7
     s = m.solve(x=eps * C, omega_a=OMEGA, mu=MU)
     Tc = 2 * math.pi * MU * R**3 * L * OMEGA / (C * math.sqrt(1 - eps**2))
-    Tp = -0.5 * (s.u[0] * s.force_y - s.u[1] * s.force_x)
-    assert s.torque_a == pytest.approx(Tp - Tc, rel=1e-12)
+    Tp = -0.5 * (s.u[0] * s["force_y_N"] - s.u[1] * s["force_x_N"])
+    assert s["torque_a_Nm"] == pytest.approx(Tp - Tc, rel=1e-12)
     # moment balance of the film about the outer centre
-    assert s.torque_a + s.torque_b + (s.u[0] * s.force_y - s.u[1] * s.force_x) == pytest.approx(0.0, abs=1e-12 * Tc)
+    assert s["torque_a_Nm"] + s["torque_b_Nm"] + (s.u[0] * s["force_y_N"] - s.u[1] * s["force_x_N"]) == pytest.approx(0.0, abs=1e-12 * Tc)
     # pressurized shear: the pi film's Couette torque is exactly half.  The indicator integral is
     # O(1/n_theta) in general; on the line of centres the boundaries fall on nodes counted half.
     mp = ShortBearingFilm(FilmGeometry(R, L, C), shear="pressurized")
     sp = mp.solve(x=eps * C, omega_a=OMEGA, mu=MU)
-    assert sp.torque_a - Tp == pytest.approx(-Tc / 2, rel=1e-9)
-    assert sp.power == pytest.approx(-(sp.torque_a * OMEGA), rel=1e-12)
+    assert sp["torque_a_Nm"] - Tp == pytest.approx(-Tc / 2, rel=1e-9)
+    assert sp["power_W"] == pytest.approx(-(sp["torque_a_Nm"] * OMEGA), rel=1e-12)
     sp = mp.solve(x=eps * C * math.cos(0.3), y=eps * C * math.sin(0.3), omega_a=OMEGA, mu=MU)
-    Tp = -0.5 * (sp.u[0] * sp.force_y - sp.u[1] * sp.force_x)
-    assert sp.torque_a - Tp == pytest.approx(-Tc / 2, rel=1.0 / mp.n_theta)
+    Tp = -0.5 * (sp.u[0] * sp["force_y_N"] - sp.u[1] * sp["force_x_N"])
+    assert sp["torque_a_Nm"] - Tp == pytest.approx(-Tc / 2, rel=1.0 / mp.n_theta)
 
 
 # ------------------------------------------------------------------ FD agreement
@@ -139,12 +139,12 @@ def test_agrees_with_fd_at_small_l_over_d(fd_pair, eps):
     sb, fd = fd_pair[0.125]
     kw = dict(x=eps * C * math.cos(0.3), y=eps * C * math.sin(0.3), omega_a=OMEGA, mu=MU)
     a, b = sb.solve(**kw), fd.solve(**kw)
-    assert a.load == pytest.approx(b.load, rel=0.03)
+    assert a.load_capacity_N == pytest.approx(b.load_capacity_N, rel=0.03)
     assert a.attitude_deg == pytest.approx(b.attitude_deg, abs=1.0)
-    assert a.torque_a == pytest.approx(b.torque_a, rel=1e-3)
-    assert a.power == pytest.approx(b.power, rel=1e-3)
+    assert a["torque_a_Nm"] == pytest.approx(b["torque_a_Nm"], rel=1e-3)
+    assert a["power_W"] == pytest.approx(b["power_W"], rel=1e-3)
     # short-bearing theory drops the circumferential flow, which relieves pressure: it over-predicts
-    assert a.load > b.load
+    assert a.load_capacity_N > b.load_capacity_N
 
 
 def test_groove_fed_film_agrees_with_fd():
@@ -153,9 +153,9 @@ def test_groove_fed_film_agrees_with_fd():
     g = FilmGeometry(R, 0.0025, C, Groove(0.0005))
     kw = dict(x=0.5 * C, y=0.1 * C, omega_a=OMEGA, mu=MU, p_feed=3e5)
     a, b = ShortBearingFilm(g, side_flow="signed").solve(**kw), FilmModel(g, (72, 21), cavitation="gumbel").solve(**kw)
-    assert a.load == pytest.approx(b.load, rel=0.03)
-    assert a.flow_supply == pytest.approx(b.flow_supply, rel=1e-9)
-    assert a.flow_side0 == pytest.approx(b.flow_side0, rel=1e-9)
+    assert a.load_capacity_N == pytest.approx(b.load_capacity_N, rel=0.03)
+    assert a["flow_supply_m3s"] == pytest.approx(b["flow_supply_m3s"], rel=1e-9)
+    assert a["flow_side0_m3s"] == pytest.approx(b["flow_side0_m3s"], rel=1e-9)
 
 
 def test_short_bearing_limit_at_l_over_d_half(fd_pair):
@@ -164,7 +164,7 @@ def test_short_bearing_limit_at_l_over_d_half(fd_pair):
     sb, fd = fd_pair[0.5]
     kw = dict(x=0.5 * C * math.cos(0.3), y=0.5 * C * math.sin(0.3), omega_a=OMEGA, mu=MU)
     a, b = sb.solve(**kw), fd.solve(**kw)
-    assert 1.24 < a.load / b.load < 1.31
+    assert 1.24 < a.load_capacity_N / b.load_capacity_N < 1.31
     assert -6.0 < a.attitude_deg - b.attitude_deg < -3.5
 
 
@@ -204,11 +204,11 @@ def test_groove_force_matches_fine_integration_of_the_field(grooved):
     dth = 2 * np.pi / th.size
     F = -R * dth * np.array([np.sum(pz * np.cos(th)), np.sum(pz * np.sin(th))])
     np.testing.assert_allclose(s.force, F, rtol=0, atol=5e-3 * np.hypot(*F))
-    assert s.pmean == pytest.approx(np.sum(pz) * dth / (2 * np.pi * L), rel=5e-3)
+    assert s["pmean_Pa"] == pytest.approx(np.sum(pz) * dth / (2 * np.pi * L), rel=5e-3)
     raw = s.pressure_at(th[:, None], z[None, :], effective=False)
     cav = np.trapezoid((raw <= -0.3e5).astype(float), z, axis=1).sum() * dth / (2 * np.pi * L)
-    assert s.cavitation_fraction == pytest.approx(cav, abs=0.01)
-    assert s.pmax == pytest.approx(p.max(), rel=5e-3)
+    assert s["cavitation_fraction"] == pytest.approx(cav, abs=0.01)
+    assert s["pmax_Pa"] == pytest.approx(p.max(), rel=5e-3)
 
 
 def test_groove_flows_balance_and_closed_form(grooved):
@@ -216,22 +216,22 @@ def test_groove_flows_balance_and_closed_form(grooved):
     for kw in (dict(x=eps * C, omega_a=OMEGA, mu=MU, p_feed=1e5),       # cavitating
                dict(x=0.3 * C, ydot=0.01, omega_a=OMEGA, mu=MU, p_feed=3e5, phi=0.3, omega_frame=900.0)):
         s = grooved.solve(**kw)
-        assert s.flow_supply == pytest.approx(s.flow_side0 + s.flow_side1 - s.flow_cavity, rel=1e-10)
-        assert s.flow_side0 == pytest.approx(s.flow_side1, rel=1e-12)
-        assert s.flow_cavity >= 0.0
-    assert grooved.solve(x=eps * C, omega_a=OMEGA, mu=MU, p_feed=1e5).flow_cavity > 0.01 * s.flow_supply
+        assert s["flow_supply_m3s"] == pytest.approx(s["flow_side0_m3s"] + s["flow_side1_m3s"] - s["flow_cavity_m3s"], rel=1e-10)
+        assert s["flow_side0_m3s"] == pytest.approx(s["flow_side1_m3s"], rel=1e-12)
+        assert s["flow_cavity_m3s"] >= 0.0
+    assert grooved.solve(x=eps * C, omega_a=OMEGA, mu=MU, p_feed=1e5)["flow_cavity_m3s"] > 0.01 * s["flow_supply_m3s"]
     # concentric, no motion: Poiseuille from the groove through two lands of 2 mm
     s = grooved.solve(mu=MU, p_feed=2e5)
     ell = 0.002
     q = 2 * 2 * math.pi * R * C**3 * 2e5 / (12 * MU * ell)
-    assert s.flow_supply == pytest.approx(q, rel=1e-12) and s.flow_side0 == pytest.approx(q / 2, rel=1e-12)
-    assert s.flow_cavity == pytest.approx(0.0, abs=1e-12 * q)
-    assert s.pmean == pytest.approx(2e5 * (ell + 0.001) / L, rel=1e-12)
-    assert s.pmax == pytest.approx(2e5, rel=1e-12)
-    assert abs(s.force_x) < 1e-9 and abs(s.force_y) < 1e-9
+    assert s["flow_supply_m3s"] == pytest.approx(q, rel=1e-12) and s["flow_side0_m3s"] == pytest.approx(q / 2, rel=1e-12)
+    assert s["flow_cavity_m3s"] == pytest.approx(0.0, abs=1e-12 * q)
+    assert s["pmean_Pa"] == pytest.approx(2e5 * (ell + 0.001) / L, rel=1e-12)
+    assert s["pmax_Pa"] == pytest.approx(2e5, rel=1e-12)
+    assert abs(s["force_x_N"]) < 1e-9 and abs(s["force_y_N"]) < 1e-9
     # an off-centre groove: side flows in the inverse ratio of the land lengths
     g = ShortBearingFilm(FilmGeometry(R, L, C, Groove(0.001, position=0.4))).solve(mu=MU, p_feed=2e5)
-    assert g.flow_side0 / g.flow_side1 == pytest.approx(2.5 / 1.5, rel=1e-12)
+    assert g["flow_side0_m3s"] / g["flow_side1_m3s"] == pytest.approx(2.5 / 1.5, rel=1e-12)
 
 
 def test_hole_feed_approximations():
@@ -243,7 +243,7 @@ def test_hole_feed_approximations():
     np.testing.assert_allclose(line.solve(**kw)._out, eq.solve(**kw)._out, rtol=1e-12, atol=1e-30)
     np.testing.assert_allclose(ign.solve(**kw).force, ShortBearingFilm(FilmGeometry(R, L, C)).solve(**kw).force,
                                rtol=1e-12)
-    assert ign.solve(**kw).flow_supply == 0.0
+    assert ign.solve(**kw)["flow_supply_m3s"] == 0.0
     assert "line source" in line.describe() and "ignored" in ign.describe()
 
 
@@ -253,18 +253,18 @@ def test_mirror_symmetry(grooved):
     kw = dict(x=0.4 * C, y=0.3 * C, xdot=0.01, ydot=0.02, omega_a=OMEGA, omega_b=0.2 * OMEGA, mu=MU, p_feed=1e5)
     a = grooved.solve(**kw)
     b = grooved.solve(**{**kw, "y": -kw["y"], "ydot": -kw["ydot"], "omega_a": -OMEGA, "omega_b": -0.2 * OMEGA})
-    tol = 1e-10 * a.load
-    assert b.force_x == pytest.approx(a.force_x, abs=tol) and b.force_y == pytest.approx(-a.force_y, abs=tol)
-    for n in ("torque_a", "torque_b"):
-        assert getattr(b, n) == pytest.approx(-getattr(a, n), rel=1e-10)
-    for n in ("power", "flow_supply", "flow_side0", "flow_cavity", "pmax", "pmean", "cavitation_fraction"):
-        assert getattr(b, n) == pytest.approx(getattr(a, n), rel=1e-10)
+    tol = 1e-10 * a.load_capacity_N
+    assert b["force_x_N"] == pytest.approx(a["force_x_N"], abs=tol) and b["force_y_N"] == pytest.approx(-a["force_y_N"], abs=tol)
+    for n in ("torque_a_Nm", "torque_b_Nm"):
+        assert b[n] == pytest.approx(-a[n], rel=1e-10)
+    for n in ("power_W", "flow_supply_m3s", "flow_side0_m3s", "flow_cavity_m3s", "pmax_Pa", "pmean_Pa", "cavitation_fraction"):
+        assert b[n] == pytest.approx(a[n], rel=1e-10)
     # pure squeeze mirror: (y, ydot) -> -(y, ydot), no rotation
     sq = dict(x=0.2 * C, y=0.5 * C, xdot=-0.01, ydot=0.03, mu=MU)
     a = grooved.solve(**sq)
     b = grooved.solve(**{**sq, "y": -sq["y"], "ydot": -sq["ydot"]})
     np.testing.assert_allclose(b.force, a.force * [1, -1], rtol=1e-10)
-    assert b.theta_pmax == pytest.approx((2 * math.pi - a.theta_pmax) % (2 * math.pi), abs=1e-9)
+    assert b["theta_pmax_rad"] == pytest.approx((2 * math.pi - a["theta_pmax_rad"]) % (2 * math.pi), abs=1e-9)
 
 
 def test_frame_invariance(grooved):
@@ -276,14 +276,14 @@ def test_frame_invariance(grooved):
     b = grooved.solve(**kw, omega_frame=0.4 * OMEGA)
     np.testing.assert_allclose(b._out, a._out, rtol=1e-9, atol=1e-20)
     c = grooved.solve(**kw, phi=0.123)
-    np.testing.assert_allclose(c.force, a.force, rtol=0, atol=2e-3 * a.load)
+    np.testing.assert_allclose(c.force, a.force, rtol=0, atol=2e-3 * a.load_capacity_N)
     alpha = 0.9
     Rm = np.array([[math.cos(alpha), -math.sin(alpha)], [math.sin(alpha), math.cos(alpha)]])
     xy, v = Rm @ [kw["x"], kw["y"]], Rm @ [kw["xdot"], kw["ydot"]]
     d = grooved.solve(**{**kw, "x": xy[0], "y": xy[1], "xdot": v[0], "ydot": v[1]}, phi=alpha)
-    np.testing.assert_allclose(d.force, Rm @ a.force, rtol=0, atol=1e-10 * a.load)
-    assert d.torque_a == pytest.approx(a.torque_a, rel=1e-10)
-    assert d.theta_pmax == pytest.approx((a.theta_pmax + alpha) % (2 * math.pi), abs=1e-9)
+    np.testing.assert_allclose(d.force, Rm @ a.force, rtol=0, atol=1e-10 * a.load_capacity_N)
+    assert d["torque_a_Nm"] == pytest.approx(a["torque_a_Nm"], rel=1e-10)
+    assert d["theta_pmax_rad"] == pytest.approx((a["theta_pmax_rad"] + alpha) % (2 * math.pi), abs=1e-9)
 
 
 # ------------------------------------------------------------------ DAE interface
@@ -297,7 +297,7 @@ def test_symbolic_outputs_smooth_and_ad_jacobian(grooved):
     y0, J = (np.asarray(v) for v in f(u0))
     # smoothed outputs within 0.2% of the exact positive part (smoothing 1e-3 of the pressure level)
     ex = grooved.solve(u0)
-    np.testing.assert_allclose(y0.ravel()[:2], ex.force, rtol=0, atol=2e-3 * ex.load)
+    np.testing.assert_allclose(y0.ravel()[:2], ex.force, rtol=0, atol=2e-3 * ex.load_capacity_N)
     scales = np.array([C, C, C * OMEGA, C * OMEGA, OMEGA, OMEGA, 1.0, OMEGA, MU, 1e5, 1e5, R, L, C])
     rows = [OUT[n] for n in OUTPUTS if n not in ("theta_pmax", "pmax")]  # piecewise (max over nodes)
     for k in range(N_INPUTS):
@@ -320,7 +320,7 @@ def test_solve_load_inverts_ocvirk(plain):
     W = math.hypot(Fr, Ft)
     s = plain.solve_load(0.0, -W, omega_a=OMEGA, mu=MU)
     assert np.linalg.norm(s.force + [0.0, -W]) <= 1e-9 * W
-    assert s.eccentricity == pytest.approx(eps, rel=2e-3)
+    assert s["eps"] == pytest.approx(eps, rel=2e-3)
     assert s.attitude_deg == pytest.approx(math.degrees(math.atan2(Ft, Fr)), rel=5e-3)
 
 

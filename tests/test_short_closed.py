@@ -60,9 +60,9 @@ def test_closed_form_is_ocvirk_to_round_off(plain, eps):
         et = np.array([-math.sin(psi), math.cos(psi)])
         assert -s.force @ er == pytest.approx(Fr, rel=tol)
         assert s.force @ et == pytest.approx(Ft, rel=tol)
-        assert s.cavitation_fraction == pytest.approx(0.5, abs=1e-12)
+        assert s["cavitation_fraction"] == pytest.approx(0.5, abs=1e-12)
         # classic short-bearing leakage eps c L U, U = Omega R, out of the pressurized half
-        assert s.flow_side0 + s.flow_side1 == pytest.approx(eps * C * 0.005 * OMEGA * R, rel=1e-9)
+        assert s["flow_side0_m3s"] + s["flow_side1_m3s"] == pytest.approx(eps * C * 0.005 * OMEGA * R, rel=1e-9)
 
 
 @pytest.mark.parametrize("k", KINEMATICS)
@@ -73,16 +73,16 @@ def test_plain_closed_form_equals_fine_quadrature(plain, k):
     a, b = cf.solve(**_kw(k)), qd.solve(**_kw(k))
     F = np.hypot(*b.force)
     assert np.max(np.abs(a.force - b.force)) < 1e-6 * F
-    T = abs(b.torque_a) + abs(b.torque_b)
-    assert a.torque_a == pytest.approx(b.torque_a, abs=1e-6 * T)
-    assert a.torque_b == pytest.approx(b.torque_b, abs=1e-6 * T)
-    assert a.power == pytest.approx(b.power, abs=1e-6 * (abs(b.power) + abs(b.torque_a * OMEGA)))
-    Q = abs(b.flow_side0) + abs(b.flow_cavity)
-    for name in ("flow_side0", "flow_side1", "flow_cavity"):
-        assert getattr(a, name) == pytest.approx(getattr(b, name), abs=1e-6 * Q)
-    assert a.pmean == pytest.approx(b.pmean, rel=1e-6)
+    T = abs(b["torque_a_Nm"]) + abs(b["torque_b_Nm"])
+    assert a["torque_a_Nm"] == pytest.approx(b["torque_a_Nm"], abs=1e-6 * T)
+    assert a["torque_b_Nm"] == pytest.approx(b["torque_b_Nm"], abs=1e-6 * T)
+    assert a["power_W"] == pytest.approx(b["power_W"], abs=1e-6 * (abs(b["power_W"]) + abs(b["torque_a_Nm"] * OMEGA)))
+    Q = abs(b["flow_side0_m3s"]) + abs(b["flow_cavity_m3s"])
+    for name in ("flow_side0_m3s", "flow_side1_m3s", "flow_cavity_m3s"):
+        assert a[name] == pytest.approx(b[name], abs=1e-6 * Q)
+    assert a["pmean_Pa"] == pytest.approx(b["pmean_Pa"], rel=1e-6)
     # the moment balance of the film holds identically
-    Tb = a.torque_a + a.torque_b + (a.u[0] * a.force_y - a.u[1] * a.force_x)
+    Tb = a["torque_a_Nm"] + a["torque_b_Nm"] + (a.u[0] * a["force_y_N"] - a.u[1] * a["force_x_N"])
     assert abs(Tb) < 1e-12 * T
 
 
@@ -109,10 +109,10 @@ def test_grooved_closed_form_equals_fine_quadrature(grooved_pairs, k, feed):
     b = qd.solve(**_kw(k, p_feed=3e5))
     F = np.hypot(*b.force)
     assert np.max(np.abs(a.force - b.force)) < 1e-4 * F
-    assert a.flow_supply == pytest.approx(b.flow_supply, rel=1e-9)   # linear in K: exact on both rules
-    assert a.flow_side0 + a.flow_side1 == pytest.approx(b.flow_side0 + b.flow_side1, rel=1e-3)  # O(n^-2) kinks
-    assert a.torque_a == pytest.approx(b.torque_a, rel=1e-4)
-    assert a.cavitation_fraction == pytest.approx(b.cavitation_fraction, abs=2e-3)
+    assert a["flow_supply_m3s"] == pytest.approx(b["flow_supply_m3s"], rel=1e-9)   # linear in K: exact on both rules
+    assert a["flow_side0_m3s"] + a["flow_side1_m3s"] == pytest.approx(b["flow_side0_m3s"] + b["flow_side1_m3s"], rel=1e-3)  # O(n^-2) kinks
+    assert a["torque_a_Nm"] == pytest.approx(b["torque_a_Nm"], rel=1e-4)
+    assert a["cavitation_fraction"] == pytest.approx(b["cavitation_fraction"], abs=2e-3)
 
 
 def test_negative_cavitation_pressure(plain):
@@ -124,8 +124,8 @@ def test_negative_cavitation_pressure(plain):
     b = plain[1].solve(**kw)
     assert np.max(np.abs(a.force - b.force)) < 1e-4 * np.hypot(*b.force)
     # below-ambient cavitation pressure: the film holds p > p_cav over more than the half circle
-    assert a.cavitation_fraction < 0.5 - 1e-3
-    assert a.cavitation_fraction == pytest.approx(b.cavitation_fraction, abs=2e-3)
+    assert a["cavitation_fraction"] < 0.5 - 1e-3
+    assert a["cavitation_fraction"] == pytest.approx(b["cavitation_fraction"], abs=2e-3)
 
 
 def test_force_through_pure_whirl_is_continuous_and_exact():
@@ -183,10 +183,10 @@ def test_closed_form_against_fd_film_on_a_short_land(short_land, eps, squeeze):
     if squeeze:   # radial squeeze of the order of the wedge velocity eps c Omega / 2
         kw.update(xdot=0.3 * eps * C * OMEGA * math.cos(0.3), ydot=0.3 * eps * C * OMEGA * math.sin(0.3))
     a, b = cf.solve(**kw), fd.solve(**kw)
-    assert a.load == pytest.approx(b.load, rel=0.06)
-    assert a.load > b.load
+    assert a.load_capacity_N == pytest.approx(b.load_capacity_N, rel=0.06)
+    assert a.load_capacity_N > b.load_capacity_N
     assert a.attitude_deg == pytest.approx(b.attitude_deg, abs=2.0)
-    assert a.torque_a == pytest.approx(b.torque_a, rel=5e-3)
+    assert a["torque_a_Nm"] == pytest.approx(b["torque_a_Nm"], rel=5e-3)
 
 
 def test_jacobian_matches_central_differences():
@@ -217,7 +217,7 @@ def test_groove_shear_depth_limits(method):
     kw = dict(x=eps * C, omega_a=OMEGA, mu=MU, p_feed=1e5)
     # Couette part = torque_a minus the pressure part -(x F_y - y F_x)/2
     def couette(s):
-        return s.torque_a + 0.5 * (s.u[0] * s.force_y - s.u[1] * s.force_x)
+        return s["torque_a_Nm"] + 0.5 * (s.u[0] * s["force_y_N"] - s.u[1] * s["force_x_N"])
 
     k = 2 * math.pi * MU * R**3 * OMEGA / (C * math.sqrt(1 - eps**2))
     deep = ShortBearingFilm(g, method=method, groove_depth="deep").solve(**kw)
