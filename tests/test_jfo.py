@@ -419,7 +419,7 @@ def test_whirling_grooved_film_equals_the_steady_film_of_the_whirl_frame(w):
     out = np.asarray(tr.f_out(Y[-1], times[-1])).ravel()
     F = out[[OUT["force_x"], OUT["force_y"]]]
     assert np.linalg.norm(F - st.force) < 0.01 * np.linalg.norm(st.force)
-    assert abs(out[OUT["cavitation_fraction"]] - st.cavitation_fraction) <= 1.0 / 40 + 1e-9
+    assert abs(out[OUT["cavitation_fraction"]] - st["cavitation_fraction"]) <= 1.0 / 40 + 1e-9
     q_mean = (Q[-1] - Q[-9]) / T
     assert q_mean[0] == pytest.approx(st["flow_supply_m3s"], rel=1e-3)
     assert q_mean[1] == pytest.approx(st["flow_side0_m3s"] + st["flow_side1_m3s"], rel=1e-3)
