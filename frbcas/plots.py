@@ -409,7 +409,9 @@ def spectrum(sol, path, fraction=0.5):
                 sol.dominant_frequencies(f"{b}_journal_x_m", n=6, fraction=fraction, last_revs=revs)
                 if ratio is not None and ratio < 0.97][:3]
         interest = max([shaft_hz] + [fi for fi, _, _ in subs]) if shaft_hz > 0 or subs else f[-1]
-        fmax = min(SPECTRUM_FMAX_FACTOR * interest, f[-1])
+        # at least the first two bins above 0 Hz: a short window of a run-up from rest has its
+        # frequencies of interest below the first bin
+        fmax = min(max(SPECTRUM_FMAX_FACTOR * interest, f[2]), f[-1])
         shown = (f > 0) & (f <= fmax)
         ax.loglog(f[shown], np.maximum(Ax[shown] * 1e6, 1e-30), "-", color=c, lw=0.9, label="X")
         ax.loglog(f[shown], np.maximum(Ay[shown] * 1e6, 1e-30), "-", color="0.45", lw=0.7, label="Y")

@@ -98,7 +98,7 @@ def test_the_linear_solver_is_chosen_from_the_model(model):
     # the others the dense one; a given linear solver wins
     assert IDASSolver().linear_solver_for(model) == "lapacklu"
     assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=True, n_z=0)) == "csparse"
-    assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=False, n_z=40)) == "csparse"
+    assert IDASSolver().linear_solver_for(SimpleNamespace(mass_conserving=False, n_algebraic=40)) == "csparse"
     assert IDASSolver(linear_solver="csparse").linear_solver_for(model) == "csparse"
     assert IDASSolver().settings(model)["linear_solver"] == "lapacklu"
 

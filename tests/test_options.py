@@ -172,7 +172,7 @@ def test_allowed_combination_builds_and_is_what_describe_says(kw, tc):
         assert ("in loop form" in d) == m.functions.loop_form
         if o.film_form != "auto":
             assert m.functions.loop_form == (o.film_form == "loop")
-    assert (m.n_z > 0) == (o.formulation == "algebraic")
+    assert (m.n_algebraic > 0) == (o.formulation == "algebraic")
     assert ("content" in [g.name for g in m.layout.groups]) == (o.cavitation == "jfo")
     # the thermal model
     thermal = o.thermal or tc.thermal.model
