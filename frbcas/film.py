@@ -453,6 +453,12 @@ class FilmModel:
     jacobian_by_ad = False      # compiled code: the implicit-function Jacobian (frbcas.functions)
 
     @property
+    def feed_by_flow(self) -> bool:
+        """JFO films starve a hole by its flow balance (:mod:`frbcas.jfo`); Gumbel and Swift-Stieber
+        films take the feed pressure clipped at p_cav (:func:`frbcas.ring.inner_feed_pressure`)."""
+        return self.mass_conserving
+
+    @property
     def forms(self) -> tuple:
         """The forms of :data:`frbcas.filmkind.FORMS` this film offers: the eliminated Gumbel film
         all three, the Swift-Stieber film the algebraic formulation, the JFO film the SX form (its

@@ -138,6 +138,8 @@ class FilmKind(Protocol):
     frame_dependent: bool     #: whether the outputs depend on the grid-frame angle u["phi"] (feed holes)
     band_work: int            #: the size of its SX elimination (:func:`frbcas.functions.band_work`); 0 if none
     jacobian_by_ad: bool      #: compiled code differentiates the model's SX graph of this film by AD (small closed forms)
+    feed_by_flow: bool        #: a hole-fed film that starves by its own flow balance (JFO): the model hands it the
+                              #: supply pressure less the centrifugal change, not the pressure clipped at p_cav
 
     def inputs(self, **kw):
         """The input vector ``u`` from keywords (names of INPUTS), the geometry as defaults."""
@@ -186,6 +188,13 @@ class EliminatedFilm:
     band_work = 0
     frame_dependent = True
     jacobian_by_ad = False
+    feed_by_flow = False
+
+    @property
+    def f_outputs_eliminated(self):
+        """The Function u -> outputs (the film's ``f_outputs``: its outputs are a function of its
+        inputs alone), under the name of :attr:`frbcas.film.FilmModel.f_outputs_eliminated`."""
+        return self.f_outputs
 
     def dae_part(self, u, *, form: str = "sx", states=None, omega_scale=None, name: str = "film") -> FilmPart:
         check_form(self, form)

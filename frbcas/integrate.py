@@ -303,7 +303,8 @@ def _idas_function(model, n_out, solver: IDASSolver, compiled=False):
         return cache[key]
     jfo = getattr(model, "mass_conserving", False)
     order = None
-    if compiled or (model.n_algebraic == 0 and model.film == "fd"):
+    if compiled or (model.n_algebraic == 0 and any(f.band_work > 0 for f in model.films)):
+        # (uncompiled: for films with an SX elimination in the graph, band_work > 0 -- FD films)
         # the right-hand side with its exact Jacobian as custom_jacobian: the chain rule through
         # the films (implicit-function Jacobians for eliminated pressures, the film outputs' chain
         # rule for JFO contents), so that IDAS need not differentiate the whole graph (for the JFO

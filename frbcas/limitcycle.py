@@ -160,11 +160,15 @@ class AutonomousModel:
         self.phi_index = [ring_index(model, k, "phi") for k in range(model.n_bearings)]
         self.keep = np.array([i for i in range(model.n_x) if i not in self.phi_index])
         self.n_y = self.keep.size
-        self.has_holes = model.film == "fd" and any(b.config.ring.feed_holes > 0 for b in model.bearings)
+        # films whose outputs turn with the ring's feed holes (the film interface's frame_dependent)
+        self.has_holes = any(b.inner.frame_dependent and b.config.ring.feed_holes > 0 for b in model.bearings)
         if jacobian not in ("auto", "ad"):
-            raise ValueError(f"jacobian must be 'auto' (implicit-function Jacobian for FD films) or 'ad' "
-                             f"(AD through the symbolic elimination), got {jacobian!r}")
-        self.implicit = model.film == "fd" and jacobian == "auto"
+            raise ValueError(f"jacobian must be 'auto' (the chain rule through the films' exact Jacobians unless "
+                             f"every film is a small closed form) or 'ad' (AD through the symbolic graph), "
+                             f"got {jacobian!r}")
+        # the chain rule through the films' exact Jacobians (film.f_value_and_jacobian) unless every
+        # film declares that AD through its SX outputs pays (the film interface's jacobian_by_ad)
+        self.implicit = jacobian == "auto" and not all(f.jacobian_by_ad for f in model.films)
         self._build()
 
     def _variants(self, kf, u):
@@ -958,7 +962,7 @@ def hole_passing_effect(model, x, p, bearing: int = 0, n_phi: int = 32):
     (mean |F| (N), peak-to-peak |F| / mean |F|, peak-to-peak force direction (rad))."""
     brg = model.bearings[bearing]
     nh = brg.config.ring.feed_holes
-    if nh == 0 or model.film != "fd":
+    if nh == 0 or not brg.inner.frame_dependent:
         return 0.0, 0.0, 0.0
     U = np.asarray(model.f_film_inputs(x, 0.0, p))
     u = U[:, 2 * bearing].copy()

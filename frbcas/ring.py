@@ -237,7 +237,7 @@ class FloatingRingBearing:
         Ro, Lo, co, mu_o = (g[BIDX[k]] for k in ("outer_radius", "outer_length", "outer_clearance", "outer_mu"))
         p_cav = self.oil.cavitation_pressure_Pa
         # ring bore radius = journal radius + inner clearance
-        if getattr(self.inner, "mass_conserving", False):   # a film attribute: its feed model
+        if self.inner.feed_by_flow:   # declared by the film kind (frbcas.filmkind.FilmKind.feed_by_flow)
             # JFO: the holes deliver p_s less the centrifugal change; below p_cav the hole starves the
             # film by its flow balance (frbcas.jfo), not by a clipped pressure
             p_in = p_supply - centrifugal_pressure_drop(g[BIDX["feed_density"]], omega_r, Ro, Ri + ci)

@@ -439,3 +439,47 @@ def test_the_old_count_name_warns(toy_model):
     with pytest.warns(DeprecationWarning, match="n_z is deprecated: use TurbochargerModel.n_algebraic"):
         assert toy_model.n_z == toy_model.n_algebraic == 0
     assert toy_model.n_differential == toy_model.n_x
+
+
+def _kind_branches(obj) -> list[str]:
+    """Comparisons with a film kind's name or the model's ``film`` option, and reads of a kind's own
+    flag ``mass_conserving``, in the source of ``obj``."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(obj)))
+    bad = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            consts = [c.value for c in [node.left, *node.comparators] if isinstance(c, ast.Constant)]
+            names = [c.attr for c in [node.left, *node.comparators] if isinstance(c, ast.Attribute)]
+            if "film" in names or "kind" in names or set(consts) & KIND_NAMES:
+                bad.append(ast.unparse(node))
+        elif isinstance(node, ast.Attribute) and node.attr == "mass_conserving":
+            bad.append(ast.unparse(node))
+        elif (isinstance(node, ast.Call) and getattr(node.func, "id", "") == "getattr" and len(node.args) > 1
+              and isinstance(node.args[1], ast.Constant) and node.args[1].value == "mass_conserving"
+              and "film" in ast.unparse(node.args[0]).split(".")[-1]):
+            bad.append(ast.unparse(node))
+    return bad
+
+
+def test_integrator_limit_cycles_and_film_inputs_have_no_branch_on_the_film_kind():
+    """The IDAS set-up, the limit cycles' reduced model and hole-passing effect and the films'
+    inputs reach the films through the interface's declared attributes (band_work, jacobian_by_ad,
+    frame_dependent, feed_by_flow), so that a new film kind needs no edit there."""
+    import frbcas.integrate as integrate
+    import frbcas.limitcycle as limitcycle
+    import frbcas.ring as ring
+    for obj in (integrate._idas_function, limitcycle.AutonomousModel.__init__, limitcycle.hole_passing_effect,
+                ring.FloatingRingBearing.film_inputs):
+        bad = _kind_branches(obj)
+        assert not bad, f"branches on the film kind in {obj.__qualname__}:\n" + "\n".join(bad)
+
+
+def test_every_kind_declares_its_feed_model():
+    """feed_by_flow is declared by every kind: JFO films starve a hole by their flow balance, the
+    others take the clipped feed pressure (Gumbel FD films, short films, maps, the toy kinds)."""
+    from frbcas.filmmap import MapFilm
+    from frbcas.short import ShortBearingFilm
+    assert FilmModel(G_IN, (12, 5), cavitation="jfo").feed_by_flow is True
+    assert FilmModel(G_IN, (12, 5), cavitation="gumbel").feed_by_flow is False
+    assert ToyFilm(G_IN).feed_by_flow is False
+    assert ShortBearingFilm.feed_by_flow is False and MapFilm.feed_by_flow is False
