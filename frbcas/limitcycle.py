@@ -127,7 +127,11 @@ class AutonomousModel:
     implicit-function Jacobian on its Reynolds factorisation (``film.f_value_and_jacobian``, as
     ``model.functions.implicit_jacobian`` does for the full state) -- instead of AD through the
     symbolic LDL^T elimination (about 10x the instructions at the default 80x21 inner grid);
-    ``implicit`` is then True and :class:`Collocation` assembles its Jacobian from ``jac``.
+    ``implicit`` is then True and :class:`Collocation` assembles its Jacobian from ``jac``.  Map
+    films (:mod:`frbcas.filmmap`) take the same path with their tables' exact first derivatives
+    (``film.f_value_and_jacobian``): nothing here needs second derivatives, which the maps' kernel
+    does not give.  The choice reads the film interface (``jacobian_by_ad``: AD through every
+    film's SX outputs pays, as for short-bearing films), not the kind's name.
     ``jacobian="ad"`` keeps the single SX graph for FD films too (a cross-check; slow on fine grids).
     """
 
