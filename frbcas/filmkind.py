@@ -138,6 +138,7 @@ class FilmKind(Protocol):
     frame_dependent: bool     #: whether the outputs depend on the grid-frame angle u["phi"] (feed holes)
     band_work: int            #: the size of its SX elimination (:func:`frbcas.functions.band_work`); 0 if none
     jacobian_by_ad: bool      #: compiled code differentiates the model's SX graph of this film by AD (small closed forms)
+    second_derivatives: bool  #: its SX outputs have second derivatives (exact Hessians: the design NLPs)
     feed_by_flow: bool        #: a hole-fed film that starves by its own flow balance (JFO): the model hands it the
                               #: supply pressure less the centrifugal change, not the pressure clipped at p_cav
 
@@ -170,6 +171,10 @@ class FilmKind(Protocol):
     def describe(self) -> str:
         """One line: the kind and its discretisation."""
 
+    def check_geometry(self, u) -> None:
+        """ValueError unless the film serves numeric inputs ``u``'s geometry (a film map: only its
+        own L/R and R; films that take the length and radius as inputs: every geometry)."""
+
 
 def check_form(film, form: str) -> None:
     """Raise ValueError unless ``film`` offers ``form``."""
@@ -189,6 +194,7 @@ class EliminatedFilm:
     frame_dependent = True
     jacobian_by_ad = False
     feed_by_flow = False
+    second_derivatives = True
 
     @property
     def f_outputs_eliminated(self):
@@ -207,5 +213,23 @@ class EliminatedFilm:
     def initial_algebraic(self, u) -> np.ndarray:
         return np.zeros(0)
 
+    def check_geometry(self, u) -> None:
+        """Films whose length and radius are inputs serve every geometry (see :class:`FilmKind`)."""
 
-__all__ = ["FORMS", "FilmPart", "FilmKind", "EliminatedFilm", "check_form"]
+
+def check_film_geometries(model, p, *, where: str = "the parameters") -> None:
+    """ValueError unless every film of ``model`` serves the geometry of the numeric parameters
+    ``p`` (their radii and lengths reach the films as inputs, :meth:`FilmKind.check_geometry`):
+    the guard for design variants on film maps, which are keyed by their geometry.  The message
+    names the bearing, the film and ``where``."""
+    x = np.zeros(model.n_x)
+    U = np.asarray(model.f_film_inputs(x, 0.0, np.asarray(p, float)))
+    for kf, film in enumerate(model.films):
+        try:
+            film.check_geometry(U[:, kf])
+        except ValueError as err:
+            b = model.bearing_names[kf // 2]
+            raise ValueError(f"{where}: the {b} {'outer' if kf % 2 else 'inner'} film: {err}") from None
+
+
+__all__ = ["FORMS", "FilmPart", "FilmKind", "EliminatedFilm", "check_film_geometries", "check_form"]

@@ -590,6 +590,9 @@ class MapFilm(EliminatedFilm):
     #: the film interface (:mod:`frbcas.filmkind`, :class:`~frbcas.filmkind.EliminatedFilm`): the SX
     #: form, no unknowns; the inner map depends on the hole phase
     kind = "map"
+    #: the B-spline kernel gives values and first derivatives only (a Hessian raises CasADi's
+    #: error): the design NLPs take Ipopt's limited-memory Hessian on maps
+    second_derivatives = False
 
     def __init__(self, geometry: FilmGeometry, *, source_grid=None, resolution=None, cache: bool = True,
                  progress: bool = True, omega_ref: float = scaling.DEFAULT_OMEGA_REF):
@@ -826,11 +829,7 @@ class MapFilm(EliminatedFilm):
         check_inputs(u)
         if u[IDX["p_cav"]] != 0.0:
             raise ValueError(f"a film map needs p_cav = 0 Pa (gauge), got {u[IDX['p_cav']]!r}")
-        lr = u[IDX["length"]] / u[IDX["radius"]]
-        lr0 = self.geometry.length_m / self.geometry.radius_m
-        if abs(lr - lr0) > 1e-9 * lr0:
-            raise ValueError(f"this film map is for L/R = {lr0:.6g}; the inputs have L/R = {lr:.6g} (a length or "
-                             "radius variant needs a map of its own)")
+        self.check_geometry(u)
         if u[IDX["p_feed"]] < 0:
             raise ValueError(f"a film map needs p_feed >= p_cav = 0 Pa, got {u[IDX['p_feed']]!r}")
         eps = math.hypot(u[0], u[1]) / u[IDX["clearance"]]
@@ -838,6 +837,19 @@ class MapFilm(EliminatedFilm):
             warnings.warn(f"film map evaluated at eps = {eps:.5f} > {EPS_MAX} (the table's end): the force is the "
                           "table's last value continued by the (1 - eps^2)^(-3/2) law", MapRangeWarning, stacklevel=3)
         return u
+
+    def check_geometry(self, u) -> None:
+        """ValueError unless the numeric inputs ``u`` have the map's geometry: its key is L/R and
+        the feed in units of R (the feed's dimensions are the geometry's), so the inputs' length
+        and radius must be the geometry's (relative 1e-9); clearance, viscosity, speeds and
+        pressures are free."""
+        u = np.asarray(u, float).ravel()
+        L, R = float(u[IDX["length"]]), float(u[IDX["radius"]])
+        L0, R0 = self.geometry.length_m, self.geometry.radius_m
+        if abs(L / R - L0 / R0) > 1e-9 * L0 / R0 or abs(R - R0) > 1e-9 * R0:
+            raise ValueError(f"this film map is for L/R = {L0 / R0:.6g} at R = {R0:.6g} m (the feed in units of R); "
+                             f"the inputs have L/R = {L / R:.6g} at R = {R:.6g} m: a length or radius variant "
+                             "needs a map of its own (its own model), or FD films")
 
     def solve(self, u: np.ndarray | None = None, *, exact: bool = True, **kw) -> "MapFilmSolution":
         """Film outputs for given kinematics (``u`` vector or keyword inputs); ``exact`` is accepted

@@ -100,3 +100,28 @@ def sweep(problem, values, variable=None):
         best = float(vals[k])
     return {"variable": variable, "values": vals, "objective_W": obj, "feasible": feas, "rows": rows,
             "best": best, "seconds": time.perf_counter() - t0}
+
+
+def fd_check(problem, result) -> dict:
+    """The optimum of an NLP on other films (film maps) re-evaluated on the plain solver's FD films
+    (Newton started from the NLP's states): per speed every film's minimum thickness and the
+    total supply flow on both and their differences, the constraints on FD films (name, value,
+    limit, margin), and whether every limit holds on FD films (``limits_hold``).  Differences
+    are FD minus NLP, relative to the FD value."""
+    m = problem.model_elim
+    films = [f"{b}_hmin_{f}_m" for b in m.bearing_names for f in ("inner", "outer")]
+    J, cons, eqs = evaluate(problem, None, None, result)
+    points, worst_h, worst_q = [], 0.0, 0.0
+    for rpm, pt, eq in zip(problem.speeds_rpm, result.points, eqs):
+        o = dict(eq)
+        q_fd = sum(o[f"{b}_flow_supply_{f}_m3s"] for b in m.bearing_names for f in ("inner", "outer"))
+        row = {"speed_rpm": float(rpm), "flow_total_m3s": [float(pt["flow_total_m3s"]), float(q_fd)]}
+        for n in films:
+            row[n] = [float(pt[n]), float(o[n])]
+            worst_h = max(worst_h, abs(o[n] - pt[n]) / abs(o[n]))
+        worst_q = max(worst_q, abs(q_fd - pt["flow_total_m3s"]) / abs(q_fd))
+        points.append(row)
+    return {"model": m.describe(), "points": points, "hmin_rel_difference_max": float(worst_h),
+            "flow_rel_difference_max": float(worst_q),
+            "objective_W": [float(result.objective_W), float(J)],
+            "constraints": cons, "limits_hold": bool(all(c["margin"] >= 0 for c in cons))}

@@ -28,6 +28,15 @@ class SteadyNLP:
         self.speeds_rpm = speeds_rpm
         self.weights = weights
         self.ipopt_options = dict(ipopt_options or {})
+        #: "exact" (Ipopt gets the exact Lagrangian Hessian) when every film declares second
+        #: derivatives (the film interface's ``second_derivatives``), else "limited-memory" (Ipopt's
+        #: quasi-Newton Hessian: map films' kernels give first derivatives only)
+        self.hessian = "exact" if all(f.second_derivatives for f in model.films) else "limited-memory"
+        asked = self.ipopt_options.get("hessian_approximation", self.ipopt_options.get("ipopt.hessian_approximation"))
+        if self.hessian != "exact" and asked not in (None, "limited-memory"):
+            raise ValueError(f"ipopt_options hessian_approximation={asked!r}: the films of this model have no second "
+                             "derivatives (film maps: their B-spline kernel gives first derivatives only); use "
+                             "'limited-memory' or leave it unset")
         self.n_d = space.n
         self.d_sym = ca.SX.sym("d", self.n_d)
         p0 = ca.SX.sym("p0", model.n_p)
@@ -122,7 +131,7 @@ class SteadyNLP:
     def _ipopt_opts(self, extra=None):
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.tol": 1e-9, "ipopt.constr_viol_tol": 1e-9, "ipopt.max_iter": 100,
-                "ipopt.mu_strategy": "adaptive", "ipopt.hessian_approximation": "exact"}
+                "ipopt.mu_strategy": "adaptive", "ipopt.hessian_approximation": self.hessian}
         for k, v in {**self.ipopt_options, **(extra or {})}.items():
             opts[k if "." in k or k in ("print_time",) else "ipopt." + k] = v
         return opts
@@ -141,22 +150,25 @@ class SteadyNLP:
             e, g, _, _, P, _ = self.f_nlp_point(d, w, z, p0)
             c = ca.vertcat(e, g)
             v = ca.vertcat(d, w, z)
-            sigma = ca.SX.sym("sigma")
-            lam = ca.SX.sym("lam", c.numel())
-            Lag = sigma * P + ca.dot(lam, c)
-            H = ca.hessian(Lag, v)[0]
             Jc = ca.jacobian(c, v)
             gP = ca.gradient(P, v)
             nd = self.n_d
             self._pt_jac = ca.Function("point_jac", [d, w, z, p0], [c, Jc[:, :nd], Jc[:, nd:], P, gP[:nd], gP[nd:]])
-            self._pt_hess = ca.Function("point_hess", [d, w, z, p0, sigma, lam],
-                                        [H[:nd, :nd], H[:nd, nd:], H[nd:, nd:]])
+            self._pt_hess = None       # no second derivatives: Ipopt's limited-memory Hessian
+            if self.hessian == "exact":
+                sigma = ca.SX.sym("sigma")
+                lam = ca.SX.sym("lam", c.numel())
+                Lag = sigma * P + ca.dot(lam, c)
+                H = ca.hessian(Lag, v)[0]
+                self._pt_hess = ca.Function("point_hess", [d, w, z, p0, sigma, lam],
+                                            [H[:nd, :nd], H[:nd, nd:], H[nd:, nd:]])
         return self._pt_jac, self._pt_hess
 
     def derivative_functions(self, obj_scale, n_slack=0):
         """(f, g, grad_f, jac_g, hess_lag) of the NLP in x = [d, (w_s, z_s) for every speed, slacks];
         g = [equalities of every speed; inequalities of every speed (+ slacks)].  With slacks the
-        objective is their sum (feasibility phase), otherwise the weighted friction / obj_scale."""
+        objective is their sum (feasibility phase), otherwise the weighted friction / obj_scale.
+        ``hess_lag`` is None when the NLP has no exact Hessian (:attr:`hessian`)."""
         fj, fh = self.point_derivatives()
         nd, ns = self.n_d, self.speeds_rpm.size
         ne_pt = self.n_eq // ns
@@ -173,6 +185,11 @@ class SteadyNLP:
             w, z = self.split(x, s)
             p0 = ca.DM(self.fixed_parameters(rpm))
             c, Jd, Jx, P, gPd, gPx = fj(d, w, z, p0)
+            if fh is None:
+                # no second derivatives: f and g from the point's values (CasADi differentiates them
+                # once, for the multipliers), not from its Jacobian function
+                e, gi, _, _, P, _ = self.f_nlp_point(d, w, z, p0)
+                c = ca.vertcat(e, gi)
             eqs.append(c[:ne_pt])
             gins.append(c[ne_pt:])
             Jeq_d.append(Jd[:ne_pt, :])
@@ -190,10 +207,11 @@ class SteadyNLP:
                 sigma = 0
             lam_s = ca.vertcat(lam_g[s * ne_pt:(s + 1) * ne_pt],
                                lam_g[self.n_eq + s * ng_pt:self.n_eq + (s + 1) * ng_pt])
-            a, b, cc = fh(d, w, z, p0, sigma, lam_s)
-            Hdd += a
-            Hdx.append(b)
-            Hxx.append(cc)
+            if fh is not None:
+                a, b, cc = fh(d, w, z, p0, sigma, lam_s)
+                Hdd += a
+                Hdx.append(b)
+                Hxx.append(cc)
         g = ca.vertcat(*eqs, *gins)
         Jeq = ca.horzcat(ca.vertcat(*Jeq_d), ca.diagcat(*Jeq_x))
         Jg = ca.horzcat(ca.vertcat(*Jg_d), ca.diagcat(*Jg_x))
@@ -208,11 +226,13 @@ class SteadyNLP:
         else:
             grad = ca.vertcat(gf_d, *gf_x)
         J = ca.vertcat(Jeq, Jg)
+        grad_f = ca.Function("nlp_grad_f", [x, p], [f, ca.densify(grad)])
+        jac_g = ca.Function("nlp_jac_g", [x, p], [g, J])
+        if fh is None:
+            return x, f, g, grad_f, jac_g, None
         H = ca.vertcat(ca.horzcat(Hdd, *Hdx), ca.horzcat(ca.vertcat(*[h.T for h in Hdx]), ca.diagcat(*Hxx)))
         if n_slack:
             H = ca.diagcat(H, lam_f * ca.MX.eye(n_slack))
-        grad_f = ca.Function("nlp_grad_f", [x, p], [f, ca.densify(grad)])
-        jac_g = ca.Function("nlp_jac_g", [x, p], [g, J])
         hess = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(H)])
         return x, f, g, grad_f, jac_g, hess
 
@@ -250,7 +270,10 @@ class SteadyNLP:
     def make_solver(self, name, obj_scale, n_slack=0):
         x, f, g, grad_f, jac_g, hess = self.derivative_functions(obj_scale, n_slack)
         opts = self._ipopt_opts()
-        opts.update({"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess})
+        opts.update({"grad_f": grad_f, "jac_g": jac_g})
+        if hess is not None:
+            opts["hess_lag"] = hess
+
         return ca.nlpsol(name, "ipopt", {"x": x, "f": f, "g": g}, opts)
 
     def main_solver(self, obj_scale):
@@ -270,6 +293,8 @@ class SteadyNLP:
         import scipy.sparse as sp
         import scipy.sparse.linalg as spla
         z = np.zeros(self.n_z)
+        if self.n_z == 0:       # films without unknowns of their own (maps, short films)
+            return z
         for _ in range(max_iter):
             r, Jz = self.f_alg(z, w, p)
             r = np.asarray(r).ravel()

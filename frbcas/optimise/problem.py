@@ -59,11 +59,22 @@ class ClearanceOptimisation:
         no like-for-like reference.
     ipopt_options:
         Extra Ipopt options (e.g. ``{"tol": 1e-10}``).
+    film:
+        ``"fd"`` (default: FD films, the pressures NLP variables, exact Hessian) or ``"map"``
+        (film maps, :mod:`frbcas.filmmap`: the eliminated model, no pressure variables).  A model
+        whose films declare no second derivatives (the film interface's ``second_derivatives``:
+        maps) gets Ipopt's limited-memory Hessian (``result.hessian``).  On maps the plain steady
+        solver (start point, :meth:`evaluate`, :meth:`sweep`) stays on FD films -- on the maps'
+        source grids unless ``grid`` is given -- and :meth:`solve` re-evaluates the optimum on
+        them (``result.fd_check``: every film's minimum thickness and the flows on both, their
+        differences, whether the limits hold on FD).  Maps are keyed by their geometry, so a
+        design variable that changes a film's length or radius (``length_ratio``,
+        ``diameter_ratio``) is refused on maps (checked at the design bounds).
     """
 
     def __init__(self, tc: Turbocharger | None = None, *, speeds_rpm=DEFAULT_SPEEDS_RPM, weights=None,
                  limits: Limits | None = None, design=None, per_bearing: bool = False, grid=None,
-                 cavitation: str = "gumbel", ipopt_options=None, active_tol: float = 1e-3):
+                 cavitation: str = "gumbel", ipopt_options=None, active_tol: float = 1e-3, film: str = "fd"):
         t0 = time.perf_counter()
         self.tc = load_preset("table1") if tc is None else tc
         speeds = np.atleast_1d(np.asarray(speeds_rpm, float))
@@ -82,14 +93,43 @@ class ClearanceOptimisation:
         if not design:
             raise ValueError("design must name at least one design variable")
         self.per_bearing = bool(per_bearing)
-        self.model_alg = TurbochargerModel(self.tc, grid=grid, formulation="algebraic", cavitation=cavitation)
-        self.model_elim = TurbochargerModel(self.tc, grid=grid, formulation="eliminated", cavitation="gumbel")
+        if film not in ("fd", "map"):
+            raise ValueError(f"film must be 'fd' or 'map', got {film!r}")
+        self.film = film
+        if film == "map":
+            if cavitation != "gumbel":
+                raise ValueError(f"film='map' tabulates Gumbel films: cavitation must be 'gumbel', got {cavitation!r}")
+            from ..filmmap import INNER_SOURCE_GRID, OUTER_SOURCE_GRID
+            self.model_alg = TurbochargerModel(self.tc, film="map")
+            ref_grid = (INNER_SOURCE_GRID, OUTER_SOURCE_GRID) if grid is None else grid
+            self.model_elim = TurbochargerModel(self.tc, grid=ref_grid, formulation="eliminated", cavitation="gumbel")
+        else:
+            self.model_alg = TurbochargerModel(self.tc, grid=grid, formulation="algebraic", cavitation=cavitation)
+            self.model_elim = TurbochargerModel(self.tc, grid=grid, formulation="eliminated", cavitation="gumbel")
         self.grid = self.model_elim.grid
         self.cavitation = cavitation
         self.active_tol = float(active_tol)
         self.space = DesignSpace(self.model_alg, design, self.per_bearing, self.speeds_rpm[0])
         self.nlp = SteadyNLP(self.model_alg, self.space, self.limits, self.speeds_rpm, self.weights, ipopt_options)
+        if film == "map":
+            self._check_map_geometries()
         self.build_s = time.perf_counter() - t0
+
+    def _check_map_geometries(self):
+        """The film-map guard: every design variable at either bound (the others at the start)
+        keeps every film's geometry (:func:`frbcas.filmkind.check_film_geometries`)."""
+        from ..filmkind import check_film_geometries
+        base = self.space.vector(None)
+        for i, name in enumerate(self.space.names):
+            for bound in (self.space.lower[i], self.space.upper[i]):
+                dv = base.copy()
+                dv[i] = bound
+                try:
+                    check_film_geometries(self.model_alg, self.parameters(dv, self.speeds_rpm[0]),
+                                          where=f"film='map' with the design variable {name!r} = {bound:g}")
+                except ValueError as err:
+                    raise ValueError(f"{err}; {name!r} changes a film's length or radius: optimise it on FD films "
+                                     "(film='fd')") from None
 
     # the parts' attributes, as before the split (read-only)
     design_names = _forward("space", "names", "names of the design variables, in the order of the design vector")
@@ -216,7 +256,11 @@ class ClearanceOptimisation:
         xopt = np.asarray(sol["x"]).ravel()
         lam_g = np.asarray(sol["lam_g"]).ravel()[self.n_eq:]
         lam_x = np.asarray(sol["lam_x"]).ravel()[:self.n_d]
-        return build_result(self, xopt, lam_g, lam_x, obj_scale, status, iters, solve_s, init_s, d0)
+        res = build_result(self, xopt, lam_g, lam_x, obj_scale, status, iters, solve_s, init_s, d0)
+        res.hessian = nlp.hessian
+        if self.film == "map":
+            res.fd_check = check.fd_check(self, res)
+        return res
 
     # ------------------------------------------------------------------ plain evaluation and sweep
     def evaluate(self, design, x0s=None, result=None):

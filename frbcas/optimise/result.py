@@ -42,6 +42,8 @@ class OptimisationResult(Result):
     n_inequality: int
     start: dict
     bound_multipliers: dict      # design variable -> price of its bound (W per unit)
+    hessian: str = "exact"       # Ipopt's Hessian: "exact", or "limited-memory" (films without second derivatives)
+    fd_check: dict | None = None  # an optimum on film maps re-evaluated on FD films (check.fd_check)
 
     kind = "optimisation"
     dim = "speed_rpm"
@@ -85,6 +87,8 @@ class OptimisationResult(Result):
         lines = [f"Ipopt: {self.status}, {self.iterations} iterations, {self.solve_s:.2f} s "
                  f"(build {self.build_s:.2f} s, derivatives {self.derivatives_s:.2f} s, initialisation {self.init_s:.2f} s); "
                  f"{self.n_variables} variables, {self.n_equality} equalities, {self.n_inequality} inequalities"]
+        if self.hessian != "exact":
+            lines.append(f"Hessian: {self.hessian} (the films have no second derivatives)")
         lines.append("optimum: " + ", ".join(f"{k} = {format_value(k, v)}" for k, v in self.design.items())
                      + f"; weighted friction {self.objective_W:.2f} W")
         if self.active:
@@ -97,6 +101,11 @@ class OptimisationResult(Result):
         for k, v in self.bound_multipliers.items():
             if abs(v) > 0:
                 lines.append(f"  design bound of {k} active: price {v:.4g} W per unit of {k}")
+        if self.fd_check is not None:
+            c = self.fd_check
+            lines.append(f"on FD films ({c['model']}): minimum film thicknesses within "
+                         f"{c['hmin_rel_difference_max']:.2e}, flows within {c['flow_rel_difference_max']:.2e} "
+                         f"(relative); the limits {'hold' if c['limits_hold'] else 'do NOT hold'}")
         return "\n".join(lines)
 
 
@@ -128,7 +137,8 @@ def build_result(problem, xopt, lam_g, lam_x, obj_scale, status, iters, solve_s,
         pt = dict(zip(nlp.model_alg.output_names, map(float, np.asarray(y).ravel())))
         pt["friction_total_W"] = float(P)
         pt["flow_total_m3s"] = float(Q)
-        pt["equilibrium_residual"] = float(max(np.max(np.abs(np.asarray(res))), np.max(np.abs(np.asarray(a)))))
+        # (the film residuals a: none for films without unknowns of their own, e.g. maps)
+        pt["equilibrium_residual"] = float(np.max(np.abs(np.r_[np.asarray(res).ravel(), np.asarray(a).ravel()])))
         xs = np.zeros(nlp.model_alg.n_x)
         xs[nlp.unknowns] = w
         pt["state_scaled"] = xs.tolist()   # model state (velocities 0): a start for equilibrium()
