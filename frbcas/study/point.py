@@ -92,6 +92,7 @@ def working_point(model, tc_variant: Turbocharger | None, speed_rpm: float, mode
     from ..events import TransientError
     from ..integrate import simulate
     from ..solvers import IDASSolver
+    from ..filmkind import check_film_geometries
     from ..steady import EquilibriumError, equilibrium, linearise
 
     if mode not in MODES:
@@ -120,6 +121,10 @@ def working_point(model, tc_variant: Turbocharger | None, speed_rpm: float, mode
     row = _nan_row(model, base)
     # the static equilibrium has no unbalance (the unbalance force is a rotating load)
     p = model.default_parameters(speed_rpm, tc=tcv, supply_pressure=ps, unbalance_scale=0.0)
+    # film maps are keyed by their geometry: a variant with another outer L/R or radius on the
+    # base geometry's maps is refused (ValueError naming the film), never computed on the wrong map
+    check_film_geometries(model, p, where="the design variant " + ", ".join(
+        f"{k} = {v:.6g}" for k, v in design_ratios(tcv).items()))
     try:
         eq = equilibrium(model, p, x0=start_state(model, p) if x0 is None else x0)
     except EquilibriumError as err:

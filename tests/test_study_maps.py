@@ -1,0 +1,52 @@
+"""The parameter study on film maps: a study point on the base geometry's maps against FD films on
+the maps' source grids, and the guard that refuses a design variant with another outer L/R or
+radius on those maps (frbcas.filmkind.check_film_geometries in frbcas.study.point.working_point)."""
+
+import numpy as np
+import pytest
+
+from frbcas import filmmap as fm
+from frbcas.config import load_preset
+from frbcas.design import design_variant
+from frbcas.study.point import working_point
+from frbcas.system import TurbochargerModel
+
+TC = load_preset("table1")
+
+
+@pytest.fixture(scope="module")
+def map_model():
+    return TurbochargerModel(TC, film="map")
+
+
+def test_speed_curve_point_on_maps_against_fd(map_model):
+    """The 110,000 rpm steady point (equilibrium and linearisation) on maps against FD films on the
+    maps' source grids (80x21 / 128x17): measured within 3.1e-4 relative in every output (the
+    housing heat flow; eccentricities 2e-5, flows 5e-5, powers, the largest real part of the
+    linearisation 5.8e-5, the whirl ratio 1.4e-5).  Tolerance 3e-3 for these: the maps' largest
+    force error on the default run's states (0.27 %) with a margin; rows near zero (heat storage,
+    0 at the equilibrium) are compared to the scale of their group."""
+    rm = working_point(map_model, None, 110000.0, "steady")
+    rf = working_point(TurbochargerModel(TC, grid=(fm.INNER_SOURCE_GRID, fm.OUTER_SOURCE_GRID)), None,
+                       110000.0, "steady")
+    assert rm["status"] == rf["status"] == "ok" and rm["film"] == "map"
+    checked = 0
+    for k in rf:
+        if k.endswith(("_eps_inner", "_eps_outer", "_power_inner_W", "_power_outer_W", "_flow_m3s",
+                       "_ring_speed_ratio", "_hmin_inner_m", "_hmin_outer_m")) or k in ("max_real_1s", "whirl_ratio"):
+            a, b = float(rm[k]), float(rf[k])
+            assert np.isfinite(a) and abs(a / b - 1) < 3e-3, (k, a, b)
+            checked += 1
+    assert checked >= 10
+
+
+def test_variant_with_another_outer_length_is_refused_on_maps(map_model):
+    """A variant with L_o/L_i = 1.4 (Table 1: 1.2) changes the outer films' L/R: on the base
+    geometry's maps it is refused naming the film and the variant, never computed on the wrong map;
+    the same variant with the clearance ratio changed only is accepted (maps do not depend on the
+    clearance)."""
+    with pytest.raises(ValueError, match="design variant.*length_ratio = 1.4.*outer film.*map of its own"):
+        working_point(map_model, design_variant(TC, length_ratio=1.4), 110000.0, "steady")
+    with pytest.raises(ValueError, match="outer film.*L/R"):
+        working_point(map_model, design_variant(TC, diameter_ratio=1.7), 110000.0, "steady")
+    assert working_point(map_model, design_variant(TC, clearance_ratio=3.0), 110000.0, "steady")["status"] == "ok"
