@@ -338,7 +338,7 @@ JOB_TESTED = {"bench_contact", "bench_compile", "bench_film", "bench_filmmap", "
               "bench_transient", "breakdown_sensitivity",
               "campbell", "design_chart", "export_jacobian", "grid_study", "optimise_clearance", "parameter_study",
               "raimondi_boyd", "run_transient", "thermal_sweep", "bench_thermal", "bench_cavitation", "jfo_turbocharger",
-              "bifurcation", "optimise_limit_cycle", "bench_design", "smoke_wheel"}
+              "bifurcation", "optimise_limit_cycle", "bench_design", "smoke_wheel", "filmmap_uses"}
 
 
 def test_every_script_has_a_job_test():
@@ -499,6 +499,21 @@ def test_bench_filmmap_job(monkeypatch, capsys):
         r = res[f"{which}_0.3"]
         # a coarse map of a film whose states come from the default-grid run: errors of a few per cent
         assert 0 < r["force_median"] <= r["force_max"] < 0.2 and r["torque_max"] < 1e-2
+
+
+def test_filmmap_uses_job(monkeypatch, capsys):
+    # maps and FD references from coarse source films (40x11 / 32x9): the maps build in seconds
+    import frbcas.filmmap as fm
+    monkeypatch.setattr(fm, "INNER_SOURCE_GRID", (40, 11))
+    monkeypatch.setattr(fm, "OUTER_SOURCE_GRID", (32, 9))
+    res = _last_json(_job("filmmap_uses", ["--tol-rpm", "5"], capsys))
+    # coarse maps against their own sources: the Hopf speed within a few per cent (1.5 % measured
+    # with the tests' coarser maps, tests/test_limitcycle_maps.py), the NLP and the study point closer
+    assert res["hopf_rel_difference"] < 0.05 and res["whirl_rel_difference"] < 0.05
+    assert res["nlp_hessian_map"] == "limited-memory" and res["nlp_fd_check_limits_hold"] in (True, False)
+    assert res["nlp_ratio_rel_difference"] < 1e-2 and res["nlp_fd_check_hmin"] < 1e-2
+    assert res["nlp_variables_map"] < res["nlp_variables_fd"]
+    assert res["study_point_rel_difference_max"] < 1e-2 and res["study_point_outputs"] >= 10
 
 
 def test_bench_study_job(capsys):
