@@ -453,6 +453,16 @@ class FilmModel:
     kind = "fd"
     frame_dependent = True
     jacobian_by_ad = False      # compiled code: the implicit-function Jacobian (frbcas.functions)
+    second_derivatives = True   # the SX elimination and the algebraic residuals differentiate twice
+
+    def check_geometry(self, u) -> None:
+        """The FD film takes its length and radius as inputs: it serves every geometry."""
+
+    @property
+    def feed_by_flow(self) -> bool:
+        """JFO films starve a hole by its flow balance (:mod:`frbcas.jfo`); Gumbel and Swift-Stieber
+        films take the feed pressure clipped at p_cav (:func:`frbcas.ring.inner_feed_pressure`)."""
+        return self.mass_conserving
 
     @property
     def forms(self) -> tuple:
