@@ -89,6 +89,17 @@ def build_parser():
 RESUME_FREE = ("no_progress", "verbose", "resume", "results", "figures", "replot")
 
 
+def _figures_folder(args):
+    """The folder the figures are copied to (--results or --figures), checked; None: neither."""
+    if args.results and args.figures is not None:
+        raise cli.UsageError("--figures", "give either --figures DIR or --results, not both")
+    if args.results:
+        return cli.check_out_dir(Path(RESULTS), "--results")
+    if args.figures is not None:
+        return cli.check_out_dir(Path(args.figures), "--figures")
+    return None
+
+
 def _main(argv=None):
     args = parse_args(argv)
     if args.replot is not None:
@@ -140,13 +151,7 @@ def _main(argv=None):
     if args.on_breakdown == "contact" and not tc.contact.enabled:
         tc = tc.updated({"contact.enabled": True})      # asperity contact in every film (frbcas.contact)
     out = cli.check_out_dir(Path(args.out), "--out")
-    figures = None
-    if args.results:
-        figures = cli.check_out_dir(Path(RESULTS), "--results")
-    if args.figures is not None:
-        if args.results:
-            raise cli.UsageError("--figures", "give either --figures DIR or --results, not both")
-        figures = cli.check_out_dir(Path(args.figures), "--figures")
+    figures = _figures_folder(args)
 
     from frbcas.integrate import TransientError, simulate
     from frbcas.solvers import IDASSolver, NewmarkSolver
@@ -284,13 +289,7 @@ def _replot(args, argv):
     if extra:
         raise cli.UsageError("--replot", "redraws the stored run with its own options; not allowed with it: "
                              + ", ".join(f"--{k.replace('_', '-')}" for k in extra))
-    figures = None
-    if args.results:
-        figures = cli.check_out_dir(Path(RESULTS), "--results")
-    if args.figures is not None:
-        if args.results:
-            raise cli.UsageError("--figures", "give either --figures DIR or --results, not both")
-        figures = cli.check_out_dir(Path(args.figures), "--figures")
+    figures = _figures_folder(args)
     for k, v in stored.items():
         if k not in RESUME_FREE:
             setattr(args, k, _from_json(v))
@@ -308,7 +307,7 @@ def _replot(args, argv):
     if args.runup is None:
         from frbcas.steady import EquilibriumError, equilibrium
         try:
-            eq_out = equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0)).outputs
+            eq_out = dict(equilibrium(model, model.default_parameters(args.speed, unbalance_scale=0.0)))
         except EquilibriumError:
             eq_out = None
     drawn = time.time()

@@ -96,7 +96,7 @@ BAD = [
     ("thermal_sweep", ["--config", "jeffcott"], "--config"),      # an isothermal configuration
     ("bench_thermal", ["--repeats", "0"], "--repeats"),
 ]
-# issue 24: grids, empty folders, workers, TOMLs a rotor cannot run on, ranges of every kind
+# bad inputs: grids, empty folders, workers, TOMLs a rotor cannot run on, ranges of every kind
 MAIN = ("run_transient", "parameter_study", "export_jacobian", "optimise_clearance")
 BAD += [(name, ["--grid", *g], "--grid") for name in MAIN
         for g in (["80x21/32x9/16x5"], ["80x21", "32x9"], ["80x21/"], ["/32x9"], ["axb"], ["32x9x3"])]
@@ -864,7 +864,7 @@ def test_smoke_wheel_job(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------
-# issue 24: crash safety and odd inputs that need more than one call to check
+# crash safety and odd inputs that need more than one call to check
 
 
 def test_ctrl_c_while_the_pool_starts_is_not_dropped(tmp_path):
