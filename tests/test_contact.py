@@ -343,7 +343,10 @@ def test_breakdown_policy_reports_and_stops(jeffcott_contact, tmp_path):
     x, _ = _rest(m)
     # from rest to 2,000 rpm in 20 ms, breakdown fraction 0.05: the rest state is a breakdown of
     # the films thinner than 5 % of their clearance (h ~ 1.3-2.3 sigma): reported, no stop
-    sol = simulate(m, runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", out_dir=str(tmp_path))
+    # in CasADi's virtual machine: a short run, where compiling the contact model's C (about 25 s
+    # of gcc from an empty cache) would cost more than it saves
+    sol = simulate(m, runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", out_dir=str(tmp_path),
+                   solver=IDASSolver(compiled=False))
     assert sol.status == "ok"
     rep = sol.settings["breakdown_reports"]
     below = {(b, f) for b in m.bearing_names for f in ("inner", "outer") if np.min(1 - sol[f"{b}_eps_{f}"]) < 0.05}
@@ -386,7 +389,7 @@ def test_a_resumed_contact_run_has_the_uninterrupted_runs_reports(jeffcott_conta
     # from rest to 2,000 rpm in 20 ms (1/3 rev) in chunks of 0.05 rev (6 chunks of several output
     # rows each), one store batch per chunk
     kw = dict(runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", chunk_revs=0.05,
-              outputs_per_rev=128, output_batch_rows=1)
+              outputs_per_rev=128, output_batch_rows=1, solver=IDASSolver(compiled=False))   # VM: short runs
     full = integ.simulate(m, out_dir=str(tmp_path / "full"), **kw)
     assert full.status == "ok" and full.settings["n_chunks"] >= 6
     rep = full.settings["breakdown_reports"]
@@ -450,7 +453,7 @@ def test_the_stored_reports_equal_the_rows_tested_again(jeffcott_contact, tmp_pa
     m = jeffcott_contact
     x, _ = _rest(m)
     sol = simulate(m, runup=(0.0, 2000.0, 0.02), duration=0.02, x0=x, on_breakdown="contact", chunk_revs=0.2,
-                   out_dir=str(tmp_path))
+                   out_dir=str(tmp_path), solver=IDASSolver(compiled=False))   # VM: a short run
     pol = ContactPolicy(sol.settings["breakdown_fraction"], m.tc.contact.min_h_over_sigma)
     stored = {k: v for k, v in sol.settings.items() if k != "breakdown_state"}
     assert pol.resume(m, sol.store, stored, sol.store.n) == "replayed"

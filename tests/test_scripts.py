@@ -611,6 +611,10 @@ def test_breakdown_sensitivity_reduced_job(tmp_path, capsys, monkeypatch):
     mod = _load("breakdown_sensitivity")
     monkeypatch.setattr(mod, "TurbochargerModel", functools.partial(mod.TurbochargerModel, grid=(12, 5)))
     monkeypatch.setattr(mod, "DURATION", 0.003)
+    # 3 ms runs of several model variants: in CasADi's virtual machine (compiling each variant's C
+    # would cost more gcc time than the runs take)
+    from frbcas.solvers import IDASSolver
+    monkeypatch.setattr(mod, "simulate", functools.partial(mod.simulate, solver=IDASSolver(compiled=False)))
     _breakdown(tmp_path, capsys, mod)
 
 
