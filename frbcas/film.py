@@ -235,10 +235,7 @@ class FilmModel:
         min(P - P_cav, W) = 0, i.e. a primal-dual active-set method); ``exact=False`` solves the
         smoothed Fischer-Burmeister system used inside DAEs and NLPs.  Gumbel needs one linear solve.
         """
-        u = self.inputs(**kw) if u is None else np.asarray(u, float)
-        if u.shape != (N_INPUTS,):
-            raise ValueError(f"u must have {N_INPUTS} entries ({', '.join(INPUTS)})")
-        check_inputs(u)
+        u = input_vector(self.geometry, u, kw)
         P, mask = self._solve(u, exact=exact, guess=guess)
         return FilmSolution(self, u, P, exact=exact, mask=mask)
 
@@ -609,6 +606,16 @@ def pack_inputs(geometry: FilmGeometry, **kw) -> np.ndarray:
         if k not in IDX:
             raise ValueError(f"unknown film input {k!r}; allowed: {', '.join(INPUTS)}")
         u[IDX[k]] = float(v)
+    check_inputs(u)
+    return u
+
+
+def input_vector(geometry: FilmGeometry, u=None, kw=None) -> np.ndarray:
+    """The validated input vector of a film: ``u`` (``N_INPUTS`` entries) or, when it is None, the
+    keywords ``kw`` packed by :func:`pack_inputs` on ``geometry``."""
+    u = pack_inputs(geometry, **(kw or {})) if u is None else np.asarray(u, float)
+    if u.shape != (N_INPUTS,):
+        raise ValueError(f"u must have {N_INPUTS} entries ({', '.join(INPUTS)})")
     check_inputs(u)
     return u
 

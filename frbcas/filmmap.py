@@ -96,7 +96,7 @@ import numpy as np
 
 from . import scaling
 from .cavitation import get_model
-from .film import FilmGeometry, FilmModel, FilmOutputs, check_inputs, newton_load, pack_inputs
+from .film import FilmGeometry, FilmModel, FilmOutputs, input_vector, newton_load, pack_inputs
 from .filmkind import EliminatedFilm
 from .grid import Groove, Holes, NoFeed
 from .reynolds import IDX, INPUTS, N_INPUTS, OUT, OUTPUTS, film_integrals, grid_frame_kinematics
@@ -823,10 +823,7 @@ class MapFilm(EliminatedFilm):
         return pack_inputs(self.geometry, **kw)
 
     def _as_u(self, u, kw):
-        u = self.inputs(**kw) if u is None else np.asarray(u, float)
-        if u.shape != (N_INPUTS,):
-            raise ValueError(f"u must have {N_INPUTS} entries ({', '.join(INPUTS)})")
-        check_inputs(u)
+        u = input_vector(self.geometry, u, kw)
         if u[IDX["p_cav"]] != 0.0:
             raise ValueError(f"a film map needs p_cav = 0 Pa (gauge), got {u[IDX['p_cav']]!r}")
         self.check_geometry(u)

@@ -142,7 +142,7 @@ import numpy as np
 
 from . import scaling
 from .cavitation import fb_delta, get_model, smooth_pos
-from .film import FilmGeometry, FilmOutputs, check_inputs, newton_load, pack_inputs
+from .film import FilmGeometry, FilmOutputs, input_vector, newton_load, pack_inputs
 from .filmkind import EliminatedFilm
 from .grid import Groove, Holes, NoFeed
 from .reynolds import grid_frame_kinematics, IDX, INPUTS, N_INPUTS
@@ -551,11 +551,7 @@ class ShortBearingFilm(EliminatedFilm):
         return pack_inputs(self.geometry, **kw)
 
     def _as_u(self, u, kw):
-        u = self.inputs(**kw) if u is None else np.asarray(u, float)
-        if u.shape != (N_INPUTS,):
-            raise ValueError(f"u must have {N_INPUTS} entries ({', '.join(INPUTS)})")
-        check_inputs(u)
-        return u
+        return input_vector(self.geometry, u, kw)
 
     # ---------------------------------------------------------------- interface
     def symbolic_outputs(self, u):
